@@ -1,0 +1,6 @@
+# dembeam_core: shared utilities (status, checks, logging, CSV/JSON writers, TOML reading with
+# validation reports, atomic files, progress). Depends on no other dembeam library.
+add_library(dembeam_core STATIC
+  log.cpp
+)
+target_link_libraries(dembeam_core PUBLIC dembeam_options tomlplusplus::tomlplusplus)
