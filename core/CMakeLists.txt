@@ -2,5 +2,7 @@
 # validation reports, atomic files, progress). Depends on no other dembeam library.
 add_library(dembeam_core STATIC
   log.cpp
+  table_writer.cpp
+  output_dir.cpp
 )
 target_link_libraries(dembeam_core PUBLIC dembeam_options tomlplusplus::tomlplusplus)
