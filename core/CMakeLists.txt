@@ -4,5 +4,6 @@ add_library(dembeam_core STATIC
   log.cpp
   table_writer.cpp
   output_dir.cpp
+  progress.cpp
 )
 target_link_libraries(dembeam_core PUBLIC dembeam_options tomlplusplus::tomlplusplus)
