@@ -5,5 +5,6 @@ add_library(dembeam_core STATIC
   table_writer.cpp
   output_dir.cpp
   progress.cpp
+  toml_reader.cpp
 )
 target_link_libraries(dembeam_core PUBLIC dembeam_options tomlplusplus::tomlplusplus)
