@@ -1,0 +1,23 @@
+// Subcommands of the dembeam program. Each register_* adds one CLI11 subcommand with its
+// options and callback; main() only wires them up. Callbacks throw dembeam::UserError with an
+// exit code for expected failures; main maps exceptions to exit codes.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace dembeam::app {
+
+/// `dembeam run CASE.toml [-o DIR]`: run a case, write results.
+void register_run(CLI::App& root);
+/// `dembeam check CASE.toml`: validate and print the resolved case.
+void register_check(CLI::App& root);
+/// `dembeam bench dem ...`: DEM throughput benchmark against the peers (dem/).
+void register_bench(CLI::App& root);
+
+/// Version text: dembeam version, git revision, compiler, library versions.
+std::string version_text();
+
+/// Exit code the last subcommand asked for (set by callbacks that finish without throwing).
+int& exit_status();
+
+}  // namespace dembeam::app
