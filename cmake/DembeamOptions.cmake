@@ -20,7 +20,7 @@ endif()
 function(dembeam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} Catch2::Catch2 dembeam_options)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} Catch2::Catch2WithMain dembeam_options)
   target_compile_definitions(${name} PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   catch_discover_tests(${name} TEST_SPEC "~[slow]" PROPERTIES LABELS "unit" TIMEOUT 600
                        DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Quick start 1/2: install what is missing, build (Release), run the default case.
+# Results: results/<case name>/ (summary.json, CSV tables, plots/*.png).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$here/scripts/install_deps.sh"
+"$here/scripts/build.sh" "$here/build"
+case_file="${1:-$here/cases/seed_pile_126/case.toml}"
+cd "$here"
+./build/app/dembeam run "$case_file" --force

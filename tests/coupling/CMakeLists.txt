@@ -1,0 +1,1 @@
+dembeam_add_test(test_coupling SOURCES test_case_loader.cpp LIBS dembeam_coupling)

@@ -1,0 +1,284 @@
+// Case-file loading: good files map onto the typed specs; every bad-input rule produces its
+// own message with file, line, key, value and rule; all problems are reported together; the
+// resolved case loads again to the same specs.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "coupling/case_loader.hpp"
+
+using namespace dembeam;
+using namespace dembeam::coupling;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kGood = R"(
+[case]
+name = "t1"
+question = "unit test"
+
+[pile]
+stick_up_m = 1.0
+elements = 40
+
+[[pile.sections]]
+length_m = 4.0
+diameter_m = 0.5
+bending_stiffness_Nm2 = 1.0e8
+
+[[pile.sections]]
+length_m = 8.0
+diameter_m = 0.4
+youngs_modulus_Pa = 3.0e10
+wall_thickness_m = 0.05
+
+[head]
+condition = "rotational_spring"
+rotational_stiffness_Nm_rad = 1.0e7
+
+[soil]
+water_table_depth_m = 2.0
+[[soil.layers]]
+top_m = 0.0
+bottom_m = 3.0
+model = "api_sand"
+friction_angle_deg = 35.0
+unit_weight_N_m3 = 18.0e3
+
+[[soil.layers]]
+top_m = 3.0
+bottom_m = 20.0
+model = "gravel_fitted"
+gravel = "532"
+
+[loading]
+max_head_shear_N = 1.0e5
+steps = 4
+moment_arm_m = 2.0
+)";
+
+/// Load `text` and return the report; require failure.
+ValidationReport problems_of(const std::string& text) {
+  CaseLoad r = load_case_string(text, "bad.toml");
+  REQUIRE_FALSE(r.report.ok());
+  REQUIRE_FALSE(r.spec.has_value());
+  return r.report;
+}
+
+bool has_problem(const ValidationReport& rep, const std::string& key, const std::string& rule_part,
+                 int line = -1) {
+  for (const auto& p : rep.problems())
+    if (p.key == key && p.rule.find(rule_part) != std::string::npos && p.file == "bad.toml" &&
+        (line < 0 || p.line == line))
+      return true;
+  return false;
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  auto pos = s.find(from);
+  REQUIRE(pos != std::string::npos);
+  return s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("a good case file maps onto the typed specs", "[io][case]") {
+  CaseLoad r = load_case_string(kGood, "good.toml");
+  INFO(r.report.str());
+  REQUIRE(r.report.ok());
+  const auto& a = r.spec->analysis;
+  CHECK(r.spec->name == "t1");
+  CHECK(a.pile.stick_up_m == 1.0);
+  REQUIRE(a.pile.sections.size() == 2);
+  CHECK(a.pile.sections[1].wall_thickness_m == 0.05);
+  CHECK(a.head.kind == beam::HeadKind::kRotationalSpring);
+  CHECK(a.soil.water_table_depth_m == 2.0);
+  REQUIRE(a.soil.layers.size() == 2);
+  const auto* g = std::get_if<beam::py::GravelPy>(&a.soil.layers[1].model);
+  REQUIRE(g);
+  CHECK(g->gradation == beam::py::GravelPy::Gradation::kInhomogeneous);
+  CHECK(g->d_min_mm == 5.0);
+  CHECK(g->d_max_mm == 32.0);
+  CHECK(g->porosity_real == 0.40);
+  // γ from the grain density 2600 kg/m3 (gravel_py.md A10): 2600 g (1 - n)
+  CHECK(g->unit_weight_N_m3 == Approx(2600.0 * 9.81 * 0.6).epsilon(1e-15));
+  REQUIRE(a.loading.head_shear_N.size() == 4);
+  CHECK(a.loading.head_shear_N[0] == 2.5e4);
+  CHECK(a.loading.head_shear_N[3] == 1.0e5);
+  CHECK(a.loading.head_moment_Nm[3] == 2.0e5);
+}
+
+TEST_CASE("the resolved case loads again to the same specs", "[io][case]") {
+  for (const char* name : {"seed_pile_126", "seed_pile_532", "api_sand_pile", "chiou2012"}) {
+    fs::path f = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / name / "case.toml";
+    CaseLoad r = load_case_file(f);
+    INFO(f.string() << "\n" << r.report.str());
+    REQUIRE(r.report.ok());
+    std::string once = resolved_case_toml(*r.spec);
+    CaseLoad again = load_case_string(once, "resolved.toml");
+    INFO(once << "\n" << again.report.str());
+    REQUIRE(again.report.ok());
+    CHECK(resolved_case_toml(*again.spec) == once);
+    // A few fields compared exactly (round-trip of every double to the bit).
+    const auto& p0 = r.spec->analysis.pile;
+    const auto& p1 = again.spec->analysis.pile;
+    REQUIRE(p0.sections.size() == p1.sections.size());
+    for (std::size_t i = 0; i < p0.sections.size(); ++i) {
+      CHECK(p0.sections[i].diameter_m == p1.sections[i].diameter_m);
+      CHECK(p0.sections[i].wall_thickness_m == p1.sections[i].wall_thickness_m);
+    }
+    CHECK(r.spec->analysis.loading.head_shear_N == again.spec->analysis.loading.head_shear_N);
+    CHECK(r.spec->analysis.soil.layers.size() == again.spec->analysis.soil.layers.size());
+  }
+  CaseLoad r = load_case_string(kGood, "good.toml");
+  REQUIRE(r.report.ok());
+  std::string once = resolved_case_toml(*r.spec);
+  CaseLoad again = load_case_string(once, "resolved.toml");
+  INFO(once << again.report.str());
+  REQUIRE(again.report.ok());
+  CHECK(resolved_case_toml(*again.spec) == once);
+  const auto* g0 = std::get_if<beam::py::GravelPy>(&r.spec->analysis.soil.layers[1].model);
+  const auto* g1 = std::get_if<beam::py::GravelPy>(&again.spec->analysis.soil.layers[1].model);
+  REQUIRE(g1);
+  CHECK(g0->unit_weight_N_m3 == g1->unit_weight_N_m3);
+}
+
+TEST_CASE("each bad-input rule gives its own message", "[io][case][validation]") {
+  std::string g = kGood;
+  SECTION("unknown key, with its line") {
+    auto rep = problems_of(replace(g, "elements = 40", "elements = 40\nelemnets = 41"));
+    CHECK(has_problem(rep, "pile.elemnets", "unknown key", 9));
+  }
+  SECTION("unknown table") {
+    auto rep = problems_of(g + "\n[sovler]\nmax_iterations = 3\n");
+    CHECK(has_problem(rep, "sovler", "unknown key"));
+  }
+  SECTION("wrong type") {
+    auto rep = problems_of(replace(g, "diameter_m = 0.5", "diameter_m = \"0.5\""));
+    CHECK(has_problem(rep, "pile.sections[0].diameter_m", "must be a number, not a string", 12));
+  }
+  SECTION("missing required value") {
+    auto rep = problems_of(replace(g, "length_m = 4.0\n", ""));
+    CHECK(has_problem(rep, "pile.sections[0].length_m", "required key is missing"));
+  }
+  SECTION("missing required table") {
+    auto rep = problems_of(replace(g, "[case]\nname = \"t1\"\nquestion = \"unit test\"\n", ""));
+    CHECK(has_problem(rep, "case", "required table is missing"));
+  }
+  SECTION("negative length") {
+    auto rep = problems_of(replace(g, "length_m = 4.0", "length_m = -4.0"));
+    CHECK(has_problem(rep, "pile.sections[0].length_m", "must be > 0", 11));
+  }
+  SECTION("zero diameter") {
+    auto rep = problems_of(replace(g, "diameter_m = 0.5", "diameter_m = 0.0"));
+    CHECK(has_problem(rep, "pile.sections[0].diameter_m", "must be > 0"));
+  }
+  SECTION("zero stiffness") {
+    auto rep = problems_of(replace(g, "bending_stiffness_Nm2 = 1.0e8", "bending_stiffness_Nm2 = 0"));
+    CHECK(has_problem(rep, "pile.sections[0].bending_stiffness_Nm2", "must be > 0"));
+  }
+  SECTION("both EI and E") {
+    auto rep = problems_of(replace(g, "bending_stiffness_Nm2 = 1.0e8",
+                                   "bending_stiffness_Nm2 = 1.0e8\nyoungs_modulus_Pa = 2e11"));
+    CHECK(has_problem(rep, "pile.sections[0].youngs_modulus_Pa", "not both"));
+  }
+  SECTION("wall thicker than the radius") {
+    auto rep = problems_of(replace(g, "wall_thickness_m = 0.05", "wall_thickness_m = 0.2"));
+    CHECK(has_problem(rep, "pile.sections[1].wall_thickness_m", "diameter_m / 2"));
+  }
+  SECTION("porosity outside (0,1)") {
+    auto rep = problems_of(replace(g, "gravel = \"532\"", "gravel = \"532\"\nporosity = 1.2"));
+    CHECK(has_problem(rep, "soil.layers[1].porosity", "open interval (0, 1)"));
+  }
+  SECTION("friction angle out of range") {
+    auto rep = problems_of(replace(g, "friction_angle_deg = 35.0", "friction_angle_deg = -5"));
+    CHECK(has_problem(rep, "soil.layers[0].friction_angle_deg", "open interval (0, 60)"));
+  }
+  SECTION("layer below the pile toe") {
+    auto rep = problems_of(g + "\n[[soil.layers]]\ntop_m = 20.0\nbottom_m = 30.0\nmodel = \"linear\"\n"
+                               "modulus_N_m2 = 1e6\n");
+    CHECK(has_problem(rep, "soil.layers[2].top_m", "below the pile toe"));
+  }
+  SECTION("distributed load below the toe") {
+    auto rep = problems_of(g + "\n[[loading.distributed]]\nfrom_z_m = 5.0\nto_z_m = 12.0\n"
+                               "q_N_m = 1000\n");
+    CHECK(has_problem(rep, "loading.distributed[0].to_z_m", "below the pile toe"));
+  }
+  SECTION("layers with a gap") {
+    auto rep = problems_of(replace(g, "top_m = 3.0", "top_m = 4.0"));
+    CHECK(has_problem(rep, "soil.layers[1].top_m", "contiguous"));
+  }
+  SECTION("layers not reaching the toe") {
+    auto rep = problems_of(replace(g, "bottom_m = 20.0", "bottom_m = 9.0"));
+    CHECK(has_problem(rep, "soil.layers", "must reach the pile toe"));
+  }
+  SECTION("nothing embedded") {
+    auto rep = problems_of(replace(g, "stick_up_m = 1.0", "stick_up_m = 12.0"));
+    CHECK(has_problem(rep, "pile.stick_up_m", "nothing would be embedded"));
+  }
+  SECTION("choice not in the vocabulary") {
+    auto rep = problems_of(replace(g, "condition = \"rotational_spring\"", "condition = \"pinned\""));
+    CHECK(has_problem(rep, "head.condition", "must be one of"));
+  }
+  SECTION("integer out of range") {
+    auto rep = problems_of(replace(g, "elements = 40", "elements = 0"));
+    CHECK(has_problem(rep, "pile.elements", "integer in [1, 100000]"));
+  }
+  SECTION("non-finite number") {
+    auto rep = problems_of(replace(g, "max_head_shear_N = 1.0e5", "max_head_shear_N = inf"));
+    CHECK(has_problem(rep, "loading.max_head_shear_N", "must be finite"));
+  }
+  SECTION("fixed head with a moment") {
+    auto rep = problems_of(replace(replace(g, "condition = \"rotational_spring\"", "condition = \"fixed\""),
+                                   "rotational_stiffness_Nm_rad = 1.0e7\n", ""));
+    CHECK(has_problem(rep, "loading.moment_arm_m", "fixed head"));
+  }
+  SECTION("table not increasing") {
+    auto rep = problems_of(replace(g, "model = \"api_sand\"\nfriction_angle_deg = 35.0\nunit_weight_N_m3 = 18.0e3",
+                                   "model = \"table\"\ny_m = [0.0, 0.02, 0.01]\np_N_m = [0.0, 1e3, 2e3]"));
+    CHECK(has_problem(rep, "soil.layers[0].y_m", "strictly increasing"));
+  }
+  SECTION("all problems of a file are reported together") {
+    std::string bad = replace(replace(replace(g, "length_m = 4.0", "length_m = -4.0"),
+                                      "friction_angle_deg = 35.0", "friction_angle_deg = 95"),
+                              "elements = 40", "elements = 40\nwhat = 1");
+    auto rep = problems_of(bad);
+    CHECK(rep.problems().size() >= 3);
+    CHECK(has_problem(rep, "pile.sections[0].length_m", "must be > 0"));
+    CHECK(has_problem(rep, "soil.layers[0].friction_angle_deg", "open interval"));
+    CHECK(has_problem(rep, "pile.what", "unknown key"));
+    // The message names the file, line, key, value and rule.
+    std::string text = rep.str();
+    CHECK(text.find("bad.toml:12: key 'pile.sections[0].length_m' = -4.0: must be > 0") !=
+          std::string::npos);
+  }
+}
+
+TEST_CASE("unreadable inputs get a clear message, never a crash", "[io][case][validation]") {
+  fs::path dir = fs::temp_directory_path() / "dembeam_test_case_loader";
+  fs::create_directories(dir);
+  auto rule_of = [](const fs::path& f) {
+    CaseLoad r = load_case_file(f);
+    REQUIRE_FALSE(r.report.ok());
+    REQUIRE(r.report.problems().size() == 1);
+    CHECK(r.report.problems()[0].file == f.string());
+    return r.report.problems()[0].rule;
+  };
+  CHECK(rule_of(dir / "does_not_exist.toml") == "no such file");
+  CHECK(rule_of(dir).find("is a directory") != std::string::npos);
+  { std::ofstream(dir / "empty.toml") << "  \n"; }
+  CHECK(rule_of(dir / "empty.toml").find("empty") != std::string::npos);
+  {
+    std::ofstream f(dir / "junk.toml", std::ios::binary);
+    for (int i = 0; i < 256; ++i) f.put(static_cast<char>(i));
+  }
+  CHECK(rule_of(dir / "junk.toml").find("not text") != std::string::npos);
+  { std::ofstream(dir / "syntax.toml") << "[case]\nname = \"x\nquestion = 3\n"; }
+  CaseLoad r = load_case_file(dir / "syntax.toml");
+  REQUIRE(r.report.problems().size() == 1);
+  CHECK(r.report.problems()[0].rule.find("TOML syntax error") != std::string::npos);
+  CHECK(r.report.problems()[0].line == 2);
+  fs::remove_all(dir);
+}
