@@ -1,0 +1,127 @@
+// The dembeam program as a user meets it: exit codes, messages, and what is (not) written.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+/// Run the dembeam executable with `args` (shell syntax), capturing output and exit code.
+Run dembeam(const std::string& args) {
+  std::string cmd = std::string("'") + DEMBEAM_EXE + "' " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  int st = ::pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+const fs::path kSrc = DEMBEAM_SOURCE_DIR;
+const fs::path kGood = kSrc / "cases" / "seed_pile_126" / "case.toml";
+
+}  // namespace
+
+TEST_CASE("--version names the git revision and the libraries", "[cli]") {
+  Run r = dembeam("--version");
+  CHECK(r.code == 0);
+  CHECK(r.out.find("dembeam ") != std::string::npos);
+  CHECK(r.out.find("git ") != std::string::npos);
+  CHECK(r.out.find("SUNDIALS  6.4") != std::string::npos);
+  CHECK(r.out.find("Eigen     3.4") != std::string::npos);
+}
+
+TEST_CASE("usage errors exit with code 2", "[cli]") {
+  CHECK(dembeam("").code == 2);
+  CHECK(dembeam("frobnicate").code == 2);
+  CHECK(dembeam("run").code == 2);
+  CHECK(dembeam("run --help").code == 0);
+  CHECK(dembeam("check --help").code == 0);
+}
+
+TEST_CASE("check prints a resolved case that checks again to itself", "[cli]") {
+  fs::path d = scratch("check");
+  Run r = dembeam("check '" + kGood.string() + "'");
+  REQUIRE(r.code == 0);
+  { std::ofstream(d / "resolved.toml") << r.out; }
+  Run again = dembeam("check '" + (d / "resolved.toml").string() + "'");
+  CHECK(again.code == 0);
+  CHECK(again.out == r.out);
+  fs::remove_all(d);
+}
+
+TEST_CASE("bad input: one clear message per problem, exit 2, no output folder", "[cli]") {
+  fs::path d = scratch("bad");
+  {
+    std::ofstream f(d / "bad.toml");
+    f << slurp(kGood) << "\n[extra]\nfoo = 1\n";
+  }
+  std::string text = slurp(d / "bad.toml");
+  text.replace(text.find("diameter_m = 0.25"), 17, "diameter_m = -0.25");
+  { std::ofstream(d / "bad.toml") << text; }
+  fs::path out = d / "out";
+  Run r = dembeam("run '" + (d / "bad.toml").string() + "' -o '" + out.string() + "' -q");
+  CHECK(r.code == 2);
+  CHECK(r.out.find("2 problems") != std::string::npos);
+  CHECK(r.out.find("key 'pile.sections[0].diameter_m' = -0.25: must be > 0") != std::string::npos);
+  CHECK(r.out.find("key 'extra'") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  for (const char* what : {"missing.toml", "."}) {
+    Run m = dembeam(std::string("run '") + (d / what).string() + "' -o '" + out.string() + "'");
+    CHECK(m.code == 2);
+    CHECK_FALSE(fs::exists(out));
+  }
+  fs::remove_all(d);
+}
+
+TEST_CASE("run writes the resolved case, summary, tables and log", "[cli]") {
+  fs::path d = scratch("run");
+  fs::path out = d / "out";
+  Run r = dembeam("run '" + kGood.string() + "' -o '" + out.string() + "' -q --no-plots");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  for (const char* f : {"resolved_case.toml", "summary.json", "run.log", "profiles.csv", "head.csv"})
+    CHECK(fs::exists(out / f));
+  std::string summary = slurp(out / "summary.json");
+  CHECK(summary.find("\"status\": \"complete\"") != std::string::npos);
+  CHECK(slurp(out / "head.csv").find("_N") != std::string::npos);  // units in column names
+  // The same case again into the same folder is fine; a different case is refused (exit 3).
+  CHECK(dembeam("run '" + kGood.string() + "' -o '" + out.string() + "' -q --no-plots").code == 0);
+  fs::path other = kSrc / "cases" / "seed_pile_532" / "case.toml";
+  Run clash = dembeam("run '" + other.string() + "' -o '" + out.string() + "' -q --no-plots");
+  CHECK(clash.code == 3);
+  CHECK(clash.out.find("different run") != std::string::npos);
+  // An output path below a regular file cannot be created: exit 3 with the path named.
+  { std::ofstream(d / "afile") << "x"; }
+  Run bad_dir = dembeam("run '" + kGood.string() + "' -o '" + (d / "afile" / "sub").string() + "' -q");
+  CHECK(bad_dir.code == 3);
+  CHECK(bad_dir.out.find("afile") != std::string::npos);
+  fs::remove_all(d);
+}
