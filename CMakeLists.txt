@@ -15,6 +15,7 @@ option(DEMBEAM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEMBEAM_BUILD_BENCH "Build benchmarks (Google Benchmark)" ON)
 option(DEMBEAM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(DEMBEAM_TSAN "Build with ThreadSanitizer" OFF)
+option(DEMBEAM_FUZZ "Build libFuzzer targets (clang)" OFF)
 option(DEMBEAM_NATIVE "Optimise for the build machine (-march=native)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -40,6 +41,10 @@ if(DEMBEAM_BUILD_TESTS)
   enable_testing()
   include(Catch)
   add_subdirectory(tests)
+endif()
+
+if(DEMBEAM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(DEMBEAM_BUILD_BENCH)

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Fuzz one target with libFuzzer for a given time.
+# Usage: scripts/fuzz.sh TARGET [SECONDS=600]    TARGET: case_loader (checkpoint: see tests/fuzz)
+# Builds build-fuzz with clang (ASan + UBSan + libFuzzer), runs from the seed corpus in
+# tests/fuzz/corpus/TARGET (new inputs go to build-fuzz/corpus/TARGET), and prints a one-line
+# summary: executions, time, crashes. Crash inputs land in build-fuzz/crashes/TARGET/.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+target="${1:?usage: scripts/fuzz.sh TARGET [SECONDS]}"
+secs="${2:-600}"
+"$here/scripts/install_deps.sh" --with-fuzz
+dir="$here/build-fuzz"
+CC=clang CXX=clang++ cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DDEMBEAM_FUZZ=ON -DDEMBEAM_SANITIZE=ON -DDEMBEAM_BUILD_TESTS=OFF -DDEMBEAM_BUILD_BENCH=OFF \
+  > "$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
+cmake --build "$dir" -j"$(nproc)" --target "fuzz_$target"
+mkdir -p "$dir/corpus/$target" "$dir/crashes/$target"
+log="$dir/fuzz_$target.log"
+set +e
+"$dir/tests/fuzz/fuzz_$target" -max_total_time="$secs" -timeout=10 -rss_limit_mb=4096 \
+  -artifact_prefix="$dir/crashes/$target/" -print_final_stats=1 \
+  "$dir/corpus/$target" "$here/tests/fuzz/corpus/$target" > "$log" 2>&1
+rc=$?
+set -e
+execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+crashes=$(ls "$dir/crashes/$target" | wc -l)
+echo "fuzz $target: ${secs} s, executions=${execs}, crashes=${crashes}, exit=${rc} (log: $log)"
+[ "$rc" -eq 0 ] && [ "$crashes" -eq 0 ]
