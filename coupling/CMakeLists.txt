@@ -3,4 +3,4 @@
 add_library(dembeam_coupling STATIC
   case_loader.cpp
 )
-target_link_libraries(dembeam_coupling PUBLIC dembeam_core dembeam_options)
+target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_core dembeam_options)
