@@ -5,9 +5,11 @@
 #include "app/commands.hpp"
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "core/interrupt.hpp"
 
 int main(int argc, char** argv) {
   using namespace dembeam;
+  install_interrupt_handlers();
   CLI::App root{"dembeam: laterally loaded piles in gravel — DEM pile-segment cells coupled to a "
                 "finite-element pile"};
   root.require_subcommand(1);

@@ -6,5 +6,6 @@ add_library(dembeam_core STATIC
   output_dir.cpp
   progress.cpp
   toml_reader.cpp
+  interrupt.cpp
 )
 target_link_libraries(dembeam_core PUBLIC dembeam_options tomlplusplus::tomlplusplus)
