@@ -1,0 +1,96 @@
+// Newton solver for the static pile equations R(u) = 0: SUNDIALS KINSOL (6.4.1) with line
+// search, the Jacobian as a SUNMatrix_Sparse in CSC with a pattern fixed at construction, and
+// SUNLinSol_KLU (recipe and pitfalls: ../shared/STYLE.md §4). A dense Eigen LU Newton with the
+// same acceptance rules is kept as a second backend, used only as the benchmark baseline.
+// Expected numerical failure is returned as data (NewtonReport), never thrown.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+#include <sundials/sundials_types.h>
+
+#include "core/status.hpp"
+
+namespace dembeam::beam {
+
+/// CSC sparse matrix with SUNDIALS' index type (int64 on Debian); its pattern is fixed.
+using SparseJacobian = Eigen::SparseMatrix<double, Eigen::ColMajor, sunindextype>;
+
+/// A square nonlinear system with a fixed-pattern sparse Jacobian.
+class NonlinearSystem {
+ public:
+  virtual ~NonlinearSystem() = default;
+  /// Number of unknowns.
+  virtual int size() const = 0;
+  /// The compressed Jacobian pattern. Its values are scratch space for jacobian().
+  virtual SparseJacobian& jacobian_pattern() = 0;
+  /// r = R(u). kRecoverable: u outside the model's domain (the solver backs off / fails softly).
+  virtual Status residual(const double* u, double* r) = 0;
+  /// Every value of dR/du at u in the CSC order of jacobian_pattern() (explicit zeros kept).
+  virtual Status jacobian(const double* u, double* values) = 0;
+};
+
+/// Controls of one Newton solve.
+struct NewtonOptions {
+  double residual_tolerance = 1e-10;  ///< on max_i |f_scale_i R_i|
+  double step_tolerance = 1e-14;      ///< on max_i |u_scale_i Δu_i|
+  int max_iterations = 50;
+  bool line_search = true;            ///< KIN_LINESEARCH, else KIN_NONE (full Newton)
+  double max_newton_step = 0.0;       ///< scaled L2 cap of one step; 0 = 1e3 sqrt(n)
+};
+
+/// Outcome of one Newton solve.
+struct NewtonReport {
+  bool converged = false;
+  Status status = Status::kOk;     ///< kRecoverable: did not converge; kFatal: callback fatal
+  int flag = 0;                    ///< KINSOL return flag (dense backend: 0 ok, -1 failed)
+  std::string flag_name;           ///< KINGetReturnFlagName(flag) or a dense-backend label
+  std::string message;             ///< last KINSOL error message or why it stopped
+  long iterations = 0;             ///< nonlinear iterations
+  long residual_evals = 0;
+  long jacobian_evals = 0;
+  long backtracks = 0;             ///< line-search step reductions
+  long factorizations = 0;         ///< linear-solver setups (KLU factor/refactor or LU)
+  double residual_initial = 0.0;   ///< max-norm of f_scale R at the initial guess
+  double residual_final = 0.0;     ///< max-norm of f_scale R at the returned u
+  double wall_s = 0.0;
+};
+
+/// Newton solver bound to one NonlinearSystem (which must outlive it). Owns every SUNDIALS
+/// handle (context, vectors, sparse matrix, KLU solver, KINSOL memory) for its lifetime.
+class StaticSolver {
+ public:
+  enum class Backend { kKinsolKlu, kDenseEigenLu };
+  explicit StaticSolver(NonlinearSystem& system, Backend backend = Backend::kKinsolKlu);
+  ~StaticSolver();
+  StaticSolver(const StaticSolver&) = delete;
+  StaticSolver& operator=(const StaticSolver&) = delete;
+
+  /// Solve R(u) = 0 from the initial guess u (overwritten with the last iterate). u_scale and
+  /// f_scale must be strictly positive (typical 1/|u_i| and 1/|R_i|). On return the system's
+  /// last residual evaluation is at the returned u.
+  NewtonReport solve(Eigen::VectorXd& u, const Eigen::VectorXd& u_scale,
+                     const Eigen::VectorXd& f_scale, const NewtonOptions& options);
+
+  Backend backend() const { return backend_; }
+
+ private:
+  NewtonReport solve_kinsol(Eigen::VectorXd& u, const Eigen::VectorXd& u_scale,
+                            const Eigen::VectorXd& f_scale, const NewtonOptions& options);
+  NewtonReport solve_dense(Eigen::VectorXd& u, const Eigen::VectorXd& u_scale,
+                           const Eigen::VectorXd& f_scale, const NewtonOptions& options);
+  /// Max-norm of f_scale R(u) at u (re-evaluates; leaves the system's trial state at u).
+  Status scaled_residual_norm(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale,
+                              double* norm, Eigen::VectorXd* r);
+  /// Round-off floor of the scaled residual at u: 64 eps max_i f_i Σ_j |J_ij u_j|.
+  double roundoff_floor(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale);
+
+  struct Kinsol;  // RAII SUNDIALS handles
+  NonlinearSystem& system_;
+  Backend backend_;
+  std::unique_ptr<Kinsol> kin_;
+};
+
+}  // namespace dembeam::beam

@@ -1,0 +1,11 @@
+# test_beam: the finite-element pile (beam/): closed forms, equilibrium, Jacobian, stepping.
+set(_beam_test_sources
+  test_hetenyi.cpp
+  test_equilibrium_jacobian.cpp
+)
+set(_beam_test_libs dembeam_beam)
+if(TARGET dembeam_beam_py)
+  list(APPEND _beam_test_sources test_api_sand_pile.cpp)
+  list(APPEND _beam_test_libs dembeam_beam_py)
+endif()
+dembeam_add_test(test_beam SOURCES ${_beam_test_sources} LIBS ${_beam_test_libs})
