@@ -1,8 +1,9 @@
 # libFuzzer targets (clang only): configure with -DDEMBEAM_FUZZ=ON and CXX=clang++.
 # scripts/fuzz.sh builds and runs them.
-foreach(t case_loader)
+foreach(t case_loader checkpoint)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
 target_link_libraries(fuzz_case_loader PRIVATE dembeam_coupling dembeam_options)
+target_link_libraries(fuzz_checkpoint PRIVATE dembeam_dem dembeam_options)
