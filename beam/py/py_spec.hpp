@@ -19,6 +19,9 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 struct LinearPy {
   double modulus_N_m2 = 0.0;           ///< E_s at the ground surface [N/m^2]
   double modulus_gradient_N_m3 = 0.0;  ///< dE_s/dz [N/m^3]
+  /// Effective unit weight [N/m^3]; used only for the overburden σ'v of deeper layers (added by
+  /// the p–y library).
+  double unit_weight_N_m3 = 0.0;
 };
 
 /// API RP 2A-WSD (2000) sand: p = A p_u tanh(k z y / (A p_u)), C1–C3 from the closed-form
@@ -46,6 +49,9 @@ struct MatlockClayPy {
   double eps50 = 0.02;                   ///< strain at half the peak deviator stress [-]
   double J = 0.5;                        ///< Matlock's J (0.25 stiff – 0.5 soft)
   bool cyclic = false;
+  /// Below y = small_y_linear_y50 · y50 the cube-root curve (infinite tangent at 0) is replaced
+  /// by its secant; that secant is also the unloading stiffness [-] (added by the p–y library).
+  double small_y_linear_y50 = 0.01;
 };
 
 /// User table: p(y) for y >= 0 given by points, monotone (PCHIP) interpolation, p(-y) = -p(y),
@@ -53,6 +59,9 @@ struct MatlockClayPy {
 struct TablePy {
   std::vector<double> y_m;
   std::vector<double> p_N_m;
+  /// Effective unit weight [N/m^3]; used only for the overburden σ'v of deeper layers (added by
+  /// the p–y library).
+  double unit_weight_N_m3 = 0.0;
 };
 
 /// Fitted gravel equations of the seed (Sun & Niringiyimana, Eq 3–8, 5b), read as in
