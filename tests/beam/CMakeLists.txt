@@ -2,6 +2,8 @@
 set(_beam_test_sources
   test_hetenyi.cpp
   test_equilibrium_jacobian.cpp
+  test_closed_forms.cpp
+  test_stepping.cpp
 )
 set(_beam_test_libs dembeam_beam)
 if(TARGET dembeam_beam_py)
