@@ -33,8 +33,8 @@ double gravel_base_grain_mm(GravelPy::Gradation g);
 
 /// Amplification coefficients β (for K) and μ (for p_u) [-].
 struct GravelBetaMu {
-  double beta = 1.0;
-  double mu = 1.0;
+  double beta = 1.0;  ///< multiplies K (initial slope) [-]
+  double mu = 1.0;    ///< multiplies p_u [-]
 };
 
 /// Eq 3 (dense branch) at mean grain size d [mm], unclamped.
@@ -52,11 +52,15 @@ GravelBetaMu gravel_beta_mu(const GravelPy& spec);
 /// K [kN/m^3]: K_kN_m3 when given, else max(K_anchor + 1500 (n_ref − n_dem), 0) (A2, A6).
 double gravel_K_kN_m3(const GravelPy& spec);
 
-/// C1–C3 [-] used by Eqs 6–8: given values, else the table at n_dem (A7), clamped at ≥ 0;
-/// warns when n_dem lies outside the range covered by the table.
+/// The C coefficients of Eqs 6–8 [-].
 struct GravelC {
-  double C1 = 0.0, C2 = 0.0, C3 = 0.0;
+  double C1 = 0.0;  ///< Eq 6 (homogeneous)
+  double C2 = 0.0;  ///< Eq 7 (inhomogeneous, H < 4 m)
+  double C3 = 0.0;  ///< Eq 8 (inhomogeneous, H ≥ 4 m)
 };
+
+/// C1–C3 used by Eqs 6–8: given values, else the table at n_dem (A7), clamped at ≥ 0;
+/// warns when n_dem lies outside the range covered by the table.
 GravelC gravel_C(const GravelPy& spec);
 
 /// Gravel curve at one depth; everything needed by backbone(), plus the intermediate values

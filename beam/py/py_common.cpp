@@ -8,13 +8,21 @@
 
 namespace dembeam::beam::py {
 
+namespace {
+std::mutex g_mutex;
+std::map<std::string, int> g_counts;
+}  // namespace
+
+void reset_warning_limits() {
+  std::lock_guard<std::mutex> lock(g_mutex);
+  g_counts.clear();
+}
+
 void warn_limited(const char* key, const std::string& message, int limit) {
-  static std::mutex mutex;
-  static std::map<std::string, int> counts;
   int n = 0;
   {
-    std::lock_guard<std::mutex> lock(mutex);
-    n = ++counts[key];
+    std::lock_guard<std::mutex> lock(g_mutex);
+    n = ++g_counts[key];
   }
   if (n < limit) {
     DB_WARN("p-y: " << message);

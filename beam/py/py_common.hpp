@@ -34,4 +34,7 @@ PyPoint odd_extension(double y, F&& f) {
 /// printed with the last one). Thread-safe. Keys are short identifiers ("gravel.s_range").
 void warn_limited(const char* key, const std::string& message, int limit = 3);
 
+/// Reset the per-key counts of warn_limited (tests; a new analysis in the same process).
+void reset_warning_limits();
+
 }  // namespace dembeam::beam::py

@@ -25,9 +25,12 @@ namespace dembeam::beam::py {
 /// Empirical coefficients of Reese et al. (1974) Figs. 7–8 at nondimensional depth z/D:
 /// A (p_u = A p_s) and B (p_m = B p_s), static or cyclic.
 struct ReeseCoefficients {
-  double A = 0.88;
-  double B = 0.5;
+  double A = 0.88;  ///< Ā_s or Ā_c: p_u = A p_s [-]
+  double B = 0.5;   ///< B̄_s or B̄_c: p_m = B p_s [-]
 };
+
+/// Ā and B̄ at z/D (static or cyclic), interpolated linearly in the tabulation of
+/// reese_sand.cpp (constant beyond z/D = 5).
 ReeseCoefficients reese_coefficients(double z_over_D, bool cyclic);
 
 /// Reese sand curve at one depth.

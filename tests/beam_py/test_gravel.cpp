@@ -3,7 +3,10 @@
 // sections A, B, D). Tolerances: half a unit of the printed last digit.
 #include <catch2/catch.hpp>
 
+#include <string>
 #include <vector>
+
+#include "core/log.hpp"
 
 #include "beam/py/gravel_fitted.hpp"
 #include "test_util.hpp"
@@ -215,4 +218,36 @@ TEST_CASE("gravel: guards (clamps, zero p_u, odd symmetry)", "[py][gravel]") {
     CHECK(backbone(s, -y).p == -backbone(s, y).p);
     CHECK(backbone(s, -y).dp_dy == backbone(s, y).dp_dy);
   }
+}
+
+TEST_CASE("gravel: guard warnings (s outside 1-7, Eq 4 with s < 1.3, n outside the C table)",
+          "[py][gravel]") {
+  std::vector<std::string> msgs;
+  dembeam::log::set_sink([&msgs](dembeam::log::Level, const std::string& m) { msgs.push_back(m); });
+  reset_warning_limits();
+  auto has = [&msgs](const char* text) {
+    for (const auto& m : msgs)
+      if (m.find(text) != std::string::npos) return true;
+    return false;
+  };
+  at(soil_532(), 2.0, 0.25);  // base soil: no warning
+  CHECK(msgs.empty());
+  at(chiou(), 2.0, 5.0);  // s = 8.2
+  CHECK(has("outside the simulated 1-7 range"));
+  CHECK_FALSE(has("Eq 4 used"));
+  GravelPy g = soil_532();
+  g.d_min_mm = 10.0;
+  g.d_max_mm = 35.0;  // s = 1.22, loose branch (n = 0.40)
+  at(g, 2.0, 0.25);
+  CHECK(has("Eq 4 used with s"));
+  g.porosity_dem = 0.36;  // below the C table (0.386-0.40)
+  at(g, 2.0, 0.25);
+  CHECK(has("outside the C table"));
+  // rate limit: at most 3 lines per key
+  msgs.clear();
+  reset_warning_limits();
+  for (int i = 0; i < 10; ++i) at(chiou(), 1.0 + i, 5.0);
+  CHECK(msgs.size() == 3);
+  dembeam::log::set_sink([](dembeam::log::Level, const std::string&) {});  // quiet for the rest
+  reset_warning_limits();
 }

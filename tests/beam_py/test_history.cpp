@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "beam/py/api_sand.hpp"
+#include "beam/py/factory.hpp"
 #include "beam/py/py_spring.hpp"
 
 using namespace dembeam::beam::py;
@@ -126,4 +127,44 @@ TEST_CASE("PySpring: linear spring stays linear elastic through cycles", "[py][h
   CHECK(std::abs(w) <= 1e-12 * 5e6 * 1e-4);
   CHECK(s.committed_history().p == 0.0);
   CHECK(std::isinf(s.ultimate_resistance()));
+}
+
+TEST_CASE("PySpring: every nonlinear model dissipates energy in a cycle", "[py][history]") {
+  SoilProfile p;
+  MatlockClayPy m;
+  m.undrained_strength_Pa = 20e3;
+  m.unit_weight_N_m3 = 7e3;
+  ReeseSandPy r;
+  r.friction_angle_deg = 34;
+  r.unit_weight_N_m3 = 10e3;
+  TablePy t;
+  t.y_m = {0.0, 0.002, 0.01, 0.05};
+  t.p_N_m = {0.0, 1e4, 2e4, 2.2e4};
+  GravelPy g;
+  g.gradation = GravelPy::Gradation::kInhomogeneous;
+  g.d_min_mm = 5;
+  g.d_max_mm = 32;
+  g.porosity_real = 0.40;
+  g.unit_weight_N_m3 = 15.3e3;
+  ApiSandPy a;
+  a.friction_angle_deg = 38;
+  a.unit_weight_N_m3 = 10e3;
+  a.cyclic = true;
+  p.layers = {{0, 2, 1.0, m}, {2, 4, 1.0, r}, {4, 6, 1.0, t}, {6, 8, 1.0, g}, {8, 10, 1.0, a}};
+  for (double z : {1.0, 3.0, 5.0, 7.0, 9.0}) {
+    auto base = make_spring(p, z, 0.61);
+    PySpring& s = static_cast<PySpring&>(*base);
+    const double yr = s.reference_displacement();
+    INFO(s.name() << " at z = " << z);
+    REQUIRE(yr > 0.0);
+    drive(s, ramp(0.0, 4.0 * yr, 80), nullptr);
+    const double w_cycle = drive(s, ramp(4.0 * yr, -4.0 * yr, 160), nullptr) +
+                           drive(s, ramp(-4.0 * yr, 4.0 * yr, 160), nullptr);
+    CHECK(w_cycle > 0.0);
+    // unloading stiffness = the largest backbone tangent (initial tangent, Matlock secant)
+    SoilResponse u;
+    REQUIRE(s.trial(4.0 * yr * (1 - 1e-3), &u) == Status::kOk);
+    CHECK(u.dp_dy == s.curve().unloading_stiffness);
+    if (s.name() != "table") CHECK(u.dp_dy == Approx(s.initial_stiffness()).epsilon(1e-15));
+  }
 }
