@@ -11,11 +11,14 @@
 namespace dembeam::beam::py {
 namespace {
 
-// Tabulation of the coefficient curves of Reese, Cox & Koop (1974) Fig. 7 (A_s, A_c) and Fig. 8
-// (B_s, B_c), as reproduced in the LPILE technical manual and Reese & Van Impe (2011): read off
-// those published curves by eye at z/D = 0, 0.5, ..., 5 (reading accuracy about ±0.05; no
-// digitised source was available offline). Beyond z/D = 5 the curves are constant (A = 0.88,
-// B = 0.5 static / 0.55 cyclic). Linear interpolation between the points.
+// Tabulation of the coefficient curves of Reese, Cox & Koop (1974) Fig. 7 (Ā_s, Ā_c) and Fig. 8
+// (B̄_s, B̄_c), as reproduced in the LPILE technical manual and Reese & Van Impe (2011). No copy
+// of those figures (nor a digitisation) was available offline: the values below are the
+// curves' shape as recalled from the published figures (end values Ā_s ≈ 2.85 → 0.88,
+// Ā_c ≈ 0.88, B̄_s ≈ 2.15 → 0.50, B̄_c ≈ 1.25 → 0.55, constant beyond z/D = 5), accurate to
+// perhaps ±0.1. Verify against a digitisation of Figs. 7–8 before quantitative use. Linear
+// interpolation between z/D = 0, 0.5, ..., 5. Near the surface the cyclic B̄_c exceeds Ā_c,
+// so p_m is capped at p_u there (see reese_sand_curve).
 constexpr std::array<double, 11> kZD = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0};
 constexpr std::array<double, 11> kAs = {2.85, 2.40, 2.00, 1.68, 1.42, 1.22, 1.08, 0.98, 0.92, 0.89, 0.88};
 constexpr std::array<double, 11> kAc = {0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88};
