@@ -4,3 +4,11 @@ add_library(dembeam_coupling STATIC
   case_loader.cpp
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_core dembeam_options)
+# The hybrid (issue 6): lateral cells, DemSoilReaction, Schemes A/B, interpolation, hybrid job.
+target_sources(dembeam_coupling PRIVATE
+  stand_in_cell.cpp
+  curve_interpolation.cpp
+  dem_soil_reaction.cpp
+  scheme_a.cpp
+)
+target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem OpenMP::OpenMP_CXX)

@@ -1,0 +1,199 @@
+#include "coupling/scheme_a.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "beam/py/factory.hpp"
+#include "core/check.hpp"
+
+namespace dembeam::coupling {
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+double CurveGrid::point(int k) const {
+  double y = 0.0, s = first_step_D;
+  for (int j = 0; j < k; ++j) y += std::min(s, max_step_D), s *= growth;
+  return y;
+}
+
+CellCurveCache::CellCurveCache(std::unique_ptr<LateralCell> cell, CurveGrid grid)
+    : cell_(std::move(cell)), grid_(grid) {
+  DB_CHECK(cell_ != nullptr, "cache without a cell");
+  DB_CHECK(grid_.first_step_D > 0 && grid_.growth >= 1 && grid_.max_step_D > 0 && grid_.limit_D > 0,
+           "bad curve grid");
+}
+
+Status CellCurveCache::extend_to(double y_m) {
+  const double D = cell_->diameter_m();
+  if (y_m <= known_y()) return Status::kOk;
+  if (y_m > grid_.limit_D * D * (1.0 + 1e-12)) return Status::kRecoverable;
+  const auto t0 = std::chrono::steady_clock::now();
+  Status st = Status::kOk;
+  while (known_y() < y_m) {
+    const double next = grid_.point(static_cast<int>(y_.size())) * D;
+    if (next > grid_.limit_D * D * (1.0 + 1e-12) && known_y() >= grid_.limit_D * D * (1 - 1e-12)) {
+      st = Status::kRecoverable;
+      break;
+    }
+    const CellResponse r = cell_->move_to(std::min(next, grid_.limit_D * D));
+    ++moves_;
+    if (!r.ok()) {
+      st = r.status;
+      break;
+    }
+    y_.push_back(r.y_m);
+    p_.push_back(r.p_N_m);
+  }
+  wall_s_ += seconds_since(t0);
+  const Normalisation n = norm();
+  std::vector<double> xh(y_.size()), fh(p_.size());
+  for (std::size_t i = 0; i < y_.size(); ++i) xh[i] = n.y_hat(y_[i]), fh[i] = n.p_hat(p_[i]);
+  if (y_.size() >= 2) curve_ = MonotoneCurve(std::move(xh), std::move(fh));
+  return st;
+}
+
+Status CellCurveCache::ensure(double y_m, bool is_request) {
+  if (is_request) note_request(y_m);
+  const double D = cell_->diameter_m();
+  if (y_m > grid_.limit_D * D * (1.0 + 1e-12)) return Status::kRecoverable;
+  int k = 0;
+  while (grid_.point(k) * D < y_m) ++k;
+  const double target = std::min(grid_.point(k + 1) * D, grid_.limit_D * D);
+  if (target <= known_y()) return Status::kOk;
+  return extend_to(target);
+}
+
+CurveSet::CurveSet(std::vector<std::unique_ptr<LateralCell>> cells, CurveGrid grid) {
+  DB_CHECK(!cells.empty(), "a curve set needs at least one cell");
+  for (auto& c : cells) {
+    DB_CHECK(depths_.empty() || c->depth_m() > depths_.back(), "cell depths must increase");
+    depths_.push_back(c->depth_m());
+    caches_.push_back(std::make_unique<CellCurveCache>(std::move(c), grid));
+  }
+  // First grid point of every cell: the curves are defined from the start.
+  std::vector<double> first(caches_.size());
+  for (std::size_t c = 0; c < caches_.size(); ++c) first[c] = grid.point(1) * caches_[c]->cell().diameter_m();
+  extend_all(first, 0);
+}
+
+Status CurveSet::evaluate(double z_m, const Normalisation& st, double y_m, CurvePoint* out) {
+  const DepthWeight w = depth_weight(depths_, z_m);
+  const double yh = st.y_hat(std::abs(y_m));
+  double f = 0.0, df = 0.0;
+  for (int k = 0; k < (w.a == w.b ? 1 : 2); ++k) {
+    const int c = k == 0 ? w.a : w.b;
+    const double wt = w.a == w.b ? 1.0 : (k == 0 ? 1.0 - w.t : w.t);
+    CellCurveCache& cc = *caches_[c];
+    const double y_cell = yh * cc.cell().diameter_m();
+    {
+      std::lock_guard<std::mutex> lock(cc.mutex());
+      const Status s = cc.ensure(y_cell);
+      if (s != Status::kOk) return s;
+    }
+    const CurvePoint cp = cc.normalised().eval(yh);
+    f += wt * cp.f, df += wt * cp.df;
+  }
+  const double sgn = y_m < 0.0 ? -1.0 : 1.0;
+  out->f = sgn * st.p(f);
+  out->df = st.sigma_v_Pa * df;  // d(σ D p̂(y/D))/dy = σ dp̂/dŷ
+  return Status::kOk;
+}
+
+Status CurveSet::extend_all(const std::vector<double>& targets, int threads) {
+  DB_CHECK(targets.size() == caches_.size(), "one target per cell");
+  const int n = cells();
+  std::vector<Status> st(n, Status::kOk);
+  const int nt = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(nt)
+  for (int c = 0; c < n; ++c) {
+    std::lock_guard<std::mutex> lock(caches_[c]->mutex());
+    const double lim = targets[c];
+    if (lim > caches_[c]->known_y()) {
+      st[c] = caches_[c]->ensure(lim, false);
+    }
+  }
+  for (Status s : st)
+    if (s != Status::kOk) return s;
+  return Status::kOk;
+}
+
+long CurveSet::total_moves() const {
+  long m = 0;
+  for (const auto& c : caches_) m += c->moves();
+  return m;
+}
+
+CachedCurveSpring::CachedCurveSpring(std::shared_ptr<CurveSet> set, double z_m, Normalisation station)
+    : set_(std::move(set)), z_(z_m), norm_(station) {}
+
+Status CachedCurveSpring::trial(double y, beam::SoilResponse* out) {
+  if (!std::isfinite(y)) return Status::kRecoverable;
+  CurvePoint cp;
+  const Status s = set_->evaluate(z_, norm_, y, &cp);
+  if (s != Status::kOk) return s;
+  *out = {cp.f, cp.df};
+  return Status::kOk;
+}
+
+double CachedCurveSpring::initial_stiffness() const {
+  CurvePoint cp;
+  set_->evaluate(z_, norm_, 0.0, &cp);
+  return cp.df;
+}
+
+std::unique_ptr<beam::SoilReaction> CachedCurveSpring::fresh_copy() const {
+  return std::make_unique<CachedCurveSpring>(set_, z_, norm_);
+}
+
+double station_vertical_stress(const beam::py::SoilProfile& soil, double z_m) {
+  return std::max(beam::py::effective_vertical_stress(soil, z_m), 1.0);
+}
+
+SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<CurveSet> set,
+                           const SchemeAOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SchemeAResult out;
+  const long moves0 = set->total_moves();
+  double cells0 = 0.0;
+  for (int c = 0; c < set->cells(); ++c) cells0 += set->cache(c).cell_wall_s();
+  beam::SpringFactory factory = [&](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
+    if (beam::py::find_layer(spec.soil, z) < 0) return nullptr;
+    return std::make_unique<CachedCurveSpring>(set, z, Normalisation{station_vertical_stress(spec.soil, z), D});
+  };
+  beam::AnalysisOptions aopt = options.analysis;
+  std::vector<double> prev(set->cells(), 0.0);
+  for (int c = 0; c < set->cells(); ++c) prev[c] = set->cache(c).requested_y();
+  const auto user_cb = aopt.on_step;
+  aopt.on_step = [&](const beam::SolveReport& rep, int steps) {
+    if (user_cb) user_cb(rep, steps);
+    if (!options.prefetch || !rep.converged || rep.step >= steps) return;
+    // Ahead of the next step: extend each cell by the growth of its demand over this step.
+    std::vector<double> target(set->cells());
+    bool any = false;
+    for (int c = 0; c < set->cells(); ++c) {
+      const double r = set->cache(c).requested_y();
+      const double limit = options.grid.limit_D * set->cache(c).cell().diameter_m();
+      target[c] = std::min(r + std::max(r - prev[c], 0.0), limit);
+      prev[c] = r;
+      any = any || target[c] > set->cache(c).known_y();
+    }
+    if (any) {
+      ++out.prefetches;
+      set->extend_all(target, options.threads);
+    }
+  };
+  out.analysis = beam::run_pile_analysis(spec, factory, aopt);
+  out.cell_moves = set->total_moves() - moves0;
+  for (int c = 0; c < set->cells(); ++c) out.wall_cells_s += set->cache(c).cell_wall_s();
+  out.wall_cells_s -= cells0;
+  out.wall_total_s = seconds_since(t0);
+  return out;
+}
+
+}  // namespace dembeam::coupling

@@ -1,0 +1,152 @@
+// Scheme A (monotonic, cached cell curves) and DemSoilReaction with stand-in cells.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "coupling/dem_soil_reaction.hpp"
+#include "coupling/scheme_a.hpp"
+#include "hybrid_fixtures.hpp"
+
+using namespace dembeam;
+using namespace dembeam::coupling;
+using namespace dembeam::coupling::testing;
+
+namespace {
+/// Wraps a cell and records every target it was moved to.
+class RecordingCell final : public LateralCell {
+ public:
+  RecordingCell(std::unique_ptr<LateralCell> c, std::vector<double>* log) : c_(std::move(c)), log_(log) {}
+  CellResponse move_to(double y) override { log_->push_back(y); return c_->move_to(y); }
+  double y_m() const override { return c_->y_m(); }
+  double p_N_m() const override { return c_->p_N_m(); }
+  std::string checkpoint() const override { return c_->checkpoint(); }
+  void restore(const std::string& b) override { c_->restore(b); }
+  double depth_m() const override { return c_->depth_m(); }
+  double diameter_m() const override { return c_->diameter_m(); }
+  double vertical_stress_Pa() const override { return c_->vertical_stress_Pa(); }
+  double initial_stiffness_estimate() const override { return c_->initial_stiffness_estimate(); }
+  std::string name() const override { return c_->name(); }
+
+ private:
+  std::unique_ptr<LateralCell> c_;
+  std::vector<double>* log_;
+};
+
+double head(const beam::PileAnalysisResult& r) { return r.steps.back().head_deflection_m; }
+}  // namespace
+
+TEST_CASE("Scheme A with linear stand-in cells at every station equals the linear springs", "[hybrid][scheme_a]") {
+  // PCHIP is exact on linear data, and a cell at every station makes the depth interpolation
+  // the identity: the only difference left is the Newton tolerance (1e-10 scaled residual).
+  const auto spec = seed_pile(30, 4, 8e3, linear_soil(4e6, 15e3));
+  const auto ref = fitted_run(spec);
+  REQUIRE(ref.complete);
+  auto set = std::make_shared<CurveSet>(make_cells(spec.soil, station_depths(spec), StandInCell::Path::kElastic));
+  const SchemeAResult a = run_scheme_a(spec, set);
+  REQUIRE(a.analysis.complete);
+  CHECK(std::abs(head(a.analysis) - head(ref)) <= 1e-8 * std::abs(head(ref)));
+}
+
+TEST_CASE("Scheme A with fitted-equation stand-in cells gives the fitted-spring answer", "[hybrid][scheme_a]") {
+  const auto spec = seed_pile(30, 10, 8e3);
+  const auto ref = elastic_run(spec);
+  REQUIRE(ref.complete);
+  auto set = std::make_shared<CurveSet>(make_cells(spec.soil, station_depths(spec), StandInCell::Path::kElastic));
+  const SchemeAResult a = run_scheme_a(spec, set);
+  REQUIRE(a.analysis.complete);
+  // Derived tolerance: the largest error of the cached PCHIP curves against the exact backbone
+  // (sampled between points), relative to each cell's largest resistance, bounds the relative
+  // change of the springs, hence of the head deflection (to first order); the solver adds ~1e-10.
+  double delta = 0.0;
+  for (int c = 0; c < set->cells(); ++c) {
+    const auto& cc = set->cache(c);
+    const auto& cell = dynamic_cast<const StandInCell&>(cc.cell());
+    const Normalisation n = cc.norm();
+    const double p_max = cell.backbone(cc.known_y());
+    if (p_max <= 0.0) continue;  // no resistance above Eq 6's offset depth
+    for (std::size_t i = 1; i < cc.y_points().size(); ++i) {
+      const double y = 0.5 * (cc.y_points()[i - 1] + cc.y_points()[i]);
+      delta = std::max(delta, std::abs(n.p(cc.normalised().eval(n.y_hat(y)).f) - cell.backbone(y)) / p_max);
+    }
+  }
+  INFO("curve error " << delta);
+  CHECK(delta < 1e-2);  // the grid resolves the curves (sanity)
+  CHECK(std::abs(head(a.analysis) - head(ref)) <= (2.0 * delta + 1e-8) * std::abs(head(ref)));
+}
+
+TEST_CASE("Scheme A never re-runs a cell below its cached range", "[hybrid][scheme_a]") {
+  const auto spec = seed_pile(20, 8, 8e3);
+  const std::vector<double> depths{0.5, 1.5, 3.0};
+  std::vector<std::vector<double>> logs(depths.size());
+  std::vector<std::unique_ptr<LateralCell>> cells;
+  auto raw = make_cells(spec.soil, depths, StandInCell::Path::kElastic);
+  for (std::size_t c = 0; c < raw.size(); ++c) cells.push_back(std::make_unique<RecordingCell>(std::move(raw[c]), &logs[c]));
+  auto set = std::make_shared<CurveSet>(std::move(cells));
+  const SchemeAResult a = run_scheme_a(spec, set);
+  REQUIRE(a.analysis.complete);
+  long moves = 0;
+  for (std::size_t c = 0; c < logs.size(); ++c) {
+    REQUIRE(!logs[c].empty());
+    for (std::size_t i = 1; i < logs[c].size(); ++i) CHECK(logs[c][i] > logs[c][i - 1]);
+    CHECK(set->cache(static_cast<int>(c)).moves() == static_cast<long>(logs[c].size()));
+    moves += static_cast<long>(logs[c].size());
+    // The cache covers the largest deflection asked of the cell.
+    CHECK(set->cache(static_cast<int>(c)).known_y() >= set->cache(static_cast<int>(c)).requested_y());
+  }
+  CHECK(set->total_moves() == moves);
+  // The same load path again on the same cells: everything is cached, no cell moves.
+  const SchemeAResult again = run_scheme_a(spec, set);
+  REQUIRE(again.analysis.complete);
+  CHECK(again.cell_moves == 0);
+  CHECK(head(again.analysis) == head(a.analysis));
+}
+
+TEST_CASE("Scheme A results do not depend on prefetching or threads", "[hybrid][scheme_a]") {
+  const auto spec = seed_pile(20, 6, 8e3);
+  const std::vector<double> depths{0.4, 1.0, 2.0, 3.5};
+  auto run = [&](bool prefetch, int threads) {
+    auto set = std::make_shared<CurveSet>(make_cells(spec.soil, depths, StandInCell::Path::kElastic));
+    SchemeAOptions o;
+    o.prefetch = prefetch, o.threads = threads;
+    return head(run_scheme_a(spec, set, o).analysis);
+  };
+  const double lazy = run(false, 1);
+  CHECK(run(true, 1) == lazy);
+  CHECK(run(true, 2) == lazy);
+}
+
+TEST_CASE("DemSoilReaction: chord tangent, commit/revert on checkpoints, direct Newton use", "[hybrid][dsr]") {
+  auto cell = std::make_shared<StandInCell>(tanh_backbone(1e6, 1e4), StandInCell::Path::kMasing, 1.0, 0.25, 1e4);
+  DemSoilReaction r(cell);
+  beam::SoilResponse out;
+  REQUIRE(r.trial(0.004, &out) == Status::kOk);
+  const double p1 = cell->backbone(0.004);
+  CHECK(out.p == p1);
+  CHECK(out.dp_dy == Approx(p1 / 0.004).epsilon(1e-14));
+  r.revert();
+  REQUIRE(r.trial(0.002, &out) == Status::kOk);  // from the committed virgin state again
+  CHECK(out.p == cell->backbone(0.002));
+  r.commit();
+  REQUIRE(r.trial(0.001, &out) == Status::kOk);  // unloading: Masing branch from 0.002
+  CHECK(out.p == Approx(cell->backbone(0.002) + 2.0 * cell->backbone(-0.0005)).epsilon(1e-14));
+  r.revert();
+  CHECK(r.trial(0.002, &out) == Status::kOk);
+  CHECK(out.p == cell->backbone(0.002));  // no trial was committed: back to the checkpoint
+
+  // Direct use: a DemSoilReaction (one elastic stand-in cell each) at every station in the
+  // beam's own Newton loop equals the same backbone as springs to solver tolerance.
+  const auto spec = seed_pile(16, 5, 8e3);
+  const auto ref = elastic_run(spec);
+  const CellFactory cf = stand_in_factory(spec.soil, StandInCell::Path::kElastic);
+  long runs = 0;
+  std::vector<DemSoilReaction*> springs;
+  const auto res = beam::run_pile_analysis(spec, [&](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
+    auto s = std::make_unique<DemSoilReaction>(std::shared_ptr<LateralCell>(cf(0, z, D)));
+    springs.push_back(s.get());
+    return s;
+  });
+  REQUIRE(res.complete);
+  for (auto* s : springs) runs += s->cell_runs();
+  CHECK(runs > 0);
+  CHECK(std::abs(head(res) - head(ref)) <= 1e-7 * std::abs(head(ref)));
+}
