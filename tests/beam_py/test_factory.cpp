@@ -79,7 +79,7 @@ TEST_CASE("factory: p-multipliers (layer constant × depth function)", "[py][fac
   CHECK(r.dp_dy == Approx(0.6 * backbone(ref, 0.004).dp_dy).epsilon(1e-14));
 }
 
-TEST_CASE("factory: every model through the factory; backbone sampling", "[py][factory]") {
+TEST_CASE("factory: every model through the factory, and backbone sampling", "[py][factory]") {
   SoilProfile p;
   LinearPy l;
   l.modulus_N_m2 = 1e6;
