@@ -224,7 +224,7 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
          << (rep.message.empty() ? "" : "; " + rep.message);
       res.message = os.str();
       rep.message = res.message;
-      DB_WARN(res.message);
+      DB_INFO(res.message);  // returned as data; the caller decides how loud to be
     }
     rep.wall_s = seconds_since(ts);
     res.total_iterations += rep.iterations;

@@ -1,0 +1,307 @@
+// Pile run driver (coupling/pile_job.hpp).
+#include "coupling/pile_job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
+
+#include "beam/pile_analysis.hpp"
+#include "beam/py/factory.hpp"
+#include "core/exit_codes.hpp"
+#include "core/log.hpp"
+#include "core/progress.hpp"
+
+#ifndef DEMBEAM_SOURCE_DIR
+#define DEMBEAM_SOURCE_DIR ""
+#endif
+
+namespace dembeam::coupling {
+
+namespace fs = std::filesystem;
+using beam::ControlKind;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// scripts/plot_pile.py in the source tree, else next to the executable; empty if neither.
+fs::path find_plot_script() {
+  std::error_code ec;
+  const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "scripts" / "plot_pile.py";
+  if (!std::string(DEMBEAM_SOURCE_DIR).empty() && fs::exists(src, ec)) return src;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (const fs::path& p : {exe.parent_path() / "plot_pile.py", exe.parent_path() / "scripts" / "plot_pile.py"})
+      if (fs::exists(p, ec)) return p;
+  }
+  return {};
+}
+
+/// The first of `python3` (PATH) and /usr/bin/python3 that can import matplotlib (a pyenv or
+/// venv python3 earlier in PATH often lacks it); empty if none.
+std::string find_python_with_matplotlib() {
+  for (const char* cand : {"python3", "/usr/bin/python3"}) {
+    const std::string probe = std::string(cand) + " -c 'import matplotlib' >/dev/null 2>&1";
+    if (std::system(probe.c_str()) == 0) return cand;
+  }
+  return {};
+}
+
+std::string profiles_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"step", "z_m", "y_m", "theta_rad", "M_Nm", "V_N", "p_N_m"});
+  for (const beam::StepResult& s : r.steps) {
+    const beam::NodeProfile& p = s.profile;
+    for (std::size_t i = 0; i < p.z_m.size(); ++i)
+      t.add_row({double(s.step), p.z_m[i], p.y_m[i], p.theta_rad[i], p.M_Nm[i], p.V_N[i], p.p_N_m[i]});
+  }
+  return t.str();
+}
+
+struct MomentPeak {
+  double value = 0.0, depth = 0.0;
+};
+MomentPeak max_moment(const beam::NodeProfile& p) {
+  MomentPeak m;
+  for (std::size_t i = 0; i < p.M_Nm.size(); ++i)
+    if (std::abs(p.M_Nm[i]) > std::abs(m.value)) m.value = p.M_Nm[i], m.depth = p.z_m[i];
+  return m;
+}
+
+std::string head_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"step", "load_factor", "head_shear_N", "head_moment_Nm", "y_head_m", "theta_head_rad",
+              "y_ground_m", "max_abs_M_Nm", "z_max_M_m"});
+  t.add_row({0, 0, 0, 0, 0, 0, 0, 0, 0});  // the unloaded start of the path
+  for (const beam::StepResult& s : r.steps) {
+    const MomentPeak m = max_moment(s.profile);
+    const int g = r.mesh.ground_node;
+    const double y_ground = g < static_cast<int>(s.profile.y_m.size()) ? s.profile.y_m[g] : 0.0;
+    t.add_row({double(s.step), s.load.load_factor, s.head_shear_N, s.head_moment_Nm, s.head_deflection_m,
+               s.head_rotation_rad, y_ground, std::abs(m.value), m.depth});
+  }
+  return t.str();
+}
+
+std::string solver_csv(const beam::PileAnalysisResult& r, ControlKind control) {
+  CsvTable t({"step", control == ControlKind::kForce ? "target_head_shear_N" : "target_head_deflection_m",
+              "converged", "fraction_reached", "substeps", "attempts", "cutbacks", "iterations",
+              "residual_evals", "jacobian_evals", "backtracks", "factorizations", "residual_initial",
+              "residual_final", "wall_s", "solver_flag", "status"});
+  for (const beam::SolveReport& s : r.reports) {
+    t.add_text_row({std::to_string(s.step), format_double(s.target), s.converged ? "1" : "0",
+                    format_double(s.fraction_reached), std::to_string(s.substeps), std::to_string(s.attempts),
+                    std::to_string(s.cutbacks), std::to_string(s.iterations), std::to_string(s.residual_evals),
+                    std::to_string(s.jacobian_evals), std::to_string(s.backtracks),
+                    std::to_string(s.factorizations), format_double(s.residual_initial),
+                    format_double(s.residual_final), format_double(s.wall_s), s.solver_flag,
+                    std::string(to_string(s.status))});
+  }
+  return t.str();
+}
+
+/// Backbones sampled from the virgin copy of each station's spring over ±(1.25 × the largest
+/// deflection that station reached, at least twice its reference displacement and 1e-4 D), so
+/// the visited points sit on or inside the drawn curves at every depth.
+std::string py_curves_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"station", "z_m", "model", "y_m", "p_N_m"});
+  constexpr int kSamples = 81;
+  for (std::size_t s = 0; s < r.springs.size(); ++s) {
+    const beam::SpringHistory& h = r.springs[s];
+    if (!h.prototype) continue;
+    double y_reach = 0.0;
+    for (double y : h.y_m) y_reach = std::max(y_reach, std::abs(y));
+    const double y_to = std::max({1.25 * y_reach, 2.0 * h.reference_displacement_m, 1e-4 * h.diameter_m});
+    const std::vector<beam::py::BackbonePoint> pts = beam::py::sample_backbone(*h.prototype, -y_to, y_to, kSamples);
+    for (const auto& p : pts)
+      t.add_text_row({std::to_string(s), format_double(h.z_m), h.model, format_double(p.y_m), format_double(p.p_N_m)});
+  }
+  return t.str();
+}
+
+std::string py_visited_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"station", "z_m", "step", "y_m", "p_N_m"});
+  for (std::size_t s = 0; s < r.springs.size(); ++s) {
+    const beam::SpringHistory& h = r.springs[s];
+    for (std::size_t k = 0; k < h.y_m.size(); ++k) t.add_row({double(s), h.z_m, double(h.step[k]), h.y_m[k], h.p_N_m[k]});
+  }
+  return t.str();
+}
+
+}  // namespace
+
+int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const RunOptions& options,
+                 Json* summary) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const beam::SpringFactory factory = [&spec](double depth_m, double diameter_m) {
+    return beam::py::make_spring(spec.soil, depth_m, diameter_m);
+  };
+  const int n_steps = spec.loading.steps();
+  const bool force = spec.loading.control == ControlKind::kForce;
+
+  // 1. The analysis, with a progress line over load steps.
+  Progress progress("load step", std::max(n_steps, 1), options.quiet);
+  beam::AnalysisOptions ao;
+  ao.on_step = [&](const beam::SolveReport& rep, int total) {
+    std::ostringstream d;
+    d << (force ? "H = " : "y = ") << rep.target << (force ? " N" : " m") << ", " << rep.iterations << " it"
+      << (rep.cutbacks ? ", " + std::to_string(rep.cutbacks) + " cut-backs" : std::string())
+      << (rep.converged ? "" : " NOT CONVERGED");
+    progress.update(rep.step, d.str());
+    DB_INFO("load step " << rep.step << "/" << total << ": " << d.str() << ", residual " << rep.residual_final);
+  };
+  const beam::PileAnalysisResult res = beam::run_pile_analysis(spec, factory, ao);
+  progress.finish(res.complete ? "all steps converged" : "stopped at step " + std::to_string(res.failed_step));
+  const double t_analysis = seconds_since(t_start);
+
+  // 2. Head stiffness at zero load.
+  auto t0 = std::chrono::steady_clock::now();
+  const beam::HeadStiffness hs = beam::head_stiffness_at_zero_load(spec, factory);
+  const double t_stiffness = seconds_since(t0);
+
+  // 3. Critical length for the largest converged head load.
+  t0 = std::chrono::steady_clock::now();
+  std::vector<beam::CriticalLengthPoint> crit;
+  double crit_shear = 0.0, crit_moment = 0.0, critical_length = std::numeric_limits<double>::quiet_NaN();
+  if (options.critical_length && !res.steps.empty()) {
+    for (const beam::StepResult& s : res.steps)
+      if (std::abs(s.head_shear_N) > std::abs(crit_shear)) {
+        crit_shear = s.head_shear_N;
+        crit_moment = force ? s.load.head_moment_Nm : 0.0;
+      }
+    const double l_emb = spec.pile.embedded_length();
+    std::vector<double> lengths;
+    for (int k = 0; k <= 30; ++k) lengths.push_back(l_emb * (0.1 + 0.05 * k));  // 0.1 .. 1.6 L
+    crit = beam::critical_length_study(spec, factory, crit_shear, crit_moment, lengths);
+    // Critical length: the shortest length from which every longer pile deflects within 5 % of
+    // the longest one.
+    if (!crit.empty() && crit.back().converged) {
+      const double y_long = crit.back().head_deflection_m;
+      for (int k = static_cast<int>(crit.size()) - 1; k >= 0; --k) {
+        if (!crit[k].converged || std::abs(crit[k].head_deflection_m - y_long) > 0.05 * std::abs(y_long)) break;
+        critical_length = crit[k].embedded_length_m;
+      }
+    }
+  }
+  const double t_critical = seconds_since(t0);
+
+  // 4. CSV outputs.
+  t0 = std::chrono::steady_clock::now();
+  out.write("profiles.csv", profiles_csv(res));
+  out.write("head.csv", head_csv(res));
+  out.write("py_curves.csv", py_curves_csv(res));
+  out.write("py_visited.csv", py_visited_csv(res));
+  out.write("solver_steps.csv", solver_csv(res, spec.loading.control));
+  {
+    CsvTable t({"K_yy_N_m", "K_yphi_N_rad", "K_phiy_N", "K_phiphi_Nm_rad", "f_yH_m_N", "f_yM_1_N", "f_thetaH_1_N",
+                "f_thetaM_1_Nm"});
+    t.add_row({hs.stiffness(0, 0), hs.stiffness(0, 1), hs.stiffness(1, 0), hs.stiffness(1, 1), hs.flexibility(0, 0),
+               hs.flexibility(0, 1), hs.flexibility(1, 0), hs.flexibility(1, 1)});
+    out.write("head_stiffness.csv", t.str());
+  }
+  {
+    CsvTable t({"embedded_length_m", "elements", "converged", "head_shear_N", "head_moment_Nm", "y_head_m",
+                "theta_head_rad", "y_over_y_longest"});
+    const double y_long = crit.empty() ? 0.0 : crit.back().head_deflection_m;
+    for (const auto& c : crit)
+      t.add_row({c.embedded_length_m, double(c.elements), c.converged ? 1.0 : 0.0, crit_shear, crit_moment,
+                 c.head_deflection_m, c.head_rotation_rad, c.head_deflection_m / y_long});
+    out.write("critical_length.csv", t.str());
+  }
+  const double t_outputs = seconds_since(t0);
+
+  // 5. Summary.
+  const bool fatal = !res.reports.empty() && res.reports.back().status == Status::kFatal;
+  const int rc = res.complete ? exit_code::kOk : fatal ? exit_code::kNumericalFault : exit_code::kNotConverged;
+  if (summary) {
+    Json& s = *summary;
+    s["status"] = res.complete ? "complete" : "incomplete";
+    s["status_reason"] = res.complete ? "all load steps converged" : res.message;
+    s["analysis"] = "pile";
+    s["control"] = force ? "force" : "displacement";
+    s["steps_requested"] = n_steps;
+    s["steps_converged"] = static_cast<int>(res.steps.size());
+    s["failed_step"] = res.failed_step;
+    double y_max = 0.0;
+    MomentPeak m_max;
+    for (const beam::StepResult& st : res.steps) {
+      if (std::abs(st.head_deflection_m) > std::abs(y_max)) y_max = st.head_deflection_m;
+      const MomentPeak m = max_moment(st.profile);
+      if (std::abs(m.value) > std::abs(m_max.value)) m_max = m;
+    }
+    s["max_head_deflection_m"] = y_max;
+    s["max_moment_Nm"] = m_max.value;
+    s["max_moment_depth_m"] = m_max.depth;
+    if (!res.steps.empty()) {
+      s["last_converged_head_shear_N"] = res.steps.back().head_shear_N;
+      s["last_converged_head_deflection_m"] = res.steps.back().head_deflection_m;
+    }
+    s["newton_iterations"] = res.total_iterations;
+    long cutbacks = 0;
+    for (const auto& r : res.reports) cutbacks += r.cutbacks;
+    s["cutbacks"] = cutbacks;
+    Json mesh = Json::object();
+    mesh["elements"] = static_cast<int>(res.mesh.elements.size());
+    mesh["nodes"] = res.mesh.nodes();
+    mesh["spring_stations"] = static_cast<int>(res.mesh.stations.size());
+    s["mesh"] = mesh;
+    Json k = Json::object();
+    k["ok"] = hs.ok;
+    k["K_yy_N_m"] = hs.stiffness(0, 0);
+    k["K_yphi_N_rad"] = hs.stiffness(0, 1);
+    k["K_phiphi_Nm_rad"] = hs.stiffness(1, 1);
+    s["head_stiffness_zero_load"] = k;
+    if (options.critical_length) {
+      Json c = Json::object();
+      c["head_shear_N"] = crit_shear;
+      c["head_moment_Nm"] = crit_moment;
+      c["critical_embedded_length_m"] = std::isfinite(critical_length) ? Json(critical_length) : Json();
+      c["rule"] = "shortest embedded length from which all longer piles deflect within 5 % of the 1.6 L pile";
+      s["critical_length"] = c;
+    }
+    Json tm = Json::object();
+    tm["analysis_s"] = t_analysis;
+    tm["head_stiffness_s"] = t_stiffness;
+    tm["critical_length_s"] = t_critical;
+    tm["outputs_s"] = t_outputs;
+    s["timings"] = tm;
+  }
+
+  // 6. Plots (best effort: a missing python3/matplotlib never fails the run).
+  if (options.plots) {
+    t0 = std::chrono::steady_clock::now();
+    const fs::path script = find_plot_script();
+    bool drawn = false;
+    if (script.empty()) {
+      DB_WARN("plots skipped: scripts/plot_pile.py not found");
+    } else if (const std::string python = find_python_with_matplotlib(); python.empty()) {
+      DB_WARN("plots skipped: no python3 with matplotlib found (tried python3, /usr/bin/python3)");
+    } else {
+      const std::string cmd = python + " " + shell_quote(script.string()) + " " + shell_quote(out.path().string()) +
+                              (options.case_name.empty() ? "" : " --title " + shell_quote(options.case_name)) +
+                              " > " + shell_quote((out.path() / "plot_pile.log").string()) + " 2>&1";
+      const int prc = std::system(cmd.c_str());
+      drawn = prc == 0;
+      if (!drawn) DB_WARN("plot script failed (exit " << prc << "); see plot_pile.log");
+    }
+    if (summary) {
+      (*summary)["plots"] = drawn;
+      (*summary)["timings"]["plots_s"] = seconds_since(t0);
+    }
+  }
+  if (!res.complete) DB_WARN(res.message);
+  return rc;
+}
+
+}  // namespace dembeam::coupling
