@@ -1,0 +1,84 @@
+#include "dem/cells/cell_common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+
+namespace dembeam::dem {
+
+ConsolidationReport consolidate(Engine& engine, const ConsolidationControl& ctrl,
+                                WallAreaUpdate update, void* ctx) {
+  ConsolidationReport rep;
+  int passed = 0;
+  while (rep.steps < ctrl.max_steps) {
+    if (update) update(engine, ctx);
+    rep.step = engine.advance(ctrl.check_every);
+    rep.steps += ctrl.check_every;
+    if (!rep.step.ok()) return rep;
+    double err = 0.0;
+    for (const PlaneWall& w : engine.planes()) {
+      if (w.motion != WallMotion::kServo || w.target_stress <= 0) continue;
+      err = std::max(err, std::fabs(w.normal_stress() - w.target_stress) / w.target_stress);
+    }
+    rep.stress_error = err;
+    rep.ufr = engine.monitors().unbalanced_force_ratio;
+    if (err < ctrl.stress_tolerance && rep.ufr < ctrl.ufr_tolerance) {
+      if (++passed >= ctrl.hold_checks) {
+        rep.converged = true;
+        return rep;
+      }
+    } else {
+      passed = 0;
+    }
+  }
+  return rep;
+}
+
+int plane_index(const Engine& engine, const std::string& name) {
+  for (std::size_t i = 0; i < engine.planes().size(); ++i)
+    if (engine.planes()[i].name == name) return static_cast<int>(i);
+  DB_CHECK(false, "no plane wall named " << name);
+  return -1;
+}
+
+void BlobWriter::f64(double v) {
+  char b[8];
+  std::memcpy(b, &v, 8);
+  out.append(b, 8);
+}
+void BlobWriter::i64(std::int64_t v) {
+  char b[8];
+  std::memcpy(b, &v, 8);
+  out.append(b, 8);
+}
+void BlobWriter::str(const std::string& s) {
+  i64(static_cast<std::int64_t>(s.size()));
+  out.append(s);
+}
+double BlobReader::f64() {
+  if (pos + 8 > in.size()) throw UserError("cell checkpoint truncated", exit_code::kIo);
+  double v;
+  std::memcpy(&v, in.data() + pos, 8);
+  pos += 8;
+  return v;
+}
+std::int64_t BlobReader::i64() {
+  if (pos + 8 > in.size()) throw UserError("cell checkpoint truncated", exit_code::kIo);
+  std::int64_t v;
+  std::memcpy(&v, in.data() + pos, 8);
+  pos += 8;
+  return v;
+}
+std::string BlobReader::str() {
+  const std::int64_t n = i64();
+  if (n < 0 || pos + static_cast<std::size_t>(n) > in.size())
+    throw UserError("cell checkpoint truncated", exit_code::kIo);
+  std::string s = in.substr(pos, static_cast<std::size_t>(n));
+  pos += static_cast<std::size_t>(n);
+  return s;
+}
+
+}  // namespace dembeam::dem

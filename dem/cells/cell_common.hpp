@@ -1,0 +1,64 @@
+// Shared pieces of the DEM cells: servo consolidation to a wall-stress target, wall bookkeeping,
+// and the small binary writer/reader used by the cells' checkpoints.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/engine.hpp"
+
+namespace dembeam::dem {
+
+/// Criteria of a servo consolidation (all must hold at once).
+struct ConsolidationControl {
+  double stress_tolerance = 0.02;  ///< max |σ_wall − σ_target|/σ_target over servo walls [-]
+  double ufr_tolerance = 5e-3;     ///< unbalanced-force ratio below this [-]
+  int check_every = 100;           ///< steps between checks
+  std::int64_t max_steps = 200000; ///< give up (status kRecoverable) after this many steps
+  int hold_checks = 3;             ///< consecutive passing checks required
+};
+
+/// Result of a consolidation: converged or not (data), steps used, worst stress error.
+struct ConsolidationReport {
+  StepReport step;                 ///< last engine report (failure = guard fired)
+  bool converged = false;          ///< criteria met
+  std::int64_t steps = 0;          ///< steps taken
+  double stress_error = 0;         ///< worst relative wall-stress error at the end [-]
+  double ufr = 0;                  ///< unbalanced-force ratio at the end [-]
+};
+
+/// Callback run before each chunk of steps (updates the loaded areas of walls as they move).
+using WallAreaUpdate = void (*)(Engine&, void*);
+
+/// Steps `engine` in chunks until every kServo wall holds its target and the assembly is in
+/// equilibrium. `update` (may be null) refreshes the wall areas before each chunk.
+ConsolidationReport consolidate(Engine& engine, const ConsolidationControl& ctrl,
+                                WallAreaUpdate update, void* ctx);
+
+/// Index of the plane named `name` (InternalError if absent).
+int plane_index(const Engine& engine, const std::string& name);
+
+/// Little-endian binary append/read helpers for cell checkpoints.
+struct BlobWriter {
+  std::string out;  ///< bytes written so far
+  /// Appends a double.
+  void f64(double v);
+  /// Appends a 64-bit integer.
+  void i64(std::int64_t v);
+  /// Appends a length-prefixed byte string.
+  void str(const std::string& s);
+};
+/// Reader matching BlobWriter; throws UserError (kIo) on truncation.
+struct BlobReader {
+  const std::string& in;  ///< the blob
+  std::size_t pos = 0;    ///< read position
+  /// Reads a double.
+  double f64();
+  /// Reads a 64-bit integer.
+  std::int64_t i64();
+  /// Reads a length-prefixed byte string.
+  std::string str();
+};
+
+}  // namespace dembeam::dem

@@ -1,0 +1,418 @@
+#include "dem/cells/pile_segment_cell.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+
+namespace dembeam::dem {
+namespace {
+
+constexpr double kG = 9.81;
+constexpr char kMagic[] = "DBPILECELL1";
+
+void req(std::vector<Problem>& out, bool ok, const std::string& key, double v,
+         const std::string& rule) {
+  if (ok) return;
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  out.push_back({key, os.str(), rule});
+}
+
+PlaneWall plane(const std::string& name, Eigen::Vector3d point, Eigen::Vector3d normal,
+                double friction) {
+  PlaneWall w;
+  w.name = name;
+  w.point = point;
+  w.normal = normal;
+  w.friction = friction;
+  return w;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- spec
+double PileCellSpec::unit_weight() const {
+  return unit_weight_N_m3 > 0 ? unit_weight_N_m3 : gravel.density * kG * (1.0 - porosity);
+}
+
+double PileCellSpec::vertical_stress_Pa() const {
+  const double g = unit_weight();
+  if (top_pressure == TopPressure::kCalibrated50) return 50e3 + g * (depth_m - 1.0);
+  return g * depth_m;
+}
+
+double PileCellSpec::mean_stress_Pa() const {
+  return (1.0 + 2.0 * k0) * vertical_stress_Pa() / 3.0;
+}
+
+Box PileCellSpec::box() const {
+  Box b;
+  const double ymin = half_symmetry ? 0.0 : -side_m;
+  if (push_sign > 0) {
+    b.lo = {-behind_m, ymin, 0.0};
+    b.hi = {front_m, side_m, height_m};
+  } else {
+    b.lo = {-front_m, ymin, 0.0};
+    b.hi = {behind_m, side_m, height_m};
+  }
+  return b;
+}
+
+std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
+  std::vector<Problem> out = gravel.validate(prefix + ".gravel");
+  const std::string k = prefix + ".";
+  req(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
+  req(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity,
+      "must be in (0.2, 0.7): radius expansion without prestress");
+  req(out, pile_diameter_m > 0, k + "pile_diameter_m", pile_diameter_m, "must be > 0");
+  req(out, front_m > 0.5 * pile_diameter_m, k + "front_m", front_m, "must be > D/2");
+  req(out, side_m > 0.5 * pile_diameter_m, k + "side_m", side_m, "must be > D/2");
+  req(out, behind_m > 0.5 * pile_diameter_m, k + "behind_m", behind_m, "must be > D/2");
+  req(out, height_m > 0, k + "height_m", height_m, "must be > 0");
+  const double dmax = gravel.d_max * grain_multiplier;
+  req(out, height_m >= 1.5 * dmax, k + "height_m", height_m,
+      "must be >= 1.5 largest grain diameters");
+  req(out, push_sign == 1 || push_sign == -1, k + "push_sign", push_sign, "must be +1 or -1");
+  req(out, depth_m > 0, k + "depth_m", depth_m, "must be > 0");
+  req(out, unit_weight_N_m3 >= 0, k + "unit_weight_N_m3", unit_weight_N_m3, "must be >= 0");
+  req(out, k0 > 0 && k0 <= 3, k + "k0", k0, "must be in (0, 3]");
+  req(out, packing_stress_Pa > 0, k + "packing_stress_Pa", packing_stress_Pa, "must be > 0");
+  req(out, pile_friction <= 1.0, k + "pile_friction", pile_friction, "must be <= 1 (-1: gravel f)");
+  req(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
+      "must be in [0, 1)");
+  req(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
+  if (top_pressure == TopPressure::kCalibrated50)
+    req(out, depth_m >= 1.0, k + "depth_m", depth_m, "must be >= 1 m with top_pressure 50 kPa+");
+  return out;
+}
+
+// ---------------------------------------------------------------- engine
+std::unique_ptr<Engine> make_cell_engine(const GravelSpec& gravel, double p_Pa,
+                                         double local_damping, double skin_m, int threads,
+                                         bool spatial_sort) {
+  EngineSpec es;
+  es.skin = skin_m;
+  es.local_damping = local_damping;
+  es.threads = threads;
+  es.spatial_sort = spatial_sort;
+  es.dt = 1e-9;  // replaced by set_stable_dt once the grains exist
+  return std::make_unique<Engine>(gravel.contact_at(p_Pa), es);
+}
+
+CellPacking mirror_packing(const CellPacking& p, int axis) {
+  DB_CHECK(axis == 0 || axis == 1, "mirror axis " << axis);
+  CellPacking m = p;
+  m.x.row(axis) = -p.x.row(axis);
+  m.box.lo[axis] = -p.box.hi[axis];
+  m.box.hi[axis] = -p.box.lo[axis];
+  return m;
+}
+
+// ---------------------------------------------------------------- cell
+PileSegmentCell::PileSegmentCell(PileSegmentCell&&) noexcept = default;
+PileSegmentCell& PileSegmentCell::operator=(PileSegmentCell&&) noexcept = default;
+PileSegmentCell::~PileSegmentCell() = default;
+
+PileCellSpec PileSegmentCell::small_spec(const std::string& gravel) {
+  PileCellSpec s;
+  s.gravel = named_gravel(gravel);
+  s.grain_multiplier = gravel == "126" ? 2.0 : 1.0;
+  s.pile_diameter_m = 0.1;
+  s.front_m = 0.3;
+  s.side_m = 0.2;
+  s.behind_m = 0.15;
+  s.height_m = 0.08;
+  s.packing.stages = 8;
+  s.packing.steps_per_stage = 200;
+  s.packing.relax_steps = 2000;
+  s.consolidation.max_steps = 40000;
+  return s;
+}
+
+namespace {
+
+/// The six planes of a cell (or five + the mirror plane) around `b`; returns their indices.
+void add_cell_walls(Engine& e, const Box& b, const PileCellSpec& s, int idx[6]) {
+  const double f = s.gravel.friction;
+  const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+  idx[0] = e.add_plane(plane("bottom", b.lo, ez, 0.0));  // frictionless (seed §3.1)
+  idx[1] = e.add_plane(plane("top", b.hi, -ez, 0.0));
+  // front / back by push direction
+  if (s.push_sign > 0) {
+    idx[2] = e.add_plane(plane("front", b.hi, -ex, f));
+    idx[3] = e.add_plane(plane("back", b.lo, ex, f));
+  } else {
+    idx[2] = e.add_plane(plane("front", b.lo, ex, f));
+    idx[3] = e.add_plane(plane("back", b.hi, -ex, f));
+  }
+  idx[4] = e.add_plane(plane(s.half_symmetry ? "mirror" : "side_lo", b.lo, ey,
+                             s.half_symmetry ? 0.0 : f));
+  idx[5] = e.add_plane(plane("side_hi", b.hi, -ey, f));
+}
+
+}  // namespace
+
+void PileSegmentCell::update_areas_cb(Engine&, void* self) {
+  static_cast<PileSegmentCell*>(self)->update_areas();
+}
+
+void PileSegmentCell::update_areas() {
+  auto& P = engine_->planes();
+  const Box b = engine_->domain();
+  const Eigen::Vector3d e = b.hi - b.lo;
+  const double R = 0.5 * spec_.pile_diameter_m;
+  const double pile_area = (spec_.half_symmetry ? 0.5 : 1.0) * std::numbers::pi * R * R;
+  P[top_].area = P[bottom_].area = e[0] * e[1] - pile_area;
+  P[front_].area = P[back_].area = e[1] * e[2];
+  P[left_].area = (e[0] - (spec_.half_symmetry ? spec_.pile_diameter_m : 0.0)) * e[2];
+  P[right_].area = e[0] * e[2];
+}
+
+CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_t seed) {
+  const auto pr = spec.validate();
+  if (!pr.empty())
+    throw UserError("invalid pile cell:\n" + format_problems(pr), exit_code::kBadInput);
+  const auto t0 = std::chrono::steady_clock::now();
+  PileSegmentCell c;
+  c.spec_ = spec;
+  const double dmean = spec.gravel.d_min * spec.grain_multiplier;
+  c.engine_ = make_cell_engine(spec.gravel, spec.packing_stress_Pa, spec.local_damping,
+                               0.2 * dmean, spec.threads, spec.spatial_sort);
+  Engine& e = *c.engine_;
+  const Box b = spec.box();
+  int idx[6];
+  add_cell_walls(e, b, spec, idx);
+  c.bottom_ = idx[0]; c.top_ = idx[1]; c.front_ = idx[2]; c.back_ = idx[3];
+  c.left_ = idx[4]; c.right_ = idx[5];
+  e.pile().active = true;
+  e.pile().radius = 0.5 * spec.pile_diameter_m;
+  e.pile().centre = {0.0, 0.0, 0.5 * spec.height_m};
+  e.pile().friction = spec.pile_friction >= 0 ? spec.pile_friction : spec.gravel.friction;
+  Exclusion ex;
+  ex.active = true;
+  ex.radius = e.pile().radius;
+  Gradation g{spec.gravel.d_min, spec.gravel.d_max, spec.distribution, spec.grain_multiplier};
+  CellPacking out;
+  StepReport r = pack_by_radius_expansion(e, b, ex, g, spec.porosity, spec.packing, seed);
+  if (!r.ok())
+    throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
+  // isotropic servo at the packing stress (the mirror plane stays fixed)
+  const double dstep_max = 1e-3 * g.d_mean_m();
+  for (int i = 0; i < 6; ++i) {
+    PlaneWall& w = e.planes()[static_cast<std::size_t>(idx[i])];
+    if (w.name == "mirror" || w.name == "bottom") continue;  // bottom fixed: z origin kept
+    w.motion = WallMotion::kServo;
+    w.target_stress = spec.packing_stress_Pa;
+    w.servo_max_velocity = dstep_max / e.dt();
+  }
+  c.consolidation_ = consolidate(e, spec.consolidation, &update_areas_cb, &c);
+  if (!c.consolidation_.step.ok())
+    throw UserError("packing consolidation failed: " + c.consolidation_.step.cause,
+                    exit_code::kNumericalFault);
+  e.zero_velocities();
+  out.x = e.particles().x;
+  out.r = e.particles().r;
+  out.box = e.domain();
+  out.stress_Pa = spec.packing_stress_Pa;
+  out.converged = c.consolidation_.converged;
+  out.steps = e.counters().steps;
+  out.porosity = c.monitors().porosity;
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+PileSegmentCell PileSegmentCell::from_packing(const PileCellSpec& spec,
+                                              const CellPacking& packing) {
+  const auto pr = spec.validate();
+  if (!pr.empty())
+    throw UserError("invalid pile cell:\n" + format_problems(pr), exit_code::kBadInput);
+  PileSegmentCell c;
+  c.spec_ = spec;
+  const double p = spec.mean_stress_Pa();
+  const double dmin = spec.gravel.d_min * spec.grain_multiplier;
+  c.engine_ = make_cell_engine(spec.gravel, p, spec.local_damping, 0.2 * dmin, spec.threads,
+                               spec.spatial_sort);
+  Engine& e = *c.engine_;
+  int idx[6];
+  add_cell_walls(e, packing.box, spec, idx);
+  c.bottom_ = idx[0]; c.top_ = idx[1]; c.front_ = idx[2]; c.back_ = idx[3];
+  c.left_ = idx[4]; c.right_ = idx[5];
+  e.pile().active = true;
+  e.pile().radius = 0.5 * spec.pile_diameter_m;
+  e.pile().centre = {0.0, 0.0, 0.5 * spec.height_m};
+  e.pile().friction = spec.pile_friction >= 0 ? spec.pile_friction : spec.gravel.friction;
+  c.x0_ = 0.0;
+  // grains from the packing, sizes unchanged (the radii are the packing's)
+  e.particles().add(packing.x, packing.r, spec.gravel.density);
+  StepReport r = set_stable_dt(e, spec.dt_factor);
+  if (!r.ok()) throw UserError("cell time step: " + r.cause, exit_code::kNumericalFault);
+  r = e.initialize();
+  if (!r.ok()) throw UserError("cell initialise: " + r.cause, exit_code::kNumericalFault);
+  const double sv = spec.vertical_stress_Pa();
+  const double dmean = 0.5 * (spec.gravel.d_min + spec.gravel.d_max) * spec.grain_multiplier;
+  const double vmax = 1e-3 * dmean / e.dt();
+  for (int i = 1; i < 6; ++i) {
+    PlaneWall& w = e.planes()[static_cast<std::size_t>(idx[i])];
+    if (w.name == "mirror") continue;
+    w.motion = WallMotion::kServo;
+    w.target_stress = w.name == "top" ? sv : spec.k0 * sv;
+    w.servo_max_velocity = vmax;
+  }
+  c.consolidation_ = consolidate(e, spec.consolidation, &update_areas_cb, &c);
+  // lateral walls fixed during the push (A18 choice); the top keeps its servo at σ_v
+  for (int i = 2; i < 6; ++i) {
+    PlaneWall& w = e.planes()[static_cast<std::size_t>(idx[i])];
+    w.motion = WallMotion::kFixed;
+    w.velocity.setZero();
+  }
+  c.update_areas();
+  if (!c.consolidation_.step.ok())
+    throw UserError("cell consolidation failed: " + c.consolidation_.step.cause,
+                    exit_code::kNumericalFault);
+  return c;
+}
+
+PileSegmentCell PileSegmentCell::build(const PileCellSpec& spec, std::uint64_t seed) {
+  return from_packing(spec, make_packing(spec, seed));
+}
+
+double PileSegmentCell::velocity_for_inertial_number(double inertial_number) const {
+  // I = γ̇ d / sqrt(p/ρ_s) with γ̇ = v / D (gravel_py.md §5)
+  const double d = 0.5 * (spec_.gravel.d_min + spec_.gravel.d_max) * spec_.grain_multiplier;
+  return inertial_number * spec_.pile_diameter_m *
+         std::sqrt(spec_.mean_stress_Pa() / spec_.gravel.density) / d;
+}
+
+double PileSegmentCell::y_m() const {
+  return spec_.push_sign * (engine_->pile().centre[0] - x0_);
+}
+
+double PileSegmentCell::p_N_m() const {
+  const PlaneWall& top = engine_->planes()[static_cast<std::size_t>(top_)];
+  const PlaneWall& bot = engine_->planes()[static_cast<std::size_t>(bottom_)];
+  const double h = top.point[2] - bot.point[2];
+  const double mult = spec_.half_symmetry ? 2.0 : 1.0;
+  return -mult * spec_.push_sign * engine_->pile().force[0] / h;
+}
+
+PushReport PileSegmentCell::push_to(double y_target, const PushControl& ctrl) {
+  Engine& e = *engine_;
+  PushReport rep;
+  const double v = ctrl.velocity_m_s > 0 ? ctrl.velocity_m_s
+                                         : velocity_for_inertial_number(ctrl.inertial_number_max);
+  rep.velocity_m_s = v;
+  const double dy = y_target - y_m();
+  const std::int64_t n =
+      dy == 0.0 ? 0 : static_cast<std::int64_t>(std::ceil(std::fabs(dy) / (v * e.dt())));
+  double psum = 0.0;
+  if (n > 0) {
+    const double vs = dy / (static_cast<double>(n) * e.dt());  // exact arrival speed
+    e.pile().velocity = {spec_.push_sign * vs, 0.0, 0.0};
+    for (std::int64_t s = 0; s < n; ++s) {
+      rep.step = e.step();
+      ++rep.steps;
+      if (!rep.step.ok()) break;
+      psum += p_N_m();
+    }
+    e.pile().velocity.setZero();
+    rep.p_mean_N_m = psum / static_cast<double>(std::max<std::int64_t>(rep.steps, 1));
+  } else {
+    rep.p_mean_N_m = p_N_m();
+  }
+  Monitors m = e.monitors();
+  rep.inertial_number = m.inertial_number;
+  if (rep.step.ok() && ctrl.relax) {
+    std::int64_t k = 0;
+    while (k < ctrl.relax_max_steps) {
+      rep.step = e.advance(100);
+      k += 100;
+      rep.steps += 100;
+      if (!rep.step.ok()) break;
+      m = e.monitors();
+      if (m.unbalanced_force_ratio < ctrl.relax_ufr) {
+        rep.relaxed = true;
+        break;
+      }
+    }
+  }
+  rep.ufr = m.unbalanced_force_ratio;
+  rep.y_m = y_m();
+  rep.p_N_m = p_N_m();
+  return rep;
+}
+
+CellMonitors PileSegmentCell::monitors() const {
+  const Engine& e = *engine_;
+  CellMonitors c;
+  const auto& P = e.planes();
+  auto st = [&](int i) { return P[static_cast<std::size_t>(i)].normal_stress(); };
+  c.depth_m = spec_.depth_m;
+  c.sigma_v_target_Pa = P[static_cast<std::size_t>(top_)].target_stress;
+  c.sigma_top_Pa = st(top_);
+  c.sigma_bottom_Pa = st(bottom_);
+  c.sigma_front_Pa = st(front_);
+  c.sigma_back_Pa = st(back_);
+  c.sigma_side_Pa = spec_.half_symmetry ? st(right_) : 0.5 * (st(left_) + st(right_));
+  const double lat = (c.sigma_front_Pa + c.sigma_back_Pa + 2.0 * c.sigma_side_Pa) / 4.0;
+  const double vert = 0.5 * (c.sigma_top_Pa + c.sigma_bottom_Pa);
+  c.k0_measured = vert > 0 ? lat / vert : 0.0;
+  c.mean_stress_Pa = (vert + 2.0 * lat) / 3.0;
+  const Box b = e.domain();
+  c.height_m = b.hi[2] - b.lo[2];
+  const double R = 0.5 * spec_.pile_diameter_m;
+  const double vpile = (spec_.half_symmetry ? 0.5 : 1.0) * std::numbers::pi * R * R * c.height_m;
+  const double solid = (1.0 - e.porosity(b)) * b.volume();
+  c.porosity = 1.0 - solid / (b.volume() - vpile);
+  c.kn_N_m = e.contact().kn;
+  c.dt_s = e.dt();
+  const Monitors m = e.monitors(b.volume() - vpile);
+  c.ufr = m.unbalanced_force_ratio;
+  c.inertial_number = m.inertial_number;
+  c.coordination = m.coordination;
+  c.particles = static_cast<int>(e.particles().size());
+  c.contacts = m.contacts;
+  c.pile_contacts = e.pile().n_contacts;
+  c.pile_force_x_N = e.pile().force[0];
+  c.pile_force_y_N = e.pile().force[1];
+  // Discreteness noise of p: F_x = Σ f_i cos θ_i over the pile contacts; for independent
+  // directions var(F_x) = Σ |f_i|² / 2 → σ_p = sqrt(Σ|f_i|²/2) / h (× 2 with half symmetry).
+  const auto& wc = e.pile().contacts;
+  double s2 = 0.0;
+  for (std::size_t k = 0; k < wc.particle.size(); ++k) {
+    const double fx = wc.force[3 * k], fy = wc.force[3 * k + 1];
+    s2 += fx * fx + fy * fy;
+  }
+  c.p_noise_N_m = (spec_.half_symmetry ? 2.0 : 1.0) * std::sqrt(0.5 * s2) / c.height_m;
+  return c;
+}
+
+std::string PileSegmentCell::checkpoint() const {
+  BlobWriter w;
+  w.out.append(kMagic, sizeof(kMagic));
+  w.f64(x0_);
+  w.i64(consolidation_.converged ? 1 : 0);
+  w.i64(consolidation_.steps);
+  w.f64(consolidation_.stress_error);
+  w.f64(consolidation_.ufr);
+  w.str(engine_->checkpoint());
+  return w.out;
+}
+
+void PileSegmentCell::restore(const std::string& blob) {
+  if (blob.size() < sizeof(kMagic) || blob.compare(0, sizeof(kMagic), kMagic, sizeof(kMagic)) != 0)
+    throw UserError("not a pile-segment cell checkpoint (bad magic)", exit_code::kIo);
+  BlobReader r{blob, sizeof(kMagic)};
+  x0_ = r.f64();
+  consolidation_.converged = r.i64() != 0;
+  consolidation_.steps = r.i64();
+  consolidation_.stress_error = r.f64();
+  consolidation_.ufr = r.f64();
+  engine_->restore(r.str());
+}
+
+}  // namespace dembeam::dem

@@ -1,0 +1,133 @@
+// Pile-segment cell (seed §3.1) on small cells: servo stress state, p(0) within the
+// discreteness noise, mirror symmetry of the push, bit-identical resume.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "dem/cells/pile_segment_cell.hpp"
+
+using namespace dembeam::dem;
+
+namespace {
+
+/// One shared small packing (the expensive part), built once per test process.
+const CellPacking& small_packing() {
+  static const CellPacking p = [] {
+    PileCellSpec s = PileSegmentCell::small_spec("126");
+    s.spatial_sort = false;  // slot order = packing order (exact mirror test)
+    return PileSegmentCell::make_packing(s, 7);
+  }();
+  return p;
+}
+
+PileCellSpec small_spec_depth(double depth) {
+  PileCellSpec s = PileSegmentCell::small_spec("126");
+  s.spatial_sort = false;
+  s.depth_m = depth;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("small cell: packing and servo stress state at depth", "[cells][pile]") {
+  const CellPacking& pk = small_packing();
+  INFO("grains " << pk.r.size() << ", porosity " << pk.porosity << ", steps " << pk.steps
+                 << ", wall " << pk.wall_s << " s");
+  REQUIRE(pk.converged);
+  CHECK(pk.r.size() > 300);
+  PileCellSpec s = small_spec_depth(2.0);
+  PileSegmentCell cell = PileSegmentCell::from_packing(s, pk);
+  const ConsolidationReport& c = cell.consolidation();
+  REQUIRE(c.converged);
+  const CellMonitors m = cell.monitors();
+  // The servo stops when every wall is within stress_tolerance of its target; after the lateral
+  // walls are fixed the state can only drift by the relaxation left (ufr < 5e-3), so the same
+  // tolerance plus 1 % holds.
+  const double tol = s.consolidation.stress_tolerance + 0.01;
+  INFO("sigma_top " << m.sigma_top_Pa << " target " << s.vertical_stress_Pa() << " K0 "
+                    << m.k0_measured << " porosity " << m.porosity << " kn " << m.kn_N_m);
+  CHECK(std::fabs(m.sigma_top_Pa / s.vertical_stress_Pa() - 1.0) < tol);
+  CHECK(std::fabs(m.sigma_front_Pa / (s.k0 * s.vertical_stress_Pa()) - 1.0) < tol);
+  CHECK(std::fabs(m.sigma_side_Pa / (s.k0 * s.vertical_stress_Pa()) - 1.0) < tol);
+  // No gravity: the vertical forces on all walls and the (frictional) pile balance; the
+  // residual is the unbalanced force left, bounded by the ufr criterion × the contact forces
+  // (≤ 1 % of the top-wall load here).
+  const Engine& e = cell.engine();
+  double fz = e.pile().force[2];
+  for (const PlaneWall& w : e.planes()) fz += w.force[2];
+  const double ftop = std::fabs(e.planes()[1].force[2]);
+  INFO("vertical imbalance " << fz << " N of " << ftop << " N; pile carries " << e.pile().force[2]);
+  CHECK(std::fabs(fz) < 0.01 * ftop);
+  // Eq 2 stiffness at p = (1 + 2 K0) σ_v / 3
+  CHECK(m.kn_N_m == Approx(s.gravel.stiffness_at(s.mean_stress_Pa())).epsilon(1e-12));
+}
+
+TEST_CASE("small cell: p at y = 0 is zero within the discreteness noise", "[cells][pile]") {
+  PileCellSpec s = small_spec_depth(2.0);
+  PileSegmentCell cell = PileSegmentCell::from_packing(s, small_packing());
+  const CellMonitors m = cell.monitors();
+  // Noise model: F_x = Σ f_i cos θ_i over the pile contacts with independent directions, so
+  // σ_p = sqrt(Σ|f_i|²/2)/h (CellMonitors::p_noise_N_m); |p| < 4σ_p (Gaussian tail 6e-5).
+  INFO("p(0) " << cell.p_N_m() << " N/m, sigma_p " << m.p_noise_N_m << " N/m, contacts "
+               << m.pile_contacts);
+  REQUIRE(m.pile_contacts >= 8);
+  CHECK(std::fabs(cell.p_N_m()) < 4.0 * m.p_noise_N_m);
+  // the bound is not vacuous: it is below the resistance mobilised by a push of D/10
+  PushControl ctrl;
+  ctrl.relax = false;
+  PushReport r = cell.push_to(0.1 * s.pile_diameter_m, ctrl);
+  REQUIRE(r.ok());
+  INFO("p(D/10) " << r.p_N_m << " N/m, I " << r.inertial_number);
+  CHECK(r.p_N_m > 4.0 * m.p_noise_N_m);
+}
+
+TEST_CASE("small cell: the mirrored push gives the mirrored curve", "[cells][pile]") {
+  // Mirror in x (front at −x, push −x) and in y: the engine's arithmetic is sign-symmetric and
+  // the slot order is kept (spatial sort off), so the curves agree to the last bit.
+  PileCellSpec s = small_spec_depth(1.0);
+  PileSegmentCell a = PileSegmentCell::from_packing(s, small_packing());
+  PileCellSpec sx = s;
+  sx.push_sign = -1;
+  PileSegmentCell bx = PileSegmentCell::from_packing(sx, mirror_packing(small_packing(), 0));
+  PileSegmentCell by = PileSegmentCell::from_packing(s, mirror_packing(small_packing(), 1));
+  PushControl ctrl;
+  ctrl.relax = false;
+  for (int k = 1; k <= 4; ++k) {
+    const double y = 0.004 * k;
+    PushReport ra = a.push_to(y, ctrl), rb = bx.push_to(y, ctrl), rc = by.push_to(y, ctrl);
+    REQUIRE(ra.ok());
+    REQUIRE(rb.ok());
+    REQUIRE(rc.ok());
+    CHECK(rb.p_N_m == ra.p_N_m);
+    CHECK(rc.p_N_m == ra.p_N_m);
+    CHECK(by.monitors().pile_force_y_N == -a.monitors().pile_force_y_N);
+    CHECK(bx.monitors().pile_force_x_N == -a.monitors().pile_force_x_N);
+  }
+  CHECK(a.p_N_m() > 0.0);
+}
+
+TEST_CASE("small cell: a resumed push equals an uninterrupted one", "[cells][pile]") {
+  PileCellSpec s = small_spec_depth(1.0);
+  s.spatial_sort = true;
+  PileSegmentCell a = PileSegmentCell::from_packing(s, small_packing());
+  PushControl ctrl;  // with relaxation: the whole push_to path
+  REQUIRE(a.push_to(0.004, ctrl).ok());
+  const std::string snap = a.checkpoint();
+  std::vector<double> pa;
+  for (int k = 2; k <= 4; ++k) pa.push_back(a.push_to(0.004 * k, ctrl).p_N_m);
+  // a different cell object (different consolidation history) restored from the blob
+  PileCellSpec s2 = s;
+  s2.depth_m = 3.0;
+  PileSegmentCell b = PileSegmentCell::from_packing(s, small_packing());
+  b.restore(snap);
+  for (int k = 2; k <= 4; ++k) CHECK(b.push_to(0.004 * k, ctrl).p_N_m == pa[static_cast<std::size_t>(k - 2)]);
+  // the whole grain state agrees bit for bit (the blobs themselves are not compared: the
+  // engine writes raw structs, whose padding bytes are unspecified)
+  const ParticleStore& pa_ = a.engine().particles();
+  const ParticleStore& pb_ = b.engine().particles();
+  CHECK((pa_.x.array() == pb_.x.array()).all());
+  CHECK((pa_.v.array() == pb_.v.array()).all());
+  CHECK((pa_.w.array() == pb_.w.array()).all());
+  CHECK(a.engine().planes()[1].point[2] == b.engine().planes()[1].point[2]);
+  CHECK_THROWS(b.restore(std::string("garbage")));
+}
