@@ -1,1 +1,15 @@
-# placeholder: owned by the dem work
+# dembeam_dem: the discrete-element engine (gravel spheres). Knows nothing of beam/.
+add_library(dembeam_dem STATIC
+  spec.cpp
+  particles.cpp
+  engine.cpp
+  checkpoint.cpp
+  reference_scene.cpp
+)
+target_link_libraries(dembeam_dem PUBLIC dembeam_core dembeam_options Eigen3::Eigen OpenMP::OpenMP_CXX)
+# Hot loops: -O3 without value-changing flags (no -ffast-math; FMA contraction off so that the
+# results do not depend on the optimiser's choices).
+target_compile_options(dembeam_dem PRIVATE $<$<CONFIG:Release>:-O3> -ffp-contract=off)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cells/CMakeLists.txt)
+  add_subdirectory(cells)
+endif()

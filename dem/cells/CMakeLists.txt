@@ -4,6 +4,7 @@ add_library(dembeam_dem_cells STATIC
   packing.cpp
   cell_common.cpp
   pile_segment_cell.cpp
+  triaxial_cell.cpp
   vtk_snapshot.cpp
 )
 target_link_libraries(dembeam_dem_cells PUBLIC dembeam_dem dembeam_core dembeam_options)

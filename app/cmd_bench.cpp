@@ -1,0 +1,234 @@
+// `dembeam bench dem`: the DEM engine on the peers' reference scene
+// (/work/shared/bench/peers/README.md), optionally next to LAMMPS in the same invocation.
+//
+//   dembeam bench dem                          # ours: 20k, 50k, 100k × 1, 2 threads
+//   dembeam bench dem --peers --steps 1000     # + run_peers.sh (LAMMPS) and ratios ours/LAMMPS
+//   dembeam bench dem --sizes 50000 --threads 2 --repeats 3
+//
+// Metric: particle-steps per second of the timed steps (WARM untimed first), as the peers.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "dem/reference_scene.hpp"
+
+namespace dembeam::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BenchOptions {
+  std::vector<int> sizes{20000, 50000, 100000};
+  std::vector<int> threads{1, 2};
+  int steps = 1000;
+  int warm = 100;
+  int repeats = 1;
+  bool peers = false;
+  bool peer_stress = true;
+  std::string peers_dir;
+};
+
+/// Runs a shell command, returns its stdout (stderr passes through).
+std::string run_capture(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) { *rc = -1; return out; }
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  *rc = pclose(p);
+  return out;
+}
+
+fs::path find_peers_dir(const std::string& given) {
+  std::vector<fs::path> cand;
+  if (!given.empty()) cand.emplace_back(given);
+#ifdef DEMBEAM_SOURCE_DIR
+  cand.emplace_back(fs::path(DEMBEAM_SOURCE_DIR) / "../shared/bench/peers");
+#endif
+  cand.emplace_back("/work/shared/bench/peers");
+  cand.emplace_back("../shared/bench/peers");
+  for (const fs::path& c : cand)
+    if (fs::exists(c / "run_peers.sh")) return fs::weakly_canonical(c);
+  throw UserError("bench/peers folder not found (give --peers-dir)", exit_code::kBadInput);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[(v.size() - 1) / 2];
+}
+
+struct Peer {
+  std::map<int, double> rate;  // threads -> particle-steps/s
+  double pressure = 0;         // LAMMPS virial pressure of the pair forces [Pa]
+  bool have_pressure = false;
+};
+
+/// run_peers.sh for LAMMPS at size n (kept work folder for the pressure run).
+Peer run_lammps(const fs::path& dir, int n, const BenchOptions& o) {
+  Peer peer;
+  const fs::path work = fs::temp_directory_path() / ("dembeam-bench-peers-" + std::to_string(n));
+  fs::create_directories(work);
+  std::ostringstream th;
+  for (std::size_t k = 0; k < o.threads.size(); ++k) th << (k ? " " : "") << o.threads[k];
+  const std::string cmd = "NO_INSTALL=1 PEERS=lammps REPEATS=" + std::to_string(o.repeats) +
+                          " WARM=" + std::to_string(o.warm) + " THREADS='" + th.str() +
+                          "' WORKDIR='" + work.string() + "' bash '" +
+                          (dir / "run_peers.sh").string() + "' " + std::to_string(n) + " " +
+                          std::to_string(o.steps) + " 2>/dev/null";
+  int rc = 0;
+  const std::string out = run_capture(cmd, &rc);
+  std::istringstream is(out);
+  std::string line;
+  while (std::getline(is, line)) {
+    int t = 0;
+    double y = 0;
+    const auto pt = line.find("threads="), py = line.find("particle_steps_per_s=");
+    if (line.rfind("peer=lammps", 0) != 0 || pt == std::string::npos || py == std::string::npos) continue;
+    t = std::atoi(line.c_str() + pt + 8);
+    y = std::atof(line.c_str() + py + 21);
+    if (y > 0) peer.rate[t] = y;
+  }
+  if (o.peer_stress) {
+    // same scene, serial LAMMPS once more, printing the pair-virial pressure after the steps
+    std::ifstream in(dir / "in.bench.lmp");
+    std::ostringstream txt;
+    txt << in.rdbuf();
+    std::string s = txt.str();
+    const std::string key = "thermo_style  custom step atoms c_cz c_ke";
+    const auto k = s.find(key);
+    if (k != std::string::npos) {
+      s.replace(k, key.size(), "compute pp all pressure NULL pair\nthermo_style  custom step atoms c_cz c_ke c_pp");
+      const fs::path inp = work / "in.stress.lmp";
+      std::ofstream(inp) << s;
+      const std::string c2 = "cd '" + work.string() + "' && OMP_NUM_THREADS=1 lmp -in in.stress.lmp -var data bench_" +
+                             std::to_string(n) + ".data -var steps " + std::to_string(o.steps) +
+                             " -var warm " + std::to_string(o.warm) +
+                             " -var skin 1e-3 -var newton off -log log.stress -screen none >/dev/null 2>&1";
+      int rc2 = std::system(c2.c_str());
+      std::ifstream lg(work / "log.stress");
+      std::string l, last;
+      bool after = false;
+      while (std::getline(lg, l)) {
+        if (l.find("Step") != std::string::npos && l.find("c_pp") != std::string::npos) after = true;
+        else if (after && !l.empty() && (std::isdigit(static_cast<unsigned char>(l.find_first_not_of(' ') != std::string::npos ? l[l.find_first_not_of(' ')] : 'x')))) last = l;
+        else if (l.rfind("Loop time", 0) == 0) after = false;
+      }
+      std::istringstream ls(last);
+      double step = 0, atoms = 0, cz = 0, ke = 0, pp = 0;
+      if (rc2 == 0 && (ls >> step >> atoms >> cz >> ke >> pp)) {
+        peer.pressure = pp;
+        peer.have_pressure = true;
+      }
+    }
+  }
+  std::error_code ec;
+  fs::remove_all(work, ec);
+  return peer;
+}
+
+void bench_dem(const BenchOptions& o) {
+  const fs::path dir = find_peers_dir(o.peers_dir);
+  bool lammps = false;
+  if (o.peers) {
+    int rc = 0;
+    run_capture("command -v lmp >/dev/null 2>&1", &rc);
+    lammps = rc == 0;
+    if (!lammps)
+      std::cout << "# --peers: LAMMPS (lmp) not installed; install with apt-get install -y lammps\n";
+  }
+  std::cout << "# dembeam bench dem: reference scene of " << (dir / "README.md").string() << "\n"
+            << "# gran/hooke/history kn=kt=1e6 N/m, gn=1e4 1/s, mu=0.25, frictionless box walls,"
+               " g=9.81, dt=1e-5 s, skin 1 mm, warm " << o.warm << " untimed + " << o.steps
+            << " timed steps, median of " << o.repeats << "\n";
+  struct Row { int n, t; double ours, ns, peer; double p_ours, p_all, p_peer; double z; std::int64_t rb; double ppp; };
+  std::vector<Row> rows;
+  for (int n : o.sizes) {
+    const fs::path file = dir / "packings" / ("packing_" + std::to_string(n) + ".txt.gz");
+    const dem::PackingFile pack = dem::read_packing(file);
+    Peer peer;
+    if (lammps) peer = run_lammps(dir, n, o);
+    for (int t : o.threads) {
+      std::vector<double> rates;
+      dem::SceneRun last;
+      for (int k = 0; k < o.repeats; ++k) {
+        last = dem::run_reference_scene(pack, t, o.warm, o.steps);
+        if (!last.ok) throw UserError("bench scene N=" + std::to_string(n) + ": " + last.cause, exit_code::kNumericalFault);
+        rates.push_back(last.particle_steps_per_s);
+      }
+      const double rate = median(rates);
+      std::cout << "ours threads=" << t << " N=" << n << " steps=" << o.steps
+                << " particle_steps_per_s=" << rate << " ns_per_particle_step=" << 1e9 / rate
+                << " cpu_s=" << last.cpu_s << " wall_s=" << last.wall_s << " phases_s=" << last.phase_s[0] << "/" << last.phase_s[1] << "/" << last.phase_s[2] << "/" << last.phase_s[3] << "/" << last.phase_s[4] << " rebuilds=" << last.rebuilds << " pairs_per_particle=" << last.pairs_per_particle
+                << " Z=" << last.coordination << " p_pair=" << last.mean_stress_pair
+                << " p_total=" << last.mean_stress << std::endl;
+      const double pr = peer.rate.count(t) ? peer.rate[t] : 0.0;
+      if (pr > 0) std::cout << "lammps threads=" << t << " N=" << n << " particle_steps_per_s=" << pr << std::endl;
+      rows.push_back({n, t, rate, 1e9 / rate, pr, last.mean_stress_pair, last.mean_stress,
+                      peer.have_pressure ? peer.pressure : 0.0, last.coordination, last.rebuilds,
+                      last.pairs_per_particle});
+    }
+  }
+  std::printf("\n| N | threads | ours M p-steps/s | ns/p-step | LAMMPS M p-steps/s | ours/LAMMPS | "
+              "p_pair ours [kPa] | p_pair LAMMPS [kPa] | p incl. walls ours [kPa] |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
+  for (const Row& r : rows) {
+    std::printf("| %d | %d | %.2f | %.1f | %s | %s | %.2f | %s | %.2f |\n", r.n, r.t, r.ours / 1e6, r.ns,
+                r.peer > 0 ? std::to_string(r.peer / 1e6).substr(0, 5).c_str() : "-",
+                r.peer > 0 ? std::to_string(r.ours / r.peer).substr(0, 4).c_str() : "-",
+                r.p_ours / 1e3, r.p_peer != 0 ? std::to_string(r.p_peer / 1e3).substr(0, 6).c_str() : "-",
+                r.p_all / 1e3);
+  }
+  // 2-thread speed-up and O(N) check
+  std::printf("\n");
+  for (int n : o.sizes) {
+    double r1 = 0, r2 = 0;
+    for (const Row& r : rows) if (r.n == n) { if (r.t == 1) r1 = r.ours; if (r.t == 2) r2 = r.ours; }
+    if (r1 > 0 && r2 > 0) std::printf("speedup N=%d: 2 threads / 1 thread = %.2f\n", n, r2 / r1);
+  }
+  for (int t : o.threads) {
+    double lo = 1e300, hi = 0, sum = 0;
+    int cnt = 0;
+    for (const Row& r : rows) if (r.t == t) { lo = std::min(lo, r.ns); hi = std::max(hi, r.ns); sum += r.ns; ++cnt; }
+    if (cnt > 1) {
+      const double mean = sum / cnt;
+      std::printf("cost per particle-step, %d thread(s): %.1f .. %.1f ns (spread %+.1f%% / %+.1f%% of the mean %.1f ns)\n",
+                  t, lo, hi, 100 * (lo / mean - 1), 100 * (hi / mean - 1), mean);
+    }
+  }
+  double best_peer_50k = 0, ours_50k_2 = 0;
+  for (const Row& r : rows) if (r.n == 50000) { best_peer_50k = std::max(best_peer_50k, r.peer); if (r.t == 2) ours_50k_2 = r.ours; }
+  if (best_peer_50k > 0 && ours_50k_2 > 0)
+    std::printf("N=50000: ours (2 threads) / best LAMMPS configuration = %.2f\n", ours_50k_2 / best_peer_50k);
+}
+
+}  // namespace
+
+void register_bench(CLI::App& root) {
+  CLI::App* bench = root.add_subcommand("bench", "Benchmarks");
+  bench->require_subcommand(1);
+  CLI::App* dem = bench->add_subcommand("dem", "DEM engine on the peers' reference scene (bench/peers)");
+  auto o = std::make_shared<BenchOptions>();
+  dem->add_option("--sizes", o->sizes, "particle counts (shipped packings: 20000 50000 100000)")->delimiter(',');
+  dem->add_option("--threads", o->threads, "thread counts")->delimiter(',');
+  dem->add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
+  dem->add_option("--warm", o->warm, "untimed warm-up steps")->check(CLI::NonNegativeNumber);
+  dem->add_option("--repeats", o->repeats, "repetitions (median reported), ours and LAMMPS")->check(CLI::PositiveNumber);
+  dem->add_flag("--peers", o->peers, "also run run_peers.sh (LAMMPS) in this invocation and print ours/LAMMPS");
+  dem->add_flag("!--no-peer-stress", o->peer_stress, "skip the extra serial LAMMPS run that prints the pressure");
+  dem->add_option("--peers-dir", o->peers_dir, "folder of run_peers.sh (default ../shared/bench/peers)");
+  dem->callback([o] { bench_dem(*o); });
+}
+
+}  // namespace dembeam::app

@@ -1,0 +1,275 @@
+#include "dem/cells/triaxial_cell.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "dem/cells/pile_segment_cell.hpp"
+
+namespace dembeam::dem {
+namespace {
+
+void req(std::vector<Problem>& out, bool ok, const std::string& key, double v,
+         const std::string& rule) {
+  if (ok) return;
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  out.push_back({key, os.str(), rule});
+}
+
+double d_mean(const TriaxialSpec& s) {
+  return 0.5 * (s.gravel.d_min + s.gravel.d_max) * s.grain_multiplier;
+}
+
+/// Loaded areas of the six box walls from the current box.
+void box_areas(Engine& e, void*) {
+  const Box b = e.domain();
+  const Eigen::Vector3d x = b.hi - b.lo;
+  for (PlaneWall& w : e.planes()) {
+    const int a = std::fabs(w.normal[0]) > 0.5 ? 0 : (std::fabs(w.normal[1]) > 0.5 ? 1 : 2);
+    w.area = x[(a + 1) % 3] * x[(a + 2) % 3];
+  }
+}
+
+}  // namespace
+
+double TriaxialSpec::kn_at(std::size_t i) const {
+  if (i < kn_N_m.size()) return kn_N_m[i];
+  return gravel.stiffness_at(confining_Pa[i]);
+}
+
+std::vector<Problem> TriaxialSpec::validate(const std::string& prefix) const {
+  std::vector<Problem> out = gravel.validate(prefix + ".gravel");
+  const std::string k = prefix + ".";
+  req(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
+  req(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity, "must be in (0.2, 0.7)");
+  req(out, size_m >= 4.0 * gravel.d_max * grain_multiplier, k + "size_m", size_m,
+      "must be >= 4 largest grain diameters");
+  req(out, !confining_Pa.empty(), k + "confining_Pa", 0, "needs at least one confining stress");
+  for (double p : confining_Pa) req(out, p > 0, k + "confining_Pa", p, "must be > 0");
+  req(out, kn_N_m.empty() || kn_N_m.size() == confining_Pa.size(), k + "kn_N_m",
+      static_cast<double>(kn_N_m.size()), "must be empty or one per confining stress");
+  for (double v : kn_N_m) req(out, v > 0, k + "kn_N_m", v, "must be > 0");
+  req(out, friction <= 2.0, k + "friction", friction, "must be <= 2 (-1: gravel f)");
+  req(out, inertial_number > 0 && inertial_number < 0.1, k + "inertial_number", inertial_number,
+      "must be in (0, 0.1)");
+  req(out, max_axial_strain > 0 && max_axial_strain < 0.5, k + "max_axial_strain",
+      max_axial_strain, "must be in (0, 0.5)");
+  req(out, modulus_strain > 0 && modulus_strain < max_axial_strain, k + "modulus_strain",
+      modulus_strain, "must be in (0, max_axial_strain)");
+  req(out, samples >= 10, k + "samples", samples, "must be >= 10");
+  req(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
+      "must be in [0, 1)");
+  req(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
+  return out;
+}
+
+TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t seed) {
+  const auto pr = spec.validate();
+  if (!pr.empty())
+    throw UserError("invalid triaxial cell:\n" + format_problems(pr), exit_code::kBadInput);
+  const auto t0 = std::chrono::steady_clock::now();
+  const double dmin = spec.gravel.d_min * spec.grain_multiplier;
+  auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.local_damping,
+                            0.2 * dmin, spec.threads, true);
+  Box b;
+  b.lo = {0, 0, 0};
+  b.hi = {spec.size_m, spec.size_m, spec.size_m};
+  e->add_box_walls(b, 0.0);
+  Gradation g{spec.gravel.d_min, spec.gravel.d_max, spec.distribution, spec.grain_multiplier};
+  StepReport r = pack_by_radius_expansion(*e, b, Exclusion{}, g, spec.porosity, spec.packing, seed);
+  if (!r.ok()) throw UserError("triaxial packing failed: " + r.cause, exit_code::kNumericalFault);
+  e->zero_velocities();
+  TriaxialPacking p;
+  p.x = e->particles().x;
+  p.r = e->particles().r;
+  p.box = e->domain();
+  p.steps = e->counters().steps;
+  p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return p;
+}
+
+TriaxialResult run_triaxial(const TriaxialSpec& spec, const TriaxialPacking& packing,
+                            std::size_t i, double kn_N_m, double friction,
+                            const TriaxialProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TriaxialResult res;
+  const double s3 = spec.confining_Pa.at(i);
+  res.confining_Pa = s3;
+  res.kn_N_m = kn_N_m;
+  res.friction = friction;
+  GravelSpec g = spec.gravel;
+  g.friction = friction;
+  g.table_p = {s3};
+  g.table_k = {kn_N_m};
+  const double dmin = spec.gravel.d_min * spec.grain_multiplier;
+  auto e = make_cell_engine(g, s3, spec.local_damping, 0.2 * dmin, spec.threads, true);
+  e->add_box_walls(packing.box, 0.0);
+  e->particles().add(packing.x, packing.r, g.density);
+  res.particles = static_cast<int>(packing.r.size());
+  res.step = set_stable_dt(*e, spec.dt_factor);
+  if (res.step.ok()) res.step = e->initialize();
+  if (!res.step.ok()) return res;
+  const double vmax = 1e-3 * d_mean(spec) / e->dt();
+  for (PlaneWall& w : e->planes()) {
+    w.motion = WallMotion::kServo;
+    w.target_stress = s3;
+    w.servo_max_velocity = vmax;
+  }
+  if (progress) progress(0.0, "consolidating to " + std::to_string(static_cast<int>(s3 / 1e3)) + " kPa");
+  ConsolidationReport c = consolidate(*e, spec.consolidation, &box_areas, nullptr);
+  res.consolidated = c.converged;
+  res.step = c.step;
+  if (!res.step.ok()) return res;
+  res.porosity_consolidated = e->porosity(e->domain());
+  // compression: top and bottom walls kinematic at ±ε̇ H0/2 (seed Fig. 1, strain controlled)
+  const Box b0 = e->domain();
+  const double H0 = b0.hi[2] - b0.lo[2];
+  const double V0 = b0.volume();
+  const double rate = spec.inertial_number * std::sqrt(s3 / g.density) / d_mean(spec);
+  res.strain_rate_1_s = rate;
+  const int zlo = plane_index(*e, "zlo"), zhi = plane_index(*e, "zhi");
+  for (int k : {zlo, zhi}) {
+    PlaneWall& w = e->planes()[static_cast<std::size_t>(k)];
+    w.motion = WallMotion::kKinematic;
+    w.velocity = w.normal * (0.5 * rate * H0);
+  }
+  const double t_end = spec.max_axial_strain / rate;
+  const auto total = static_cast<std::int64_t>(std::ceil(t_end / e->dt()));
+  const std::int64_t chunk = std::max<std::int64_t>(1, total / spec.samples);
+  auto record = [&]() {
+    box_areas(*e, nullptr);
+    const Box b = e->domain();
+    TriaxialRow row;
+    row.axial_strain = (H0 - (b.hi[2] - b.lo[2])) / H0;
+    row.volumetric_strain = (V0 - b.volume()) / V0;
+    const auto& P = e->planes();
+    double lat = 0.0;
+    int nl = 0;
+    for (const PlaneWall& w : P)
+      if (w.motion == WallMotion::kServo) { lat += w.normal_stress(); ++nl; }
+    row.sigma3_Pa = lat / std::max(nl, 1);
+    row.sigma1_Pa = 0.5 * (P[static_cast<std::size_t>(zlo)].normal_stress() +
+                           P[static_cast<std::size_t>(zhi)].normal_stress());
+    row.deviator_Pa = row.sigma1_Pa - row.sigma3_Pa;
+    row.porosity = e->porosity(b);
+    const Monitors m = e->monitors();
+    row.ufr = m.unbalanced_force_ratio;
+    row.inertial_number = m.inertial_number;
+    res.rows.push_back(row);
+  };
+  record();
+  for (std::int64_t s = 0; s < total; s += chunk) {
+    box_areas(*e, nullptr);
+    res.step = e->advance(std::min(chunk, total - s));
+    if (!res.step.ok()) break;
+    record();
+    if (progress) progress(static_cast<double>(s + chunk) / total, "ε_a " + std::to_string(res.rows.back().axial_strain));
+  }
+  // initial modulus: least-squares slope through the rows with ε_a ≤ modulus_strain
+  // (the origin row included; q(0) ≈ 0 after isotropic consolidation)
+  double sxx = 0, sxy = 0, sx = 0, sy = 0;
+  int n = 0;
+  for (const TriaxialRow& r : res.rows) {
+    if (r.axial_strain > spec.modulus_strain) break;
+    sx += r.axial_strain; sy += r.deviator_Pa;
+    sxx += r.axial_strain * r.axial_strain; sxy += r.axial_strain * r.deviator_Pa;
+    ++n;
+  }
+  if (n >= 2) res.initial_modulus_Pa = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  for (const TriaxialRow& r : res.rows) {
+    if (r.deviator_Pa > res.peak_deviator_Pa) {
+      res.peak_deviator_Pa = r.deviator_Pa;
+      res.peak_axial_strain = r.axial_strain;
+      res.peak_friction_angle_deg =
+          std::asin(r.deviator_Pa / (r.sigma1_Pa + r.sigma3_Pa)) * 180.0 / std::numbers::pi;
+    }
+  }
+  res.steps = e->counters().steps;
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+double fit_eq2_exponent(const std::vector<double>& p_Pa, const std::vector<double>& k_N_m,
+                        double* k0_at_100kPa) {
+  DB_CHECK(p_Pa.size() == k_N_m.size() && p_Pa.size() >= 2, "need >= 2 (p, k) pairs");
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(p_Pa.size());
+  for (std::size_t i = 0; i < p_Pa.size(); ++i) {
+    const double x = std::log(p_Pa[i] / 100e3), y = std::log(k_N_m[i]);
+    sx += x; sy += y; sxx += x * x; sxy += x * y;
+  }
+  const double a = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  if (k0_at_100kPa) *k0_at_100kPa = std::exp((sy - a * sx) / n);
+  return a;
+}
+
+CalibrationResult calibrate_triaxial(const TriaxialSpec& spec, const TriaxialPacking& packing,
+                                     const std::vector<CalibrationTarget>& targets,
+                                     const CalibrationControl& ctrl,
+                                     const TriaxialProgress& progress) {
+  CalibrationResult out;
+  std::vector<double> ps, ks;
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    const CalibrationTarget& tg = targets[t];
+    std::size_t i = 0;
+    while (i < spec.confining_Pa.size() && spec.confining_Pa[i] != tg.confining_Pa) ++i;
+    DB_CHECK(i < spec.confining_Pa.size(), "target σ3 " << tg.confining_Pa << " not in the spec");
+    CalibrationPoint cp;
+    cp.target = tg;
+    double kn = ctrl.kn_start_N_m > 0 ? ctrl.kn_start_N_m : spec.gravel.stiffness_at(tg.confining_Pa);
+    double f = ctrl.friction_start >= 0 ? ctrl.friction_start : spec.gravel.friction;
+    double f_prev = -1, q_prev = 0;
+    for (int it = 0; it < ctrl.max_iterations; ++it) {
+      TriaxialProgress sub;
+      if (progress)
+        sub = [&](double x, const std::string& s) {
+          progress((t + (it + x) / ctrl.max_iterations) / targets.size(),
+                   "σ3 " + std::to_string(static_cast<int>(tg.confining_Pa / 1e3)) + " kPa, iteration " +
+                       std::to_string(it + 1) + ": " + s);
+        };
+      TriaxialResult r = run_triaxial(spec, packing, i, kn, f, sub);
+      cp.iterations = it + 1;
+      cp.kn_N_m = kn;
+      cp.friction = f;
+      cp.history.push_back({kn, f, r.initial_modulus_Pa, r.peak_deviator_Pa});
+      const bool r_ok = r.step.ok() && r.initial_modulus_Pa > 0;
+      cp.last = std::move(r);
+      if (!r_ok) break;
+      const double eE = cp.last.initial_modulus_Pa / tg.initial_modulus_Pa - 1.0;
+      const double eq = tg.peak_deviator_Pa > 0 ? cp.last.peak_deviator_Pa / tg.peak_deviator_Pa - 1.0 : 0.0;
+      if (std::fabs(eE) < ctrl.tolerance && std::fabs(eq) < ctrl.tolerance) {
+        cp.converged = true;
+        break;
+      }
+      // kn: the small-strain modulus of a fixed fabric is proportional to kn
+      const double kn_next = kn * tg.initial_modulus_Pa / cp.last.initial_modulus_Pa;
+      double f_next = f;
+      if (tg.peak_deviator_Pa > 0) {
+        const double q = cp.last.peak_deviator_Pa;
+        if (f_prev >= 0 && q != q_prev) {
+          f_next = f + (tg.peak_deviator_Pa - q) * (f - f_prev) / (q - q_prev);  // secant
+        } else {
+          f_next = f * std::pow(tg.peak_deviator_Pa / q, 1.5);  // first step: q ~ f^(2/3)
+        }
+        f_next = std::clamp(f_next, 0.5 * f, 2.0 * f);
+        f_prev = f;
+        q_prev = q;
+      }
+      kn = kn_next;
+      f = f_next;
+    }
+    ps.push_back(tg.confining_Pa);
+    ks.push_back(cp.kn_N_m);
+    out.points.push_back(std::move(cp));
+  }
+  if (ps.size() >= 2) out.exponent_a = fit_eq2_exponent(ps, ks, &out.k0_N_m);
+  return out;
+}
+
+}  // namespace dembeam::dem

@@ -1,0 +1,174 @@
+// The stateless linear contact law (STYLE §1.2: laws get their history passed in, LAMMPS
+// style). One law with options covers the PFC linear model of the seed (ball stiffnesses in
+// series, seed Eq 1) and LAMMPS pair gran/hooke/history (the benchmark scene).
+#pragma once
+
+#include <cmath>
+
+#include "dem/spec.hpp"
+
+namespace dembeam::dem {
+
+/// ContactSpec resolved once into kernel constants (no checks in the kernel).
+struct LawParams {
+  double kn = 0;           ///< contact normal stiffness [N/m] (unless per_pair)
+  double kt = 0;           ///< contact tangential stiffness [N/m] (unless per_pair)
+  bool per_pair = false;   ///< kBallModulus: k_c = 4Ē R_i R_j /(R_i + R_j) (balls in series)
+  double e4 = 0;           ///< 4 Ē [Pa] (per_pair)
+  double kt_ratio = 1;     ///< kt/kn (per_pair)
+  double mu = 0;           ///< Coulomb f [-]
+  bool critical = false;   ///< damping as critical ratios (else gamma * m_eff)
+  double cn = 0;           ///< gamma_n [1/s] or zeta_n [-]
+  double ct = 0;           ///< gamma_t [1/s] or zeta_t [-]
+  bool rotate = false;     ///< ShearProjection::kRotate
+  bool no_tension = false; ///< clamp the normal force at >= 0
+  double mu_roll = 0;      ///< rolling resistance [-]
+};
+
+/// Resolves a validated ContactSpec for grain–grain (wall = false) or grain–wall contacts.
+/// Walls carry the grains' stiffness: in the ball modes the wall is a ball of the same
+/// stiffness in series (k_c = k/2; seed §3.1); `wall_friction` replaces f for walls.
+LawParams resolve_law(const ContactSpec& s, bool wall, double wall_friction);
+
+/// One linear spring–dashpot contact with an incremental tangential spring
+/// (LAMMPS pair_gran_hooke_history.cpp compute(), reproduced operation by operation):
+///   F_n = k_n δ − c_n v_n (δ = R_i + R_j − r, v_n > 0 approaching),
+///   ξ += v_t dt; ξ −= (ξ·n) n (plain projection, or rotation keeping |ξ|),
+///   F_t = −k_t ξ − c_t v_t, |F_t| ≤ f |F_n| by scaling ξ (Coulomb).
+/// Inputs: del = x_i − x_j (or particle − wall contact foot) [m], rsq = |del|² [m²], radii for
+/// the lever arms (radj = 0 for walls), radsum = R_i + R_j [m], rstiff_j the radius used for
+/// the per-pair stiffness (= radi for walls), meff [kg], vr = v_i − v_j [m/s], angular
+/// velocities [rad/s], dt [s]; hist = ξ [m] of this contact, updated in place.
+/// Outputs: f = force on i [N], ti / tj = torques on i / j [N m] (tj unused for walls).
+/// kFull = false is the LAMMPS hooke/history fast path (contact stiffness, γ m_eff damping,
+/// plain projection, no clamp, no rolling) with the option branches folded at compile time;
+/// kFull = true honours every option of P. Both give identical results where both apply.
+template <bool kFull>
+[[gnu::always_inline]] inline void contact_force_t(
+    const LawParams& P, double dt, const double* del, double rsq, double radi, double radj,
+    double radsum, double rstiff_j, double meff, const double* vr, const double* wi,
+    const double* wj, double* hist, double* f, double* ti, double* tj) {
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  const double rsqinv = rinv * rinv;
+  double kn = P.kn, kt = P.kt;
+  if (kFull && P.per_pair) {  // seed Eq 1: k_i = 4 Ē R_i, the two balls in series
+    kn = P.e4 * radi * rstiff_j / (radi + rstiff_j);
+    kt = kn * P.kt_ratio;
+  }
+  double cn, ct;
+  if (kFull && P.critical) {  // c = 2 ζ sqrt(m_eff k)
+    cn = 2.0 * P.cn * std::sqrt(meff * kn);
+    ct = 2.0 * P.ct * std::sqrt(meff * kt);
+  } else {           // LAMMPS: c = γ m_eff
+    cn = P.cn * meff;
+    ct = P.ct * meff;
+  }
+  // normal part
+  const double vnnr = vr[0] * del[0] + vr[1] * del[1] + vr[2] * del[2];
+  const double vn0 = del[0] * vnnr * rsqinv, vn1 = del[1] * vnnr * rsqinv,
+               vn2 = del[2] * vnnr * rsqinv;
+  const double vt0 = vr[0] - vn0, vt1 = vr[1] - vn1, vt2 = vr[2] - vn2;
+  const double wr0 = (radi * wi[0] + radj * wj[0]) * rinv;
+  const double wr1 = (radi * wi[1] + radj * wj[1]) * rinv;
+  const double wr2 = (radi * wi[2] + radj * wj[2]) * rinv;
+  const double damp = cn * vnnr * rsqinv;
+  double ccel = kn * (radsum - r) * rinv - damp;
+  if (kFull && P.no_tension && ccel < 0.0) ccel = 0.0;
+  // tangential relative velocity at the contact point: v_t − (wr × del)
+  const double vtr0 = vt0 - (del[2] * wr1 - del[1] * wr2);
+  const double vtr1 = vt1 - (del[0] * wr2 - del[2] * wr0);
+  const double vtr2 = vt2 - (del[1] * wr0 - del[0] * wr1);
+  // shear history: increment, then back onto the current tangent plane
+  hist[0] += vtr0 * dt;
+  hist[1] += vtr1 * dt;
+  hist[2] += vtr2 * dt;
+  // |ξ| before the projection (LAMMPS shrmag); only its zero-ness or value is needed when
+  // sliding or rotating, so keep the square and take the root lazily
+  const double shr2 = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2];
+  const double rsht = (hist[0] * del[0] + hist[1] * del[1] + hist[2] * del[2]) * rsqinv;
+  hist[0] -= rsht * del[0];
+  hist[1] -= rsht * del[1];
+  hist[2] -= rsht * del[2];
+  if (kFull && P.rotate) {  // rigid rotation of ξ with the contact plane: keep its length
+    const double m2 = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2];
+    if (m2 > 0.0) {
+      const double s = std::sqrt(shr2 / m2);
+      hist[0] *= s;
+      hist[1] *= s;
+      hist[2] *= s;
+    }
+  }
+  double fs0 = -(kt * hist[0] + ct * vtr0);
+  double fs1 = -(kt * hist[1] + ct * vtr1);
+  double fs2 = -(kt * hist[2] + ct * vtr2);
+  // Coulomb limit |F_t| <= f |F_n|: rescale the spring (LAMMPS)
+  const double fn = P.mu * std::fabs(ccel * r);
+  const double fs2sq = fs0 * fs0 + fs1 * fs1 + fs2 * fs2;
+  if (fs2sq > fn * fn) {
+    if (shr2 != 0.0) {
+      const double s = fn / std::sqrt(fs2sq);
+      const double c = ct / kt;
+      hist[0] = s * (hist[0] + c * vtr0) - c * vtr0;
+      hist[1] = s * (hist[1] + c * vtr1) - c * vtr1;
+      hist[2] = s * (hist[2] + c * vtr2) - c * vtr2;
+      fs0 *= s;
+      fs1 *= s;
+      fs2 *= s;
+    } else {
+      fs0 = fs1 = fs2 = 0.0;
+    }
+  }
+  f[0] = del[0] * ccel + fs0;
+  f[1] = del[1] * ccel + fs1;
+  f[2] = del[2] * ccel + fs2;
+  const double tor0 = rinv * (del[1] * fs2 - del[2] * fs1);
+  const double tor1 = rinv * (del[2] * fs0 - del[0] * fs2);
+  const double tor2 = rinv * (del[0] * fs1 - del[1] * fs0);
+  ti[0] = -radi * tor0;
+  ti[1] = -radi * tor1;
+  ti[2] = -radi * tor2;
+  tj[0] = -radj * tor0;
+  tj[1] = -radj * tor1;
+  tj[2] = -radj * tor2;
+  if (kFull && P.mu_roll > 0.0) {  // constant-torque rolling resistance, M = μ_r R_eff |F_n| ω̂_rel
+    const double w0 = wi[0] - wj[0], w1 = wi[1] - wj[1], w2 = wi[2] - wj[2];
+    const double wm = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
+    if (wm > 0.0) {
+      const double reff = radj > 0.0 ? radi * radj / (radi + radj) : radi;
+      const double m = P.mu_roll * reff * std::fabs(ccel * r) / wm;
+      ti[0] -= m * w0; ti[1] -= m * w1; ti[2] -= m * w2;
+      tj[0] += m * w0; tj[1] += m * w1; tj[2] += m * w2;
+    }
+  }
+}
+
+/// True when P needs the full kernel (any option beyond LAMMPS hooke/history).
+inline bool needs_full(const LawParams& P) {
+  return P.per_pair || P.critical || P.no_tension || P.rotate || P.mu_roll > 0.0;
+}
+
+/// contact_force_t dispatched on the options of P (see contact_force_t).
+inline void contact_force(const LawParams& P, double dt, const double* del, double rsq,
+                          double radi, double radj, double radsum, double rstiff_j,
+                          double meff, const double* vr, const double* wi, const double* wj,
+                          double* hist, double* f, double* ti, double* tj) {
+  if (needs_full(P))
+    contact_force_t<true>(P, dt, del, rsq, radi, radj, radsum, rstiff_j, meff, vr, wi, wj, hist, f, ti, tj);
+  else
+    contact_force_t<false>(P, dt, del, rsq, radi, radj, radsum, rstiff_j, meff, vr, wi, wj, hist, f, ti, tj);
+}
+
+/// Elastic energy stored in one contact [J]: ½ k_n δ² + ½ k_t |ξ|² (for energy checks).
+inline double contact_energy(const LawParams& P, double delta, double radi, double rstiff_j,
+                             const double* hist) {
+  double kn = P.kn, kt = P.kt;
+  if (P.per_pair) {
+    kn = P.e4 * radi * rstiff_j / (radi + rstiff_j);
+    kt = kn * P.kt_ratio;
+  }
+  return 0.5 * kn * delta * delta +
+         0.5 * kt * (hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]);
+}
+
+}  // namespace dembeam::dem

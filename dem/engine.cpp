@@ -1,0 +1,902 @@
+#include "dem/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "core/output_dir.hpp"
+
+namespace dembeam::dem {
+
+int effective_threads(int requested) {
+  return requested > 0 ? requested : omp_get_max_threads();
+}
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+/// PFC local non-viscous damping (seed §2.2; PFC3D manual): F − α |F| sign(v).
+inline double local_damp(double f, double v, double alpha) {
+  return v > 0.0 ? f - alpha * std::fabs(f) : (v < 0.0 ? f + alpha * std::fabs(f) : f);
+}
+
+}  // namespace
+
+Engine::Engine(const ContactSpec& contact, const EngineSpec& engine)
+    : contact_(contact), spec_(engine) {
+  std::vector<Problem> pr = contact.validate();
+  std::vector<Problem> pe = engine.validate();
+  pr.insert(pr.end(), pe.begin(), pe.end());
+  if (!pr.empty())
+    throw UserError("invalid DEM configuration:\n" + format_problems(pr), exit_code::kBadInput);
+  resolve();
+}
+
+void Engine::resolve() {
+  law_ = resolve_law(contact_, false, 0.0);
+  wall_law_ = resolve_law(contact_, true, 0.0);
+}
+
+void Engine::set_contact(const ContactSpec& contact) {
+  std::vector<Problem> pr = contact.validate();
+  if (!pr.empty())
+    throw UserError("invalid contact law:\n" + format_problems(pr), exit_code::kBadInput);
+  contact_ = contact;
+  resolve();
+}
+
+int Engine::add_plane(const PlaneWall& wall) {
+  PlaneWall w = wall;
+  w.normal.normalize();
+  w.point_at_build = w.point;
+  planes_.push_back(w);
+  rebuild_pending_ = true;
+  return static_cast<int>(planes_.size()) - 1;
+}
+
+void Engine::add_box_walls(const Box& box, double friction) {
+  const char* names[6] = {"xlo", "xhi", "ylo", "yhi", "zlo", "zhi"};
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    const double area = (box.hi[b] - box.lo[b]) * (box.hi[c] - box.lo[c]);
+    for (int s = 0; s < 2; ++s) {
+      PlaneWall w;
+      w.name = names[2 * a + s];
+      w.point = s == 0 ? box.lo : box.hi;
+      w.normal = Eigen::Vector3d::Zero();
+      w.normal[a] = s == 0 ? 1.0 : -1.0;
+      w.friction = friction;
+      w.area = area;
+      add_plane(w);
+    }
+  }
+}
+
+double Engine::critical_dt() const {
+  if (p_.size() == 0) return std::numeric_limits<double>::infinity();
+  const double m_min = p_.m.minCoeff();
+  double k_max;
+  if (law_.per_pair) {  // k_ball = 4 Ē R (seed Eq 1) of the largest ball
+    k_max = law_.e4 * p_.r.maxCoeff() * std::max(1.0, law_.kt_ratio);
+  } else if (contact_.stiffness_mode == StiffnessMode::kBallSeries) {
+    k_max = std::max(contact_.kn, contact_.kt);  // ball stiffness (spec §5: t_c = sqrt(m/kn))
+  } else {
+    k_max = std::max(law_.kn, contact_.kt);
+  }
+  return std::sqrt(m_min / k_max);
+}
+
+StepReport Engine::refuse_dt(double dt) const {
+  StepReport r;
+  r.status = Status::kFatal;
+  r.step = counters_.steps;
+  r.value = dt;
+  r.cause = "time step " + fmt(dt) + " s refused: above the stable limit " + fmt(stable_dt()) +
+            " s (= dt_safety " + fmt(spec_.dt_safety) + " x sqrt(m_min/k_max) = " +
+            fmt(critical_dt()) + " s); reduce dt or the stiffness";
+  return r;
+}
+
+StepReport Engine::set_dt(double dt) {
+  if (!(dt > 0) || dt > stable_dt()) return refuse_dt(dt);
+  spec_.dt = dt;
+  return {};
+}
+
+void Engine::zero_velocities() {
+  p_.v.setZero();
+  p_.w.setZero();
+}
+
+void Engine::scale_radii(double factor) {
+  for (Eigen::Index i = 0; i < p_.size(); ++i) p_.set_sphere(i, p_.r[i] * factor, contact_.density);
+  rebuild_pending_ = true;
+  r_min_ = p_.r.minCoeff();
+}
+
+StepReport Engine::initialize() {
+  DB_CHECK(p_.size() > 0, "initialize() with no particles");
+  resolve();
+  r_min_ = p_.r.minCoeff();
+  if (spec_.dt > stable_dt()) return refuse_dt(spec_.dt);
+  if (spec_.spatial_sort && nbr_.empty()) sort_spatially();
+  rebuild_pending_ = true;
+  update_neighbors();
+  const double dt = spec_.dt;
+  spec_.dt = 0.0;  // forces of the initial state: no history increment, no kick
+  compute_pairs();
+  integrate_final();
+  compute_walls();
+  spec_.dt = dt;
+  initialized_ = true;
+  StepReport r = check_guards();
+  return r;
+}
+
+StepReport Engine::step() {
+  DB_CHECK(initialized_, "step() before initialize()");
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  integrate_first();
+  const auto t1 = clock::now();
+  update_neighbors();
+  const auto t2 = clock::now();
+  compute_pairs();
+  const auto t3 = clock::now();
+  integrate_final();  // gathers the reactions, evaluates the wall contacts, kicks
+  const auto t4 = clock::now();
+  compute_walls();    // wall totals (force, moment) in a fixed order
+  ++counters_.steps;
+  time_ += spec_.dt;
+  StepReport r = check_guards();
+  if (r.ok()) update_servos();
+  const auto t5 = clock::now();
+  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  counters_.phase_s[0] += sec(t0, t1);
+  counters_.phase_s[1] += sec(t1, t2);
+  counters_.phase_s[2] += sec(t2, t3);
+  counters_.phase_s[3] += sec(t3, t4);
+  counters_.phase_s[4] += sec(t4, t5);
+  return r;
+}
+
+StepReport Engine::advance(std::int64_t n) {
+  StepReport r;
+  for (std::int64_t s = 0; s < n; ++s) {
+    r = step();
+    if (!r.ok()) return r;
+  }
+  r.step = counters_.steps;
+  return r;
+}
+
+// ------------------------------------------------------------------ phase 1: kick + drift
+void Engine::integrate_first() {
+  const Eigen::Index n = p_.size();
+  const double dt = spec_.dt, dtf = 0.5 * dt, alpha = spec_.local_damping;
+  double* X = p_.x.data();
+  double* V = p_.v.data();
+  double* W = p_.w.data();
+  const double* F = p_.f.data();
+  const double* T = p_.t.data();
+  const double* im = p_.inv_m.data();
+  const double* ii = p_.inv_i.data();
+  const double* XB = x_build_.data();
+  double md2 = 0.0;
+  const int nt = effective_threads(spec_.threads);
+#pragma omp parallel for schedule(static) num_threads(nt) if (n >= spec_.parallel_min) reduction(max : md2)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double d2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Index a = 3 * i + k;
+      const double fd = alpha > 0.0 ? local_damp(F[a], V[a], alpha) : F[a];
+      const double td = alpha > 0.0 ? local_damp(T[a], W[a], alpha) : T[a];
+      V[a] += dtf * fd * im[i];
+      X[a] += dt * V[a];
+      W[a] += dtf * td * ii[i];
+      const double d = X[a] - XB[a];
+      d2 += d * d;
+    }
+    md2 = std::max(md2, d2);
+  }
+  // walls move with their (kinematic or servo) velocity
+  double wd2 = 0.0;
+  for (PlaneWall& w : planes_) {
+    if (w.motion != WallMotion::kFixed) w.point += dt * w.velocity;
+    wd2 = std::max(wd2, (w.point - w.point_at_build).squaredNorm());
+  }
+  if (pile_.active) {
+    pile_.centre += dt * pile_.velocity;
+    wd2 = std::max(wd2, (pile_.centre - pile_.centre_at_build).squaredNorm());
+  }
+  const double half = 0.5 * spec_.skin;
+  if (md2 > half * half || wd2 > half * half) rebuild_pending_ = true;
+}
+
+// ------------------------------------------------------------------ phase 2: neighbours
+void Engine::update_neighbors() {
+  if (!rebuild_pending_) return;
+  build_lists();
+  build_wall_candidates();
+  rebuild_pending_ = false;
+  ++counters_.rebuilds;
+}
+
+namespace {
+
+struct Grid {
+  Eigen::Vector3d lo;
+  double cs = 1, inv = 1;
+  int nx = 1, ny = 1, nz = 1;
+  int cell(const double* x) const {
+    int ix = static_cast<int>((x[0] - lo[0]) * inv);
+    int iy = static_cast<int>((x[1] - lo[1]) * inv);
+    int iz = static_cast<int>((x[2] - lo[2]) * inv);
+    ix = std::clamp(ix, 0, nx - 1);
+    iy = std::clamp(iy, 0, ny - 1);
+    iz = std::clamp(iz, 0, nz - 1);
+    return (iz * ny + iy) * nx + ix;
+  }
+};
+
+Grid make_grid(const ParticleStore& p, double skin) {
+  Grid g;
+  const Eigen::Vector3d lo = p.x.rowwise().minCoeff(), hi = p.x.rowwise().maxCoeff();
+  g.lo = lo;
+  g.cs = 2.0 * p.r.maxCoeff() + skin;
+  const double n = static_cast<double>(p.size());
+  const Eigen::Vector3d ext = (hi - lo).cwiseMax(1e-12);
+  // keep the cell count O(N): cells of the contact size, enlarged if the grains are sparse
+  while ((std::floor(ext[0] / g.cs) + 1) * (std::floor(ext[1] / g.cs) + 1) *
+             (std::floor(ext[2] / g.cs) + 1) > 4.0 * n + 64.0)
+    g.cs *= 1.25;
+  g.inv = 1.0 / g.cs;
+  g.nx = static_cast<int>(std::floor(ext[0] / g.cs)) + 1;
+  g.ny = static_cast<int>(std::floor(ext[1] / g.cs)) + 1;
+  g.nz = static_cast<int>(std::floor(ext[2] / g.cs)) + 1;
+  return g;
+}
+
+}  // namespace
+
+void Engine::sort_spatially() {
+  const Eigen::Index n = p_.size();
+  const Grid g = make_grid(p_, spec_.skin);
+  std::vector<std::pair<int, std::int32_t>> key(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i)
+    key[static_cast<std::size_t>(i)] = {g.cell(p_.x.col(i).data()), static_cast<std::int32_t>(i)};
+  std::stable_sort(key.begin(), key.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::int32_t> perm(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = key[k].second;
+  p_.permute(perm);
+}
+
+void Engine::build_lists() {
+  const Eigen::Index n = p_.size();
+  const Grid g = make_grid(p_, spec_.skin);
+  const int ncell = g.nx * g.ny * g.nz;
+  // counting sort of the grains into cells (slot order inside a cell: deterministic)
+  std::vector<int> pc(static_cast<std::size_t>(n));
+  std::vector<std::int32_t> cstart(static_cast<std::size_t>(ncell) + 1, 0), clist(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    pc[static_cast<std::size_t>(i)] = g.cell(p_.x.col(i).data());
+    ++cstart[static_cast<std::size_t>(pc[static_cast<std::size_t>(i)]) + 1];
+  }
+  for (int c = 0; c < ncell; ++c) cstart[static_cast<std::size_t>(c) + 1] += cstart[static_cast<std::size_t>(c)];
+  {
+    std::vector<std::int32_t> fill(cstart.begin(), cstart.end() - 1);
+    for (Eigen::Index i = 0; i < n; ++i) clist[static_cast<std::size_t>(fill[static_cast<std::size_t>(pc[static_cast<std::size_t>(i)])]++)] = static_cast<std::int32_t>(i);
+  }
+  const double* X = p_.x.data();
+  const double* R = p_.r.data();
+  const double skin = spec_.skin;
+  const int nt = effective_threads(spec_.threads);
+  std::vector<std::int64_t> row(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<std::vector<std::int32_t>> local(static_cast<std::size_t>(nt));
+  std::vector<std::int32_t> nbr;
+  std::vector<double> hist;
+#pragma omp parallel num_threads(nt) if (n >= spec_.parallel_min)
+  {
+    const int tid = omp_get_thread_num(), T = omp_get_num_threads();
+    const Eigen::Index b = n * tid / T, e = n * (tid + 1) / T;
+    std::vector<std::int32_t>& out = local[static_cast<std::size_t>(tid)];
+    out.clear();
+    out.reserve(static_cast<std::size_t>((e - b) * 8));
+    for (Eigen::Index i = b; i < e; ++i) {
+      const std::size_t start = out.size();
+      const double* xi = X + 3 * i;
+      const int c = pc[static_cast<std::size_t>(i)];
+      const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = iz + dz;
+        if (z < 0 || z >= g.nz) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = iy + dy;
+          if (y < 0 || y >= g.ny) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = ix + dx;
+            if (x < 0 || x >= g.nx) continue;
+            const int cc = (z * g.ny + y) * g.nx + x;
+            for (std::int32_t q = cstart[static_cast<std::size_t>(cc)]; q < cstart[static_cast<std::size_t>(cc) + 1]; ++q) {
+              const std::int32_t j = clist[static_cast<std::size_t>(q)];
+              if (j <= i) continue;
+              const double* xj = X + 3 * j;
+              const double d0 = xi[0] - xj[0], d1 = xi[1] - xj[1], d2 = xi[2] - xj[2];
+              const double cut = R[i] + R[j] + skin;
+              if (d0 * d0 + d1 * d1 + d2 * d2 < cut * cut) out.push_back(j);
+            }
+          }
+        }
+      }
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+      row[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(out.size() - start);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (Eigen::Index i = 0; i < n; ++i) row[static_cast<std::size_t>(i) + 1] += row[static_cast<std::size_t>(i)];
+      nbr.resize(static_cast<std::size_t>(row[static_cast<std::size_t>(n)]));
+      hist.assign(3 * nbr.size(), 0.0);
+    }
+    std::copy(out.begin(), out.end(), nbr.begin() + row[static_cast<std::size_t>(b)]);
+    // carry the tangential history over by matching (i, j) (both rows sorted by j)
+    if (!nbr_.empty()) {
+      for (Eigen::Index i = b; i < e; ++i) {
+        std::int64_t po = row_[static_cast<std::size_t>(i)];
+        const std::int64_t pe = row_[static_cast<std::size_t>(i) + 1];
+        for (std::int64_t pn = row[static_cast<std::size_t>(i)]; pn < row[static_cast<std::size_t>(i) + 1] && po < pe; ++pn) {
+          const std::int32_t j = nbr[static_cast<std::size_t>(pn)];
+          while (po < pe && nbr_[static_cast<std::size_t>(po)] < j) ++po;
+          if (po < pe && nbr_[static_cast<std::size_t>(po)] == j) {
+            for (int k = 0; k < 3; ++k) hist[static_cast<std::size_t>(3 * pn + k)] = hist_[static_cast<std::size_t>(3 * po + k)];
+          }
+        }
+      }
+    }
+  }
+  row_.swap(row);
+  nbr_.swap(nbr);
+  hist_.swap(hist);
+  pair_f_.assign(3 * nbr_.size(), 0.0);
+  pair_t_.assign(3 * nbr_.size(), 0.0);
+  // transposed list: for each j, the pairs (i < j) in increasing i
+  trow_.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::int32_t j : nbr_) ++trow_[static_cast<std::size_t>(j) + 1];
+  for (Eigen::Index i = 0; i < n; ++i) trow_[static_cast<std::size_t>(i) + 1] += trow_[static_cast<std::size_t>(i)];
+  tpair_.resize(nbr_.size());
+  {
+    std::vector<std::int64_t> fill(trow_.begin(), trow_.end() - 1);
+    for (std::size_t p = 0; p < nbr_.size(); ++p) tpair_[static_cast<std::size_t>(fill[static_cast<std::size_t>(nbr_[p])]++)] = static_cast<std::int64_t>(p);
+  }
+  x_build_ = p_.x;
+  counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size());
+}
+
+namespace {
+
+/// Rebuilds one wall's candidate list (slots with `near(i)`), carrying ξ by slot.
+template <class Near>
+void rebuild_candidates(WallContacts& wc, Eigen::Index n, Near near) {
+  WallContacts nw;
+  std::size_t po = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!near(i)) continue;
+    nw.particle.push_back(static_cast<std::int32_t>(i));
+    while (po < wc.particle.size() && wc.particle[po] < i) ++po;
+    if (po < wc.particle.size() && wc.particle[po] == i) {
+      nw.hist.insert(nw.hist.end(), wc.hist.begin() + static_cast<std::ptrdiff_t>(3 * po),
+                     wc.hist.begin() + static_cast<std::ptrdiff_t>(3 * po + 3));
+    } else {
+      nw.hist.insert(nw.hist.end(), 3, 0.0);
+    }
+  }
+  nw.force.assign(nw.hist.size(), 0.0);
+  nw.arm.assign(nw.hist.size(), 0.0);
+  wc = std::move(nw);
+}
+
+}  // namespace
+
+void Engine::build_wall_candidates() {
+  const Eigen::Index n = p_.size();
+  const double skin = spec_.skin;
+  for (PlaneWall& w : planes_) {
+    rebuild_candidates(w.contacts, n, [&](Eigen::Index i) {
+      return (p_.x.col(i) - w.point).dot(w.normal) < p_.r[i] + skin;
+    });
+    w.point_at_build = w.point;
+  }
+  if (pile_.active) {
+    rebuild_candidates(pile_.contacts, n, [&](Eigen::Index i) {
+      const double dx = p_.x(0, i) - pile_.centre[0], dy = p_.x(1, i) - pile_.centre[1];
+      const double z = p_.x(2, i);
+      const double reach = pile_.radius + p_.r[i] + skin;
+      return dx * dx + dy * dy < reach * reach && z > pile_.z_min - p_.r[i] - skin &&
+             z < pile_.z_max + p_.r[i] + skin;
+    });
+    pile_.centre_at_build = pile_.centre;
+  }
+  // per-particle CSR of its wall candidates (wall index, candidate index), so that the wall
+  // contacts are evaluated by the thread that owns the particle, inside the gather loop
+  wrow_.assign(static_cast<std::size_t>(n) + 1, 0);
+  auto count = [&](const WallContacts& wc) {
+    for (std::int32_t i : wc.particle) ++wrow_[static_cast<std::size_t>(i) + 1];
+  };
+  for (const PlaneWall& w : planes_) count(w.contacts);
+  if (pile_.active) count(pile_.contacts);
+  for (Eigen::Index i = 0; i < n; ++i) wrow_[static_cast<std::size_t>(i) + 1] += wrow_[static_cast<std::size_t>(i)];
+  went_.resize(static_cast<std::size_t>(wrow_[static_cast<std::size_t>(n)]));
+  std::vector<std::int32_t> fill(wrow_.begin(), wrow_.end() - 1);
+  auto put = [&](const WallContacts& wc, std::int32_t wall) {
+    for (std::size_t c = 0; c < wc.particle.size(); ++c)
+      went_[static_cast<std::size_t>(fill[static_cast<std::size_t>(wc.particle[c])]++)] = {wall, static_cast<std::int32_t>(c)};
+  };
+  for (std::size_t w = 0; w < planes_.size(); ++w) put(planes_[w].contacts, static_cast<std::int32_t>(w));
+  if (pile_.active) put(pile_.contacts, static_cast<std::int32_t>(planes_.size()));
+}
+
+// ------------------------------------------------------------------ phase 3: grain–grain
+namespace {
+
+/// The grain–grain loop over rows [0, n) of the half list (see Engine::compute_pairs).
+template <bool kFull>
+void pair_rows(Eigen::Index n, const LawParams& P, double dt, const double* X, const double* V,
+               const double* W, const double* R, const double* M, double* F, double* T,
+               const std::int64_t* row, const std::int32_t* nbr, double* H, double* PF,
+               double* PT, int nt, long pmin) {
+#pragma omp parallel for schedule(static) num_threads(nt) if (n >= pmin)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double* xi = X + 3 * i;
+    const double ri = R[i], mi = M[i];
+    double fi0 = 0, fi1 = 0, fi2 = 0, ti0 = 0, ti1 = 0, ti2 = 0;
+    for (std::int64_t p = row[i]; p < row[i + 1]; ++p) {
+      const std::int32_t j = nbr[p];
+      const double* xj = X + 3 * j;
+      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      const double rj = R[j];
+      const double radsum = ri + rj;
+      double* h = H + 3 * p;
+      double* pf = PF + 3 * p;
+      double* pt = PT + 3 * p;
+      if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
+        h[0] = h[1] = h[2] = 0.0;
+        pf[0] = pf[1] = pf[2] = 0.0;
+        pt[0] = pt[1] = pt[2] = 0.0;
+        continue;
+      }
+      const double mj = M[j];
+      const double meff = mi * mj / (mi + mj);
+      const double vr[3] = {V[3 * i] - V[3 * j], V[3 * i + 1] - V[3 * j + 1], V[3 * i + 2] - V[3 * j + 2]};
+      double f[3], ti[3], tj[3];
+      contact_force_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i, W + 3 * j, h, f, ti, tj);
+      fi0 += f[0]; fi1 += f[1]; fi2 += f[2];
+      ti0 += ti[0]; ti1 += ti[1]; ti2 += ti[2];
+      pf[0] = -f[0]; pf[1] = -f[1]; pf[2] = -f[2];
+      pt[0] = tj[0]; pt[1] = tj[1]; pt[2] = tj[2];
+    }
+    F[3 * i] = fi0; F[3 * i + 1] = fi1; F[3 * i + 2] = fi2;
+    T[3 * i] = ti0; T[3 * i + 1] = ti1; T[3 * i + 2] = ti2;
+  }
+}
+
+}  // namespace
+
+void Engine::compute_pairs() {
+  const int nt = effective_threads(spec_.threads);
+  if (needs_full(law_))
+    pair_rows<true>(p_.size(), law_, spec_.dt, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+                    p_.m.data(), p_.f.data(), p_.t.data(), row_.data(), nbr_.data(), hist_.data(),
+                    pair_f_.data(), pair_t_.data(), nt, spec_.parallel_min);
+  else
+    pair_rows<false>(p_.size(), law_, spec_.dt, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+                     p_.m.data(), p_.f.data(), p_.t.data(), row_.data(), nbr_.data(), hist_.data(),
+                     pair_f_.data(), pair_t_.data(), nt, spec_.parallel_min);
+}
+
+// ------------------------------------------------------------------ phase 4: walls
+void Engine::wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti) {
+  const double zero3[3] = {0, 0, 0};
+  const double ri = p_.r[i];
+  const double* xi = p_.x.col(i).data();
+  double del[3], arm[3], vr[3];
+  double rsq;
+  const Eigen::Vector3d* vw;
+  WallContacts* wc;
+  LawParams P = wall_law_;
+  if (wall < static_cast<std::int32_t>(planes_.size())) {
+    const PlaneWall& w = planes_[static_cast<std::size_t>(wall)];
+    wc = const_cast<WallContacts*>(&w.contacts);
+    const double dist = (xi[0] - w.point[0]) * w.normal[0] + (xi[1] - w.point[1]) * w.normal[1] +
+                        (xi[2] - w.point[2]) * w.normal[2];
+    if (dist >= ri) {
+      double* h = &wc->hist[3 * static_cast<std::size_t>(c)];
+      double* fw = &wc->force[3 * static_cast<std::size_t>(c)];
+      h[0] = h[1] = h[2] = 0.0;
+      fw[0] = fw[1] = fw[2] = 0.0;
+      return;
+    }
+    P.mu = w.friction;
+    vw = &w.velocity;
+    const double dd = std::max(dist, 1e-9 * ri);
+    for (int k = 0; k < 3; ++k) {
+      del[k] = dd * w.normal[k];
+      arm[k] = xi[k] - dist * w.normal[k] - w.point[k];
+    }
+    rsq = dd * dd;
+  } else {  // the pile: vertical cylinder, grains outside
+    const CylinderWall& w = pile_;
+    wc = &pile_.contacts;
+    const double dx = xi[0] - w.centre[0], dy = xi[1] - w.centre[1], z = xi[2];
+    const double dh = std::sqrt(dx * dx + dy * dy);
+    const double gap = dh - w.radius;
+    if (gap >= ri || z < w.z_min || z > w.z_max || dh == 0.0) {
+      double* h = &wc->hist[3 * static_cast<std::size_t>(c)];
+      double* fw = &wc->force[3 * static_cast<std::size_t>(c)];
+      h[0] = h[1] = h[2] = 0.0;
+      fw[0] = fw[1] = fw[2] = 0.0;
+      return;
+    }
+    P.mu = w.friction;
+    vw = &w.velocity;
+    const double n0 = dx / dh, n1 = dy / dh;
+    const double gg = std::max(gap, 1e-9 * ri);
+    del[0] = gg * n0; del[1] = gg * n1; del[2] = 0.0;
+    arm[0] = w.radius * n0; arm[1] = w.radius * n1; arm[2] = z - w.centre[2];
+    rsq = gg * gg;
+  }
+  for (int k = 0; k < 3; ++k) vr[k] = p_.v(k, i) - (*vw)[k];
+  double f[3], tw[3], tj[3];
+  double* h = &wc->hist[3 * static_cast<std::size_t>(c)];
+  contact_force(P, spec_.dt, del, rsq, ri, 0.0, ri, ri, p_.m[i], vr, p_.w.col(i).data(), zero3, h, f, tw, tj);
+  for (int k = 0; k < 3; ++k) {
+    fi[k] += f[k];
+    ti[k] += tw[k];
+    wc->force[3 * static_cast<std::size_t>(c) + k] = -f[k];
+    wc->arm[3 * static_cast<std::size_t>(c) + k] = arm[k];
+  }
+}
+
+void Engine::compute_walls() {
+  // totals over each wall's candidates in candidate order: independent of the thread count
+  auto finish = [](WallContacts& wc, Eigen::Vector3d& force, Eigen::Vector3d& moment, int& nc) {
+    force.setZero();
+    moment.setZero();
+    nc = 0;
+    for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+      const Eigen::Vector3d fc(wc.force[3 * c], wc.force[3 * c + 1], wc.force[3 * c + 2]);
+      if (fc.squaredNorm() == 0.0) continue;
+      const Eigen::Vector3d arm(wc.arm[3 * c], wc.arm[3 * c + 1], wc.arm[3 * c + 2]);
+      force += fc;
+      moment += arm.cross(fc);
+      ++nc;
+    }
+  };
+  for (PlaneWall& w : planes_) finish(w.contacts, w.force, w.moment, w.n_contacts);
+  if (pile_.active) finish(pile_.contacts, pile_.force, pile_.moment, pile_.n_contacts);
+}
+
+// ------------------------------------------------------------------ phase 5: gather + kick
+void Engine::integrate_final() {
+  const Eigen::Index n = p_.size();
+  const double dtf = 0.5 * spec_.dt, alpha = spec_.local_damping;
+  const double g0 = spec_.gravity[0], g1 = spec_.gravity[1], g2 = spec_.gravity[2];
+  double* F = p_.f.data();
+  double* T = p_.t.data();
+  double* V = p_.v.data();
+  double* W = p_.w.data();
+  const double* M = p_.m.data();
+  const double* im = p_.inv_m.data();
+  const double* ii = p_.inv_i.data();
+  const std::int64_t* trow = trow_.data();
+  const std::int64_t* tp = tpair_.data();
+  const double* PF = pair_f_.data();
+  const double* PT = pair_t_.data();
+  double ke = 0.0;
+  double best = -1.0;
+  std::int32_t best_slot = -1;
+  const int nt = effective_threads(spec_.threads);
+#pragma omp parallel num_threads(nt) if (n >= spec_.parallel_min)
+  {
+    double lbest = -1.0;
+    std::int32_t lslot = -1;
+#pragma omp for schedule(static) reduction(+ : ke)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double f0 = F[3 * i], f1 = F[3 * i + 1], f2 = F[3 * i + 2];
+      double t0 = T[3 * i], t1 = T[3 * i + 1], t2 = T[3 * i + 2];
+      for (std::int64_t q = trow[i]; q < trow[i + 1]; ++q) {  // reactions, fixed order
+        const std::int64_t p = tp[q];
+        f0 += PF[3 * p]; f1 += PF[3 * p + 1]; f2 += PF[3 * p + 2];
+        t0 += PT[3 * p]; t1 += PT[3 * p + 1]; t2 += PT[3 * p + 2];
+      }
+      if (wrow_[static_cast<std::size_t>(i)] != wrow_[static_cast<std::size_t>(i) + 1]) {
+        double fw[3] = {f0, f1, f2}, tw[3] = {t0, t1, t2};
+        for (std::int64_t q = wrow_[static_cast<std::size_t>(i)]; q < wrow_[static_cast<std::size_t>(i) + 1]; ++q)
+          wall_contact(i, went_[static_cast<std::size_t>(q)].first, went_[static_cast<std::size_t>(q)].second, fw, tw);
+        f0 = fw[0]; f1 = fw[1]; f2 = fw[2];
+        t0 = tw[0]; t1 = tw[1]; t2 = tw[2];
+      }
+      f0 += M[i] * g0; f1 += M[i] * g1; f2 += M[i] * g2;
+      F[3 * i] = f0; F[3 * i + 1] = f1; F[3 * i + 2] = f2;
+      T[3 * i] = t0; T[3 * i + 1] = t1; T[3 * i + 2] = t2;
+      if (alpha > 0.0) {
+        f0 = local_damp(f0, V[3 * i], alpha); f1 = local_damp(f1, V[3 * i + 1], alpha);
+        f2 = local_damp(f2, V[3 * i + 2], alpha);
+        t0 = local_damp(t0, W[3 * i], alpha); t1 = local_damp(t1, W[3 * i + 1], alpha);
+        t2 = local_damp(t2, W[3 * i + 2], alpha);
+      }
+      V[3 * i] += dtf * f0 * im[i]; V[3 * i + 1] += dtf * f1 * im[i]; V[3 * i + 2] += dtf * f2 * im[i];
+      W[3 * i] += dtf * t0 * ii[i]; W[3 * i + 1] += dtf * t1 * ii[i]; W[3 * i + 2] += dtf * t2 * ii[i];
+      const double v2 = V[3 * i] * V[3 * i] + V[3 * i + 1] * V[3 * i + 1] + V[3 * i + 2] * V[3 * i + 2];
+      ke += M[i] * v2;
+      if (!(v2 <= lbest)) {  // also catches NaN
+        lbest = std::isnan(v2) ? std::numeric_limits<double>::infinity() : v2;
+        lslot = static_cast<std::int32_t>(i);
+      }
+    }
+#pragma omp critical(dem_argmax)
+    {
+      if (lslot >= 0 && (lbest > best || (lbest == best && lslot < best_slot))) {
+        best = lbest;
+        best_slot = lslot;
+      }
+    }
+  }
+  ke_ = 0.5 * ke;
+  max_v2_ = best;
+  max_v2_slot_ = best_slot;
+  nonfinite_ = !std::isfinite(ke) || !std::isfinite(best);
+}
+
+// ------------------------------------------------------------------ phase 6: guards, servo
+StepReport Engine::check_guards() {
+  StepReport r;
+  r.step = counters_.steps;
+  const Eigen::Index n = p_.size();
+  if (nonfinite_) {
+    // the origin first: a bad position spreads to the neighbours' forces and velocities
+    // within the same step, so search field by field in causal order
+    const char* names[5] = {"position", "angular velocity", "velocity", "torque", "force"};
+    const Eigen::Matrix3Xd* fields[5] = {&p_.x, &p_.w, &p_.v, &p_.t, &p_.f};
+    for (int fld = 0; fld < 5; ++fld) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (fields[fld]->col(i).allFinite()) continue;
+        r.status = Status::kFatal;
+        r.particle = p_.id[static_cast<std::size_t>(i)];
+        r.cause = std::string("non-finite ") + names[fld] + " of particle " + std::to_string(r.particle) +
+                  " at step " + std::to_string(r.step);
+        return r;
+      }
+    }
+    r.status = Status::kFatal;
+    r.cause = "non-finite kinetic energy at step " + std::to_string(r.step);
+    return r;
+  }
+  const double vmax = std::sqrt(std::max(max_v2_, 0.0));
+  if (vmax * spec_.dt > spec_.blowup_step_fraction * r_min_ && max_v2_slot_ >= 0) {
+    r.status = Status::kFatal;
+    r.particle = p_.id[static_cast<std::size_t>(max_v2_slot_)];
+    r.value = vmax;
+    r.cause = "kinetic-energy blow-up at step " + std::to_string(r.step) + ": particle " +
+              std::to_string(r.particle) + " moves " + fmt(vmax * spec_.dt) +
+              " m per step (speed " + fmt(vmax) + " m/s), more than " +
+              fmt(spec_.blowup_step_fraction) + " x r_min = " +
+              fmt(spec_.blowup_step_fraction * r_min_) + " m; time step too large or overlaps too big";
+    return r;
+  }
+  if (spec_.ke_limit > 0 && ke_ > spec_.ke_limit) {
+    r.status = Status::kFatal;
+    r.particle = max_v2_slot_ >= 0 ? p_.id[static_cast<std::size_t>(max_v2_slot_)] : -1;
+    r.value = ke_;
+    r.cause = "kinetic-energy blow-up at step " + std::to_string(r.step) + ": kinetic energy " +
+              fmt(ke_) + " J above the limit " + fmt(spec_.ke_limit) + " J (fastest particle " +
+              std::to_string(r.particle) + ")";
+    return r;
+  }
+  return r;
+}
+
+void Engine::update_servos() {
+  // PFC servo: v = G (σ_target − σ), G = α A / (k_n N_c Δt), α < 1 bounds the stress change
+  // per step; |v| <= v_max.
+  const double kn = law_.per_pair ? law_.e4 * 0.5 * p_.r.mean() : wall_law_.kn;
+  for (PlaneWall& w : planes_) {
+    if (w.motion != WallMotion::kServo) continue;
+    const double g = w.servo_alpha * w.area / (kn * std::max(w.n_contacts, 1) * spec_.dt);
+    double vn = g * (w.target_stress - w.normal_stress());
+    vn = std::clamp(vn, -w.servo_max_velocity, w.servo_max_velocity);
+    w.velocity = vn * w.normal;
+  }
+}
+
+// ------------------------------------------------------------------ monitors
+Box Engine::domain() const {
+  Box b;
+  b.lo = p_.x.rowwise().minCoeff() - Eigen::Vector3d::Constant(p_.r.maxCoeff());
+  b.hi = p_.x.rowwise().maxCoeff() + Eigen::Vector3d::Constant(p_.r.maxCoeff());
+  for (const PlaneWall& w : planes_) {
+    for (int a = 0; a < 3; ++a) {
+      if (std::fabs(std::fabs(w.normal[a]) - 1.0) > 1e-12) continue;
+      if (w.normal[a] > 0) b.lo[a] = w.point[a];
+      else b.hi[a] = w.point[a];
+    }
+  }
+  return b;
+}
+
+Monitors Engine::monitors(double volume) const {
+  Monitors m;
+  const Eigen::Index n = p_.size();
+  m.volume = volume > 0 ? volume : domain().volume();
+  std::vector<int> nc(static_cast<std::size_t>(n), 0);
+  double sum_fc = 0.0;
+  long nfc = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
+      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
+      const double rs = p_.r[i] + p_.r[j];
+      if (del.squaredNorm() >= rs * rs) continue;
+      const Eigen::Vector3d fi(-pair_f_[3 * p], -pair_f_[3 * p + 1], -pair_f_[3 * p + 2]);
+      ++m.contacts;
+      ++nc[static_cast<std::size_t>(i)];
+      ++nc[static_cast<std::size_t>(j)];
+      m.stress_pair += fi * del.transpose();
+      sum_fc += fi.norm();
+      ++nfc;
+      m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], &hist_[3 * p]);
+    }
+  }
+  m.stress_pair /= m.volume;
+  Eigen::Matrix3d sw = Eigen::Matrix3d::Zero();
+  auto walls = [&](const WallContacts& wc, double mu, bool plane, const PlaneWall* pw) {
+    for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+      const Eigen::Vector3d fw(wc.force[3 * c], wc.force[3 * c + 1], wc.force[3 * c + 2]);
+      if (fw.squaredNorm() == 0.0) continue;
+      const std::int32_t i = wc.particle[c];
+      ++m.wall_contacts;
+      ++nc[static_cast<std::size_t>(i)];
+      // branch from the contact point to the centre
+      Eigen::Vector3d branch;
+      if (plane) {
+        const double dist = (p_.x.col(i) - pw->point).dot(pw->normal);
+        branch = dist * pw->normal;
+      } else {
+        Eigen::Vector3d d = p_.x.col(i) - pile_.centre;
+        d[2] = 0;
+        const double dh = d.norm();
+        branch = d / dh * (dh - pile_.radius);
+      }
+      sw += (-fw) * branch.transpose();
+      sum_fc += fw.norm();
+      ++nfc;
+      const double delta = p_.r[i] - branch.norm();
+      m.elastic_energy += contact_energy(wall_law_, delta, p_.r[i], p_.r[i], &wc.hist[3 * c]);
+      (void)mu;
+    }
+  };
+  for (const PlaneWall& w : planes_) walls(w.contacts, w.friction, true, &w);
+  if (pile_.active) walls(pile_.contacts, pile_.friction, false, nullptr);
+  m.stress = m.stress_pair + sw / m.volume;
+  m.mean_stress_pair = m.stress_pair.trace() / 3.0;
+  m.mean_stress = m.stress.trace() / 3.0;
+  double sum_fu = 0.0, v2 = 0.0, dsum = 0.0, msum = 0.0;
+  const Eigen::Vector3d g(spec_.gravity[0], spec_.gravity[1], spec_.gravity[2]);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    sum_fu += p_.f.col(i).norm();
+    m.kinetic_energy += 0.5 * p_.m[i] * p_.v.col(i).squaredNorm();
+    m.rotational_energy += 0.5 / p_.inv_i[i] * p_.w.col(i).squaredNorm();
+    v2 += p_.v.col(i).squaredNorm();
+    dsum += 2.0 * p_.r[i];
+    msum += p_.m[i];
+    if (nc[static_cast<std::size_t>(i)] < 2) ++m.rattlers;
+  }
+  m.coordination = n > 0 ? 2.0 * m.contacts / static_cast<double>(n) : 0.0;
+  m.unbalanced_force_ratio = nfc > 0 && sum_fc > 0 ? (sum_fu / n) / (sum_fc / nfc) : 0.0;
+  const double rho = contact_.density;
+  const double v_rms = std::sqrt(v2 / std::max<Eigen::Index>(n, 1));
+  m.inertial_number = m.mean_stress > 0 ? v_rms / std::sqrt(m.mean_stress / rho) : 0.0;
+  (void)dsum; (void)msum;
+  return m;
+}
+
+double Engine::porosity(const Box& region) const {
+  double solid = 0.0;
+  const Eigen::Index n = p_.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double r = p_.r[i];
+    const Eigen::Vector3d c = p_.x.col(i);
+    bool inside = true, outside = false;
+    for (int a = 0; a < 3; ++a) {
+      if (c[a] + r <= region.lo[a] || c[a] - r >= region.hi[a]) outside = true;
+      if (c[a] - r < region.lo[a] || c[a] + r > region.hi[a]) inside = false;
+    }
+    if (outside) continue;
+    if (inside) { solid += 4.0 / 3.0 * std::numbers::pi * r * r * r; continue; }
+    // cut sphere: midpoint quadrature over z slices and x strips, chords exact in y
+    const int ns = 48;
+    const double zlo = std::max(c[2] - r, region.lo[2]), zhi = std::min(c[2] + r, region.hi[2]);
+    const double dz = (zhi - zlo) / ns;
+    double vol = 0.0;
+    for (int kz = 0; kz < ns; ++kz) {
+      const double z = zlo + (kz + 0.5) * dz - c[2];
+      const double rr2 = r * r - z * z;
+      if (rr2 <= 0) continue;
+      const double rr = std::sqrt(rr2);
+      const double xlo = std::max(c[0] - rr, region.lo[0]), xhi = std::min(c[0] + rr, region.hi[0]);
+      if (xhi <= xlo) continue;
+      const double dx = (xhi - xlo) / ns;
+      double area = 0.0;
+      for (int kx = 0; kx < ns; ++kx) {
+        const double x = xlo + (kx + 0.5) * dx - c[0];
+        const double h2 = rr2 - x * x;
+        if (h2 <= 0) continue;
+        const double h = std::sqrt(h2);
+        const double ylo = std::max(c[1] - h, region.lo[1]), yhi = std::min(c[1] + h, region.hi[1]);
+        if (yhi > ylo) area += (yhi - ylo) * dx;
+      }
+      vol += area * dz;
+    }
+    solid += vol;
+  }
+  return 1.0 - solid / region.volume();
+}
+
+void Engine::contacts(std::vector<std::int32_t>* ci, std::vector<std::int32_t>* cj,
+                      std::vector<double>* fn) const {
+  ci->clear(); cj->clear(); fn->clear();
+  for (Eigen::Index i = 0; i < p_.size(); ++i) {
+    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
+      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
+      const double rs = p_.r[i] + p_.r[j];
+      if (del.squaredNorm() >= rs * rs) continue;
+      const Eigen::Vector3d fi(-pair_f_[3 * p], -pair_f_[3 * p + 1], -pair_f_[3 * p + 2]);
+      ci->push_back(static_cast<std::int32_t>(i));
+      cj->push_back(j);
+      fn->push_back(fi.dot(del.normalized()));
+    }
+  }
+}
+
+std::vector<double> Engine::particle_stress() const {
+  const Eigen::Index n = p_.size();
+  std::vector<Eigen::Matrix3d> s(static_cast<std::size_t>(n), Eigen::Matrix3d::Zero());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
+      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
+      const double rs = p_.r[i] + p_.r[j];
+      if (del.squaredNorm() >= rs * rs) continue;
+      const Eigen::Vector3d fi(-pair_f_[3 * p], -pair_f_[3 * p + 1], -pair_f_[3 * p + 2]);
+      const Eigen::Vector3d nn = del.normalized();
+      s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
+      s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();
+    }
+  }
+  std::vector<double> out(9 * static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double vp = 4.0 / 3.0 * std::numbers::pi * std::pow(p_.r[i], 3);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) out[9 * static_cast<std::size_t>(i) + 3 * a + b] = s[static_cast<std::size_t>(i)](a, b) / vp;
+  }
+  return out;
+}
+
+}  // namespace dembeam::dem

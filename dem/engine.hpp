@@ -1,0 +1,223 @@
+// The DEM engine: velocity-Verlet time stepping of spheres with rotation, half Verlet list from
+// a cell grid, deterministic OpenMP force loop, walls, guards, monitors, checkpoint/restore.
+//
+// One step reads as its phases (MercuryDPM computeOneTimeStep order, STYLE §3.8):
+//   integrate_first()  half kick + drift of grains, walls moved      (velocity Verlet, part 1)
+//   update_neighbors() rebuild the lists if a grain or wall moved > skin/2 since the last build
+//   compute_pairs()    grain–grain forces, one row of the half list per particle
+//   integrate_final()  per particle: gather the pair reactions, its grain–wall/pile contacts,
+//                      gravity, local damping, half kick (velocity Verlet, part 2)
+//   compute_walls()    wall totals (force, moment, contacts) in a fixed order
+//   check_guards()     non-finite values, blow-up; servo gains for the next step
+//
+// Determinism: each particle's row of the half list is processed by exactly one thread, which
+// writes the force on its own particle and the reaction on j into a per-pair slot; the
+// reactions are then gathered per particle in the fixed order of the transposed list. No
+// atomics, no per-thread partial sums of forces: the trajectory is bit-identical for ANY number
+// of threads (and any schedule), not only for a given one.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/status.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/particles.hpp"
+#include "dem/spec.hpp"
+#include "dem/walls.hpp"
+
+namespace dembeam::dem {
+
+/// Outcome of advancing the engine. Expected numerical failure is data, never an exception.
+struct StepReport {
+  Status status = Status::kOk;   ///< kOk, or kFatal when a guard fired
+  std::int64_t step = 0;         ///< step count at the end (or at the failure)
+  std::int64_t particle = -1;    ///< id of the offending particle (-1: none / not particle)
+  std::string cause;             ///< human-readable cause ("" when ok)
+  double value = 0.0;            ///< the offending value (speed, energy, ...)
+  /// True when no guard fired.
+  bool ok() const { return status == Status::kOk; }
+};
+
+/// An axis-aligned box region [m].
+struct Box {
+  Eigen::Vector3d lo{0, 0, 0};  ///< lower corner [m]
+  Eigen::Vector3d hi{1, 1, 1};  ///< upper corner [m]
+  /// Volume [m^3].
+  double volume() const { return (hi - lo).prod(); }
+};
+
+/// Quasi-static monitors (computed on demand, O(N + contacts)).
+struct Monitors {
+  double unbalanced_force_ratio = 0;  ///< mean |net force| / mean |contact force| [-] (PFC)
+  double inertial_number = 0;         ///< I = γ̇ d/sqrt(p/ρ) with γ̇ ≈ v_rms/d_mean [-]
+  double coordination = 0;            ///< Z = 2 C / N, grain–grain contacts only [-]
+  int contacts = 0;                   ///< grain–grain contacts C (overlap > 0)
+  int wall_contacts = 0;              ///< grain–wall and grain–pile contacts
+  int rattlers = 0;                   ///< grains with fewer than 2 contacts (walls included)
+  double kinetic_energy = 0;          ///< ½ Σ m v² [J]
+  double rotational_energy = 0;       ///< ½ Σ I ω² [J]
+  double elastic_energy = 0;          ///< Σ ½ k_n δ² + ½ k_t |ξ|² over all contacts [J]
+  Eigen::Matrix3d stress_pair = Eigen::Matrix3d::Zero();  ///< virial of grain–grain forces / V
+                                      ///< [Pa], compressive positive (= LAMMPS pressure NULL pair)
+  Eigen::Matrix3d stress = Eigen::Matrix3d::Zero();       ///< grain–grain + grain–wall [Pa]
+  double mean_stress_pair = 0;        ///< tr(stress_pair)/3 [Pa]
+  double mean_stress = 0;             ///< tr(stress)/3 [Pa]
+  double volume = 0;                  ///< V used [m^3]
+};
+
+/// Counters for reports and benchmarks.
+struct EngineCounters {
+  std::int64_t steps = 0;        ///< steps taken
+  std::int64_t rebuilds = 0;     ///< neighbour-list builds (the first one included)
+  std::int64_t listed_pairs = 0; ///< pairs in the current half list
+  double phase_s[5] = {0, 0, 0, 0, 0};  ///< wall time per phase [s]: integrate_first,
+                                        ///< update_neighbors, compute_pairs, integrate_final,
+                                        ///< compute_walls + check_guards
+};
+
+/// The DEM engine. Usage: construct with validated specs, fill particles(), add walls,
+/// initialize(), then step()/advance(n). Coupling drives walls/pile between calls.
+class Engine {
+ public:
+  /// Validates both specs once; throws UserError (kBadInput) listing every problem.
+  Engine(const ContactSpec& contact, const EngineSpec& engine);
+
+  /// Particle arrays (add particles before initialize()).
+  ParticleStore& particles() { return p_; }
+  const ParticleStore& particles() const { return p_; }
+  /// Adds a plane wall; returns its index in planes().
+  int add_plane(const PlaneWall& wall);
+  /// Plane walls (move kinematic ones by setting velocity, servo ones by target_stress).
+  std::vector<PlaneWall>& planes() { return planes_; }
+  const std::vector<PlaneWall>& planes() const { return planes_; }
+  /// The pile cylinder (inactive until `pile().active = true`).
+  CylinderWall& pile() { return pile_; }
+  const CylinderWall& pile() const { return pile_; }
+  /// Six frictionless fixed walls on the faces of `box`, named xlo,xhi,ylo,yhi,zlo,zhi.
+  void add_box_walls(const Box& box, double friction = 0.0);
+
+  /// Checks the time step (refuses dt > dt_safety sqrt(m_min/k_max)), sorts the particles in
+  /// cell order (if enabled and no history exists yet), builds the lists and evaluates the
+  /// forces at the initial state. Returns a failed report (kFatal) on refusal.
+  StepReport initialize();
+  /// One time step (after initialize()).
+  StepReport step();
+  /// n steps; stops early on the first failed report.
+  StepReport advance(std::int64_t n);
+
+  /// Critical time step sqrt(m_min / k_max) [s] for the current grains and law.
+  double critical_dt() const;
+  /// Largest accepted time step, dt_safety * critical_dt() [s].
+  double stable_dt() const { return spec_.dt_safety * critical_dt(); }
+  /// Current time step [s].
+  double dt() const { return spec_.dt; }
+  /// Changes the time step; refused (returns a failed report) above stable_dt().
+  StepReport set_dt(double dt);
+  /// Replaces the contact law (e.g. stress-dependent stiffness of seed Eq 2 for this cell);
+  /// histories are kept. Validated; throws UserError (kBadInput) on invalid input.
+  void set_contact(const ContactSpec& contact);
+  /// Current contact law.
+  const ContactSpec& contact() const { return contact_; }
+  /// Engine numerics.
+  const EngineSpec& spec() const { return spec_; }
+  /// Sets the PFC local damping coefficient α [-].
+  void set_local_damping(double alpha) { spec_.local_damping = alpha; }
+  /// Sets gravity [m/s^2].
+  void set_gravity(const Eigen::Vector3d& g) { for (int k = 0; k < 3; ++k) spec_.gravity[k] = g[k]; }
+  /// Sets the number of OpenMP threads (0 = OpenMP default). Results do not depend on it.
+  void set_threads(int n) { spec_.threads = n; }
+  /// Sets all velocities and angular velocities to zero (quasi-static preparation).
+  void zero_velocities();
+  /// Scales all radii by `factor` (radius expansion; mass and inertia follow) and forces a
+  /// neighbour rebuild at the next step.
+  void scale_radii(double factor);
+  /// Forces a neighbour rebuild at the next step (histories are carried over).
+  void force_rebuild() { rebuild_pending_ = true; }
+
+  /// Monitors over the whole assembly, stress with volume V (default: bounding box of the
+  /// plane walls if there are 6 axis-aligned ones, else of the grains).
+  Monitors monitors(double volume = 0.0) const;
+  /// Porosity of `region`: 1 − (solid volume inside)/volume, spheres cut by the region
+  /// boundary counted by their inside part.
+  double porosity(const Box& region) const;
+  /// Bounding box of the walls (6 axis-aligned planes), or of the grains.
+  Box domain() const;
+
+  /// Time [s] and counters.
+  double time() const { return time_; }
+  const EngineCounters& counters() const { return counters_; }
+
+  /// Full state as a versioned, checksummed binary blob; restore() continues bit-identically.
+  std::string checkpoint() const;
+  /// Restores a blob from checkpoint(). Throws UserError (kIo) with a clear message on a bad
+  /// magic number, wrong version, truncation or checksum mismatch.
+  void restore(const std::string& blob);
+  /// checkpoint() written atomically to `file`.
+  void save_checkpoint(const std::filesystem::path& file) const;
+  /// restore() from `file` (UserError kIo when unreadable or corrupt).
+  void load_checkpoint(const std::filesystem::path& file);
+
+  /// Grain–grain contacts of the current list with overlap > 0: slots (i, j) and the normal
+  /// force magnitude on i [N] (for VTK force chains).
+  void contacts(std::vector<std::int32_t>* i, std::vector<std::int32_t>* j,
+                std::vector<double>* fn) const;
+  /// Per-particle stress tensors σ = (1/V_p) Σ_c F ⊗ branch [Pa] (V_p = sphere volume),
+  /// compressive positive; 9 values per particle, row-major.
+  std::vector<double> particle_stress() const;
+
+ private:
+  // phases of step()
+  void integrate_first();
+  void update_neighbors();
+  void compute_pairs();
+  void compute_walls();
+  void integrate_final();
+  StepReport check_guards();
+  // helpers
+  void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
+  void build_lists();
+  void build_wall_candidates();
+  void sort_spatially();
+  void resolve();
+  void update_servos();
+  double damped(double f, double v) const;
+  StepReport refuse_dt(double dt) const;
+
+  ContactSpec contact_;
+  EngineSpec spec_;
+  LawParams law_, wall_law_;
+  ParticleStore p_;
+  std::vector<PlaneWall> planes_;
+  CylinderWall pile_;
+  bool initialized_ = false;
+  bool rebuild_pending_ = true;
+  double time_ = 0;
+  double r_min_ = 0;
+  EngineCounters counters_;
+  // neighbour list (half list, CSR by row i, j > i, rows sorted by j)
+  Eigen::Matrix3Xd x_build_;              // positions at the last build
+  std::vector<std::int64_t> row_;         // N+1 row starts
+  std::vector<std::int32_t> nbr_;         // j of each listed pair
+  std::vector<double> hist_;              // ξ, 3 per listed pair [m]
+  std::vector<double> pair_f_;            // reaction force on j, 3 per pair [N]
+  std::vector<double> pair_t_;            // torque on j, 3 per pair [N m]
+  std::vector<std::int64_t> trow_;        // N+1 starts of the transposed list
+  std::vector<std::int64_t> tpair_;       // pair index of each transposed entry
+  std::vector<std::int64_t> wrow_;        // N+1 starts of each particle's wall candidates
+  std::vector<std::pair<std::int32_t, std::int32_t>> went_;  // (wall, candidate) entries
+  // guard scratch (per step)
+  double max_v2_ = 0;
+  std::int32_t max_v2_slot_ = -1;
+  double ke_ = 0;
+  bool nonfinite_ = false;
+};
+
+/// Number of OpenMP threads the engine will use for `requested` (0 = default).
+int effective_threads(int requested);
+
+}  // namespace dembeam::dem

@@ -1,0 +1,7 @@
+dembeam_add_test(test_dem SOURCES test_main.cpp test_contact.cpp test_engine.cpp LIBS dembeam_dem)
+target_compile_options(test_dem PRIVATE $<$<CONFIG:Release>:-O3>)
+
+# Private driver of `dembeam bench dem` (app/cmd_bench.cpp) until app/main.cpp registers it.
+add_executable(dem_bench_driver bench_driver.cpp ${PROJECT_SOURCE_DIR}/app/cmd_bench.cpp)
+target_link_libraries(dem_bench_driver PRIVATE dembeam_dem CLI11::CLI11 dembeam_options)
+target_compile_definitions(dem_bench_driver PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,193 @@
+// Contact-law physics: two-sphere impact (duration, restitution), sphere on a frictional
+// plane (stick / slide), shear history across a neighbour rebuild, simple-cubic lattice under
+// a servo wall (analytic stiffness).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "dem/engine.hpp"
+
+using namespace dembeam;
+using namespace dembeam::dem;
+
+namespace {
+
+EngineSpec quiet_engine(double dt) {
+  EngineSpec e;
+  e.dt = dt;
+  e.skin = 1e-3;
+  e.spatial_sort = false;
+  return e;
+}
+
+/// Two equal spheres approaching head-on; returns {contact duration, restitution}.
+std::pair<double, double> impact(double zeta, double* tc_theory, double* e_theory) {
+  ContactSpec c;
+  c.kn = 1e6;
+  c.kt = 1e6;
+  c.friction = 0.0;
+  c.damping_mode = DampingMode::kCriticalRatio;
+  c.zeta_n = zeta;
+  const double r = 7e-3, v0 = 0.05;
+  const double m = 2600.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double meff = 0.5 * m;
+  *tc_theory = std::numbers::pi / std::sqrt(c.kn / meff - zeta * zeta * c.kn / meff);  // π/ω_d
+  *e_theory = std::exp(-zeta * std::numbers::pi / std::sqrt(1 - zeta * zeta));
+  const double dt = *tc_theory / 2000.0;
+  Engine eng(c, quiet_engine(dt));
+  Eigen::Matrix3Xd x(3, 2);
+  x.col(0) << 0, 0, 0;
+  x.col(1) << 2 * r + 1e-6, 0, 0;
+  eng.particles().add(x, Eigen::Vector2d(r, r), 2600.0);
+  eng.particles().v.col(0) << v0, 0, 0;
+  eng.particles().v.col(1) << -v0, 0, 0;
+  REQUIRE(eng.initialize().ok());
+  double t_on = -1, t_off = -1;
+  for (int s = 0; s < 20000 && t_off < 0; ++s) {
+    // contact interval: overlap > 0, interpolated linearly inside the step
+    const double gap0 = (eng.particles().x.col(1) - eng.particles().x.col(0)).norm() - 2 * r;
+    REQUIRE(eng.step().ok());
+    const double gap1 = (eng.particles().x.col(1) - eng.particles().x.col(0)).norm() - 2 * r;
+    if (t_on < 0 && gap0 >= 0 && gap1 < 0) t_on = eng.time() - dt * (-gap1) / (gap0 - gap1);
+    if (t_on >= 0 && gap0 < 0 && gap1 >= 0) t_off = eng.time() - dt * gap1 / (gap1 - gap0);
+  }
+  const double vrel = eng.particles().v(0, 1) - eng.particles().v(0, 0);
+  return {t_off - t_on, vrel / (2 * v0)};
+}
+
+}  // namespace
+
+TEST_CASE("two-sphere normal impact: duration and restitution", "[dem][contact]") {
+  for (double zeta : {0.0, 0.1, 0.3}) {
+    double tc = 0, e = 0;
+    const auto [dur, rest] = impact(zeta, &tc, &e);
+    INFO("zeta = " << zeta << " duration " << dur << " (theory " << tc << "), e " << rest << " (theory " << e << ")");
+    // π/ω_d is the time the linear oscillator spends with δ > 0 only for ζ = 0; with a
+    // dashpot the (not clamped) normal force ends before δ = 0 but δ returns to 0 at π/ω_d.
+    CHECK(std::fabs(dur / tc - 1) < 0.005);
+    CHECK(std::fabs(rest / e - 1) < 0.005);
+  }
+}
+
+TEST_CASE("sphere on a frictional plane: sticks below f*Fn, slides at f*Fn above", "[dem][contact]") {
+  const double r = 7e-3, mu = 0.3, g = 9.81;
+  for (bool above : {false, true}) {
+    ContactSpec c;
+    c.kn = 1e6;
+    c.kt = 1e6;
+    c.friction = mu;
+    c.damping_mode = DampingMode::kCriticalRatio;
+    c.zeta_n = 0.5;
+    c.zeta_t = 0.5;
+    EngineSpec es = quiet_engine(2e-6);
+    es.gravity[2] = -g;
+    Engine eng(c, es);
+    Eigen::Matrix3Xd x(3, 1);
+    x.col(0) << 0, 0, r;
+    eng.particles().add(x, Eigen::VectorXd::Constant(1, r), 2600.0);
+    PlaneWall floor;
+    floor.name = "floor";
+    floor.point = {0, 0, 0};
+    floor.normal = {0, 0, 1};
+    floor.friction = mu;
+    eng.add_plane(floor);
+    REQUIRE(eng.initialize().ok());
+    const double m = eng.particles().m[0];
+    REQUIRE(eng.advance(20000).ok());  // settle
+    // a horizontal force through the centre: a sphere would roll, so hold the rotation by a
+    // torque-free push on a sphere whose inertia is made huge (pure sliding block)
+    eng.particles().inv_i[0] = 0.0;
+    const double ratio = above ? 1.5 : 0.6;
+    const double push = ratio * mu * m * g;
+    eng.set_gravity(Eigen::Vector3d(push / m, 0, -g));  // push as a body force
+    const double x0 = eng.particles().x(0, 0);
+    REQUIRE(eng.advance(20000).ok());  // 0.04 s
+    const double vx = eng.particles().v(0, 0);
+    const double fx_wall = -eng.planes()[0].force[0];  // friction force on the grain
+    INFO("ratio " << ratio << " vx " << vx << " friction " << fx_wall << " mu m g " << mu * m * g);
+    if (!above) {
+      CHECK(std::fabs(eng.particles().x(0, 0) - x0) < 1e-5);  // elastic creep of the spring only
+      CHECK(std::fabs(fx_wall + push) < 1e-3 * push);         // static friction balances the push
+    } else {
+      CHECK(vx > 0.0);
+      CHECK(std::fabs(-fx_wall / (mu * m * g) - 1) < 2e-3);  // kinetic friction = f Fn
+      const double a_expect = (push - mu * m * g) / m;       // after the stick phase ends
+      CHECK(std::fabs(vx / (a_expect * 0.04) - 1) < 0.02);
+    }
+  }
+}
+
+TEST_CASE("shear history survives a forced neighbour rebuild", "[dem][contact]") {
+  // two grains in contact sheared tangentially; forces must be continuous across a rebuild
+  ContactSpec c;
+  c.kn = 1e6;
+  c.kt = 1e6;
+  c.friction = 0.5;
+  auto run = [&](bool rebuild) {
+    Engine eng(c, quiet_engine(1e-6));
+    Eigen::Matrix3Xd x(3, 2);
+    const double r = 7e-3;
+    x.col(0) << 0, 0, 0;
+    x.col(1) << 2 * r - 1e-5, 0, 0;
+    eng.particles().add(x, Eigen::Vector2d(r, r), 2600.0);
+    eng.particles().inv_m.setZero();  // kinematic: prescribed velocities
+    eng.particles().inv_i.setZero();
+    eng.particles().v.col(1) << 0, 1e-3, 0;
+    REQUIRE(eng.initialize().ok());
+    REQUIRE(eng.advance(50).ok());
+    if (rebuild) eng.force_rebuild();
+    REQUIRE(eng.advance(1).ok());
+    const Eigen::Vector3d f = eng.particles().f.col(0);
+    return std::make_pair(f, eng.counters().rebuilds);
+  };
+  const auto [f_plain, nb_plain] = run(false);
+  const auto [f_reb, nb_reb] = run(true);
+  CHECK(nb_reb == nb_plain + 1);
+  CHECK(std::fabs(f_plain[1]) > 1e-3);  // a real tangential force (kt ξ = 1e6 * 51e-9 = 0.05 N)
+  CHECK(f_reb == f_plain);              // bit-identical: the history was carried over
+}
+
+TEST_CASE("simple-cubic lattice under a servo wall: analytic stiffness", "[dem][contact]") {
+  // n×n×n frictionless spheres on a simple-cubic lattice, side walls fixed touching, top wall
+  // servo-controlled to σ: every column is n grain-grain springs k plus two wall springs k in
+  // series, so the top wall settles at Δh = (n + 1) F / k with F = σ (2R)².
+  const int n = 4;
+  const double R = 5e-3, sigma = 50e3, k = 1e6;
+  ContactSpec c;
+  c.kn = k;
+  c.kt = k;
+  c.friction = 0.0;
+  c.damping_mode = DampingMode::kCriticalRatio;
+  c.zeta_n = 0.3;
+  EngineSpec es = quiet_engine(5e-6);
+  es.local_damping = 0.7;
+  Engine eng(c, es);
+  Eigen::Matrix3Xd x(3, n * n * n);
+  int q = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int d = 0; d < n; ++d) x.col(q++) << (2 * a + 1) * R, (2 * b + 1) * R, (2 * d + 1) * R;
+  eng.particles().add(x, Eigen::VectorXd::Constant(n * n * n, R), 2600.0);
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = Eigen::Vector3d::Constant(2 * n * R);
+  eng.add_box_walls(box);
+  PlaneWall& top = eng.planes()[5];
+  top.motion = WallMotion::kServo;
+  top.target_stress = sigma;
+  // the PFC gain assumes a quasi-static response; a column of grains answers only after a few
+  // of its periods, so a small α keeps the loop well damped
+  top.servo_alpha = 0.02;
+  top.servo_max_velocity = 0.01;
+  REQUIRE(eng.initialize().ok());
+  REQUIRE(eng.advance(30000).ok());
+  const double F = sigma * 4 * R * R;
+  const double dh_expect = (n + 1) * F / k;
+  const double dh = 2 * n * R - eng.planes()[5].point[2];
+  INFO("dh " << dh << " expected " << dh_expect << " stress " << eng.planes()[5].normal_stress());
+  CHECK(std::fabs(eng.planes()[5].normal_stress() / sigma - 1) < 1e-3);
+  CHECK(std::fabs(dh / dh_expect - 1) < 5e-3);
+  const double E = sigma / (dh / (2 * n * R));  // apparent modulus of the lattice
+  CHECK(std::fabs(E / (k * (2 * n * R) / ((n + 1) * 4 * R * R)) - 1) < 5e-3);
+}

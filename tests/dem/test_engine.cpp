@@ -1,0 +1,290 @@
+// Engine-level invariants: energy conservation without damping, thread-count and restart
+// invariance, the time-step refusal, the blow-up guard, checkpoint corruption, validation.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "core/check.hpp"
+#include "dem/engine.hpp"
+#include "dem/reference_scene.hpp"
+
+using namespace dembeam;
+using namespace dembeam::dem;
+
+namespace {
+
+/// A small random packing (n grains, ~6–8 mm) in a box of frictionless walls, with some
+/// initial overlaps so that it rattles; deterministic.
+std::unique_ptr<Engine> small_box(const ContactSpec& c, EngineSpec e, int n, unsigned seed,
+                                  double L = 0.06, double vscale = 1.0, double grow = 0.04) {
+  auto eng = std::make_unique<Engine>(c, e);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int m = static_cast<int>(std::ceil(std::cbrt(n)));
+  const double a = L / m;
+  Eigen::Matrix3Xd x(3, n);
+  Eigen::VectorXd r(n);
+  for (int k = 0; k < n; ++k) {
+    const int ix = k % m, iy = (k / m) % m, iz = k / (m * m);
+    x.col(k) << (ix + 0.5) * a + 0.05 * a * (u(rng) - 0.5), (iy + 0.5) * a + 0.05 * a * (u(rng) - 0.5),
+        (iz + 0.5) * a + 0.05 * a * (u(rng) - 0.5);
+    r[k] = 0.5 * a * (1.0 + grow * u(rng));  // slight overlaps with the neighbours
+  }
+  eng->particles().add(x, r, c.density);
+  for (int k = 0; k < n; ++k) eng->particles().v.col(k) << vscale * (u(rng) - 0.5), vscale * (u(rng) - 0.5), vscale * (u(rng) - 0.5);
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = {L, L, L};
+  eng->add_box_walls(box);
+  return eng;
+}
+
+double total_energy(const Engine& e) {
+  const Monitors m = e.monitors();
+  return m.kinetic_energy + m.rotational_energy + m.elastic_energy;
+}
+
+ContactSpec frictional(double mu) {
+  ContactSpec c;
+  c.kn = 1e5;
+  c.kt = 1e5;
+  c.friction = mu;
+  return c;
+}
+
+EngineSpec base(double dt) {
+  EngineSpec e;
+  e.dt = dt;
+  e.skin = 5e-4;
+  return e;
+}
+
+bool same_state(const Engine& a, const Engine& b) {
+  const ParticleStore& p = a.particles();
+  const ParticleStore& q = b.particles();
+  return p.x == q.x && p.v == q.v && p.w == q.w && p.f == q.f && p.t == q.t && p.id == q.id;
+}
+
+}  // namespace
+
+TEST_CASE("undamped packing conserves total energy (drift < 1e-4 over 1e5 steps)", "[dem][energy]") {
+  // frictionless, no dashpot: kinetic + rotational + elastic energy is the invariant of the
+  // velocity-Verlet scheme up to O(dt²) oscillations; dt = 0.02 sqrt(m_min/k)
+  ContactSpec c = frictional(0.0);
+  auto eng = small_box(c, base(1e-5), 216, 7);
+  REQUIRE(eng->initialize().ok());
+  const double dtc = eng->critical_dt();
+  REQUIRE(eng->set_dt(0.02 * dtc).ok());
+  const double e0 = total_energy(*eng);
+  double worst = 0;
+  for (int chunk = 0; chunk < 100; ++chunk) {
+    REQUIRE(eng->advance(1000).ok());
+    worst = std::max(worst, std::fabs(total_energy(*eng) / e0 - 1));
+  }
+  INFO("E0 = " << e0 << " J, worst relative drift " << worst << ", rebuilds " << eng->counters().rebuilds);
+  CHECK(eng->counters().rebuilds > 1);  // neighbour rebuilds happened during the run
+  CHECK(worst < 1e-4);
+}
+
+TEST_CASE("two spheres with a loaded tangential spring conserve energy", "[dem][energy]") {
+  ContactSpec c = frictional(1e3);
+  EngineSpec e = base(1e-6);
+  e.spatial_sort = false;
+  Engine eng(c, e);
+  Eigen::Matrix3Xd x(3, 2);
+  const double r = 5e-3;
+  x.col(0) << 0, 0, 0;
+  x.col(1) << 2 * r - 2e-4, 0, 0;
+  eng.particles().add(x, Eigen::Vector2d(r, r), 2600.0);
+  eng.particles().v.col(1) << 0, 0.01, 0.003;
+  eng.particles().w.col(0) << 0.5, 1.0, -2.0;
+  REQUIRE(eng.initialize().ok());
+  const double e0 = total_energy(eng);
+  double worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    REQUIRE(eng.advance(100).ok());
+    worst = std::max(worst, std::fabs(total_energy(eng) / e0 - 1));
+  }
+  INFO("worst " << worst << " E0 " << e0);
+  CHECK(worst < 1e-4);
+}
+
+TEST_CASE("energy with friction: tangential springs never create energy", "[dem][energy]") {
+  // f large (never slides). The incremental spring loses energy only where the model says so:
+  // the normal component removed by the projection when a contact rotates, and the spring
+  // energy of contacts that open. So E(t) must never exceed E0 (beyond round-off), its loss
+  // must be bounded, and the spring energy must be present in the elastic energy.
+  ContactSpec c = frictional(1e3);
+  auto eng = small_box(c, base(1e-5), 125, 11, 0.06, 0.001, 0.2);
+  REQUIRE(eng->initialize().ok());
+  REQUIRE(eng->set_dt(0.02 * eng->critical_dt()).ok());
+  const double e0 = total_energy(*eng);
+  double emax = e0, emin = e0;
+  for (int chunk = 0; chunk < 30; ++chunk) {
+    REQUIRE(eng->advance(1000).ok());
+    const double e = total_energy(*eng);
+    emax = std::max(emax, e);
+    emin = std::min(emin, e);
+  }
+  INFO("E0 " << e0 << " max " << emax << " min " << emin);
+  CHECK(emax / e0 - 1 < 1e-4);
+  CHECK(emin / e0 > 0.8);
+}
+
+TEST_CASE("thread-count invariance: bit-identical for 1 and 2 threads", "[dem][determinism]") {
+  ContactSpec c = frictional(0.3);
+  c.gamma_n = 50;
+  EngineSpec e = base(2e-5);
+  e.gravity[2] = -9.81;
+  auto run = [&](int threads) {
+    EngineSpec es = e;
+    es.threads = threads;
+    es.parallel_min = 0;  // really run the 1000 grains on 2 threads
+    auto eng = small_box(c, es, 1000, 3, 0.12);
+    REQUIRE(eng->initialize().ok());
+    REQUIRE(eng->advance(1500).ok());
+    return eng;
+  };
+  auto a = run(1), b = run(2), a2 = run(1), b2 = run(2);
+  CHECK(a->counters().rebuilds > 1);
+  CHECK(same_state(*a, *a2));  // same thread count: bit-identical
+  CHECK(same_state(*b, *b2));
+  CHECK(same_state(*a, *b));   // across thread counts: bit-identical too (no reduction order)
+  CHECK(a->planes()[4].force == b->planes()[4].force);
+}
+
+TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identically", "[dem][checkpoint]") {
+  ContactSpec c = frictional(0.3);
+  c.gamma_n = 50;
+  EngineSpec e = base(2e-5);
+  e.gravity[2] = -9.81;
+  auto ref = small_box(c, e, 500, 5, 0.1);
+  ref->planes()[5].motion = WallMotion::kServo;  // servo state is part of the checkpoint
+  ref->planes()[5].target_stress = 2e3;
+  REQUIRE(ref->initialize().ok());
+  REQUIRE(ref->advance(600).ok());
+  const std::string blob = ref->checkpoint();
+  REQUIRE(ref->advance(600).ok());
+
+  Engine restored(ContactSpec{}, EngineSpec{});
+  restored.restore(blob);
+  REQUIRE(restored.advance(600).ok());
+  CHECK(same_state(*ref, restored));
+  CHECK(restored.planes()[5].point == ref->planes()[5].point);
+  CHECK(restored.counters().steps == ref->counters().steps);
+
+  // also through a file
+  const auto file = std::filesystem::temp_directory_path() / "dembeam_test_ckpt.bin";
+  ref->save_checkpoint(file);
+  Engine from_file(ContactSpec{}, EngineSpec{});
+  from_file.load_checkpoint(file);
+  CHECK(same_state(*ref, from_file));
+  std::filesystem::remove(file);
+}
+
+TEST_CASE("checkpoint corruption is detected with a clear message", "[dem][checkpoint]") {
+  auto eng = small_box(frictional(0.3), base(2e-5), 64, 1);
+  REQUIRE(eng->initialize().ok());
+  REQUIRE(eng->advance(10).ok());
+  const std::string blob = eng->checkpoint();
+  Engine other(ContactSpec{}, EngineSpec{});
+  auto message = [&](const std::string& b) {
+    try {
+      other.restore(b);
+    } catch (const UserError& e) {
+      CHECK(e.exit_code() == 3);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string flipped = blob;
+  flipped[blob.size() / 2] ^= 0x10;
+  CHECK_THAT(message(flipped), Catch::Contains("checksum mismatch"));
+  CHECK_THAT(message(blob.substr(0, blob.size() - 100)), Catch::Contains("truncated"));
+  std::string version = blob;
+  version[8] = 9;
+  CHECK_THAT(message(version), Catch::Contains("version 9"));
+  CHECK_THAT(message("hello world, this is not a checkpoint"), Catch::Contains("bad magic"));
+  CHECK_NOTHROW(other.restore(blob));
+}
+
+TEST_CASE("a time step above the stable one is refused with a message", "[dem][guard]") {
+  auto eng = small_box(frictional(0.3), base(1.0), 27, 2);  // 1 s: absurd
+  const StepReport r = eng->initialize();
+  CHECK_FALSE(r.ok());
+  CHECK_THAT(r.cause, Catch::Contains("refused") && Catch::Contains("stable limit"));
+  auto ok = small_box(frictional(0.3), base(1e-5), 27, 2);
+  REQUIRE(ok->initialize().ok());
+  CHECK_FALSE(ok->set_dt(ok->stable_dt() * 1.01).ok());
+  CHECK(ok->set_dt(ok->stable_dt() * 0.99).ok());
+}
+
+TEST_CASE("the blow-up guard stops the run with step, particle and cause", "[dem][guard]") {
+  auto eng = small_box(frictional(0.3), base(1e-5), 27, 2);
+  REQUIRE(eng->initialize().ok());
+  REQUIRE(eng->advance(5).ok());
+  eng->particles().v(0, 13) = 1e4;  // a particle shot at 10 km/s: moves 0.1 m per step
+  const std::int64_t id = eng->particles().id[13];
+  const StepReport r = eng->advance(100);
+  CHECK_FALSE(r.ok());
+  CHECK(r.particle == id);
+  CHECK(r.step == 6);
+  CHECK_THAT(r.cause, Catch::Contains("blow-up"));
+
+  auto nan = small_box(frictional(0.3), base(1e-5), 27, 2);
+  REQUIRE(nan->initialize().ok());
+  nan->particles().v(2, 4) = std::nan("");
+  const StepReport rn = nan->step();
+  CHECK_FALSE(rn.ok());
+  CHECK(rn.particle == nan->particles().id[4]);
+  CHECK_THAT(rn.cause, Catch::Contains("non-finite"));
+}
+
+TEST_CASE("invalid configuration lists every problem (key, value, rule)", "[dem][spec]") {
+  ContactSpec c;
+  c.kn = -1;
+  c.friction = -0.1;
+  EngineSpec e;
+  e.dt = 0;
+  e.local_damping = 1.5;
+  std::vector<Problem> p = c.validate();
+  CHECK(p.size() == 2);
+  p = e.validate();
+  CHECK(p.size() == 2);
+  try {
+    Engine eng(c, e);
+    FAIL("no throw");
+  } catch (const UserError& err) {
+    CHECK_THAT(std::string(err.what()), Catch::Contains("contact.kn = -1") &&
+                                        Catch::Contains("engine.local_damping = 1.5"));
+  }
+}
+
+TEST_CASE("named gravels and stress-dependent stiffness (seed Table 1, Eq 2)", "[dem][spec]") {
+  const GravelSpec g = named_gravel("126");
+  CHECK(g.stiffness_at(50e3) == 4.0e5);
+  CHECK(g.stiffness_at(100e3) == 1.0e6);
+  CHECK(g.stiffness_at(200e3) == Approx(1.0e6 * std::pow(2.0, 1.33)));
+  const GravelSpec h = named_gravel("532");
+  CHECK(h.stiffness_at(200e3) == 2.2e6);
+  CHECK(h.friction == 0.24);
+  CHECK_THROWS_AS(named_gravel("999"), UserError);
+  const ContactSpec c = g.contact_at(100e3);
+  CHECK(c.validate().empty());
+  CHECK(resolve_law(c, false, 0).kn == 0.5e6);  // two balls in series (PFC)
+}
+
+TEST_CASE("reference scene: packing file and the LAMMPS virial pressure", "[dem][bench]") {
+  const std::filesystem::path f = std::filesystem::path(DEMBEAM_SOURCE_DIR) /
+                                  "../shared/bench/peers/packings/packing_20000.txt.gz";
+  if (!std::filesystem::exists(f)) return;
+  const PackingFile pk = read_packing(f);
+  CHECK(pk.r.size() == 20000);
+  auto eng = make_reference_scene(pk, 0);
+  const Monitors m = eng->monitors(pk.box.volume());
+  // README table: Z = 5.685, virial pressure after the preparation about 98 kPa
+  CHECK(m.coordination == Approx(5.685).epsilon(2e-3));
+  CHECK(m.mean_stress_pair == Approx(98e3).epsilon(0.03));
+}
