@@ -10,6 +10,9 @@ target_sources(dembeam_coupling PRIVATE
   curve_interpolation.cpp
   dem_soil_reaction.cpp
   scheme_a.cpp
+  cell_executor.cpp
+  interface_acceleration.cpp
+  scheme_b.cpp
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem OpenMP::OpenMP_CXX)
 # The pile run driver (issue 3): beam analysis -> CSV/JSON outputs -> scripts/plot_pile.py.

@@ -1,0 +1,322 @@
+#include "coupling/scheme_b.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "beam/pile_mesh.hpp"
+#include "beam/pile_model.hpp"
+#include "beam/static_solver.hpp"
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "core/log.hpp"
+
+namespace dembeam::coupling {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The frozen Robin interface of a bound station: p(y) = F + k (y − Y).
+class InterfaceSpring final : public beam::SoilReaction {
+ public:
+  explicit InterfaceSpring(double k) : k_(k) {}
+  void set(double F, double Y) { F_ = F, Y_ = Y; }
+  Status trial(double y, beam::SoilResponse* out) override {
+    if (!std::isfinite(y)) return Status::kRecoverable;
+    *out = {F_ + k_ * (y - Y_), k_};
+    return Status::kOk;
+  }
+  void commit() override {}
+  void revert() override {}
+  std::string_view name() const override { return "dem_cell_interface"; }
+  double initial_stiffness() const override { return k_; }
+  std::unique_ptr<beam::SoilReaction> fresh_copy() const override { return std::make_unique<InterfaceSpring>(k_); }
+
+ private:
+  double k_, F_ = 0.0, Y_ = 0.0;
+};
+
+std::vector<beam::LoadState> targets_of(const beam::LoadingSpec& ld) {
+  const int n = ld.steps();
+  std::vector<beam::LoadState> out(n);
+  auto at = [](const std::vector<double>& v, int i) { return i < static_cast<int>(v.size()) ? v[i] : 0.0; };
+  double max_ctrl = 0.0;
+  const bool force = ld.control == beam::ControlKind::kForce;
+  for (int i = 0; i < n; ++i)
+    max_ctrl = std::max(max_ctrl, std::abs(force ? at(ld.head_shear_N, i) : at(ld.head_deflection_m, i)));
+  for (int i = 0; i < n; ++i) {
+    beam::LoadState& s = out[i];
+    if (force) {
+      s.head_shear_N = at(ld.head_shear_N, i), s.head_moment_Nm = at(ld.head_moment_Nm, i);
+      s.load_factor = max_ctrl > 0.0 ? s.head_shear_N / max_ctrl : 1.0;
+    } else {
+      s.head_deflection_m = at(ld.head_deflection_m, i);
+      s.load_factor = max_ctrl > 0.0 ? s.head_deflection_m / max_ctrl : 1.0;
+    }
+  }
+  return out;
+}
+
+beam::LoadState lerp(const beam::LoadState& a, const beam::LoadState& b, double s) {
+  beam::LoadState r;
+  r.head_shear_N = a.head_shear_N + s * (b.head_shear_N - a.head_shear_N);
+  r.head_moment_Nm = a.head_moment_Nm + s * (b.head_moment_Nm - a.head_moment_Nm);
+  r.load_factor = a.load_factor + s * (b.load_factor - a.load_factor);
+  r.head_deflection_m = a.head_deflection_m + s * (b.head_deflection_m - a.head_deflection_m);
+  return r;
+}
+
+}  // namespace
+
+std::vector<int> bind_to_stations(const beam::PileMesh& mesh, const std::vector<double>& depths) {
+  std::vector<int> out;
+  for (double z : depths) {
+    int best = -1;
+    double d = 1e300;
+    for (int s = 0; s < static_cast<int>(mesh.stations.size()); ++s)
+      if (std::abs(mesh.stations[s].z_m - z) < d) d = std::abs(mesh.stations[s].z_m - z), best = s;
+    if (best < 0) throw UserError("no spring station for a cell at depth " + std::to_string(z) + " m", exit_code::kBadInput);
+    for (int o : out)
+      if (o == best)
+        throw UserError("two cells bind to the same station (z = " + std::to_string(mesh.stations[best].z_m) +
+                            " m): place cells further apart or refine the pile mesh", exit_code::kBadInput);
+    out.push_back(best);
+  }
+  return out;
+}
+
+SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cells,
+                           const beam::SpringFactory& between, const SchemeBSpec& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  SchemeBResult res;
+  const beam::LoadingSpec& ld = spec.loading;
+  const int m = cells.cells();
+  const beam::PileMesh mesh0 = beam::build_pile_mesh(spec.pile);
+  std::vector<double> depths;
+  for (const CellInfo& ci : cells.info()) depths.push_back(ci.depth_m);
+  res.cell_station = bind_to_stations(mesh0, depths);
+  std::vector<int> cell_of_station(mesh0.stations.size(), -1);
+  for (int c = 0; c < m; ++c) cell_of_station[res.cell_station[c]] = c;
+  std::vector<double> k_if(m);
+  // Cells without resistance (k0 = 0, e.g. above the depth of Eq 6's offset) still need a
+  // positive Robin stiffness: floor at 10 % of the stiffest cell (any k > 0 contracts there).
+  double k0_max = 0.0;
+  for (const CellInfo& ci : cells.info()) k0_max = std::max(k0_max, ci.k0_N_m2);
+  for (int c = 0; c < m; ++c) {
+    k_if[c] = opt.interface_stiffness_factor * std::max(cells.info()[c].k0_N_m2, 0.1 * k0_max);
+    DB_CHECK(k_if[c] > 0.0 && std::isfinite(k_if[c]), "interface stiffness of cell " << c << ": " << k_if[c]);
+  }
+
+  std::vector<InterfaceSpring*> iface(m, nullptr);
+  int calls = 0;
+  beam::SpringFactory factory = [&](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
+    const int s = calls++;
+    DB_CHECK(s < static_cast<int>(mesh0.stations.size()) && mesh0.stations[s].z_m == z,
+             "station order of the factory calls");
+    const int c = cell_of_station[s];
+    if (c >= 0) {
+      auto sp = std::make_unique<InterfaceSpring>(k_if[c]);
+      iface[c] = sp.get();
+      return sp;
+    }
+    return between ? between(z, D) : nullptr;
+  };
+  // Head stiffness at zero load (displacement-control scale), before the model is built: it
+  // calls the factory for a model of its own.
+  double k_hh = 0.0;
+  if (ld.control == beam::ControlKind::kDisplacement) {
+    double ei = 0.0;
+    for (const beam::SectionSpec& sc : spec.pile.sections) ei = std::max(ei, sc.bending_stiffness());
+    const double lt = spec.pile.total_length();
+    const beam::HeadStiffness hs = beam::head_stiffness_at_zero_load(spec, factory);
+    k_hh = hs.ok && hs.flexibility(0, 0) > 0.0 ? 1.0 / hs.flexibility(0, 0) : 3.0 * ei / std::pow(lt, 3);
+    calls = 0;
+  }
+  beam::PileModel model(spec.pile, spec.head, ld.control, ld.distributed, factory);
+  res.mesh = model.mesh();
+  beam::StaticSolver solver(model);
+  const int n = model.dofs();
+  const beam::PileMesh& mesh = model.mesh();
+
+  // Scales as run_pile_analysis.
+  double d_max = 0.0, ei_max = 0.0;
+  for (const beam::BeamElement& el : mesh.elements)
+    d_max = std::max(d_max, el.diameter_m), ei_max = std::max(ei_max, el.bending_stiffness_Nm2);
+  const double h = mesh.mean_element_length();
+  const double l_total = mesh.z_m.back() - mesh.z_m.front();
+  const double l_emb = mesh.z_m.back();
+  Eigen::VectorXd u_scale(n), f_scale(n);
+  for (int i = 0; i < n; i += 2) u_scale[i] = 1.0 / d_max, u_scale[i + 1] = h / d_max;
+  const double f_floor = 3.0 * ei_max * d_max * 1e-6 / (l_total * l_total * l_total);
+  double q_total = 0.0;
+  for (const beam::DistributedLoad& d : ld.distributed) q_total += std::abs(d.q_N_m) * std::abs(d.to_z_m - d.from_z_m);
+  beam::NewtonOptions nopt;
+  nopt.residual_tolerance = spec.solver.residual_tolerance;
+  nopt.step_tolerance = spec.solver.step_tolerance;
+  nopt.max_iterations = spec.solver.max_iterations;
+  nopt.line_search = spec.solver.line_search;
+
+  res.springs.resize(model.stations());
+  for (int s = 0; s < model.stations(); ++s) {
+    beam::SpringHistory& sh = res.springs[s];
+    sh.z_m = mesh.stations[s].z_m, sh.diameter_m = mesh.stations[s].diameter_m;
+    sh.model = std::string(model.spring(s).name());
+    sh.reference_displacement_m = model.spring(s).reference_displacement();
+    sh.ultimate_resistance_N_m = model.spring(s).ultimate_resistance();
+    sh.prototype = model.spring(s).fresh_copy();
+  }
+  res.cell_y.assign(m, {});
+  res.cell_p.assign(m, {});
+
+  const double y_floor = 1e-6 * d_max;
+  double k_mean = 0.0;
+  for (double k : k_if) k_mean += k / std::max(m, 1);
+  const std::vector<beam::LoadState> targets = targets_of(ld);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
+  std::vector<double> x_c(m, 0.0), p_c(m, 0.0);  // committed interface state (zero start)
+  for (int c = 0; c < m; ++c) x_c[c] = 0.0;
+  beam::LoadState converged_load;
+  double last_shear = 0.0;
+  double x_hist = 0.0, p_hist = 0.0;  // largest converged |x_c| [m], |p_c| [N/m]
+  InterfaceAccelerator acc(opt.acceleration);
+  res.complete = true;
+
+  for (int i = 0; i < static_cast<int>(targets.size()) && res.complete; ++i) {
+    const auto ts = std::chrono::steady_clock::now();
+    CouplingStepReport rep;
+    rep.step = i + 1;
+    const beam::LoadState from = converged_load;
+    double done = 0.0, incr = 1.0;
+    while (done < 1.0) {
+      const double s_try = std::min(1.0, done + incr);
+      const beam::LoadState load = lerp(from, targets[i], s_try);
+      model.set_load(load);
+      const double f_ref = std::max({std::abs(load.head_shear_N), std::abs(load.head_moment_Nm) / l_emb,
+                                     std::abs(load.load_factor) * q_total, std::abs(last_shear),
+                                     k_hh * std::abs(load.head_deflection_m), f_floor});
+      for (int k = 0; k < n; k += 2) f_scale[k] = 1.0 / f_ref, f_scale[k + 1] = 1.0 / (f_ref * h);
+      cells.begin_step();
+      acc.begin_step();
+      Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(x_c.data(), m), hx(m);
+      std::vector<double> xv(m), p(m, 0.0), p_prev = p_c;
+      Eigen::VectorXd u_it = u;
+      bool ok = false;
+      std::string why;
+      rep.residual_history.clear();
+      int it = 0;
+      for (it = 1; it <= opt.max_iterations; ++it) {
+        for (int c = 0; c < m; ++c) xv[c] = x[c];
+        const auto tc = std::chrono::steady_clock::now();
+        const Status cs = cells.evaluate(xv, &p, &why);
+        rep.wall_cells_s += seconds_since(tc);
+        if (cs != Status::kOk) {
+          why = "cell evaluation failed: " + why;
+          break;
+        }
+        const auto tb = std::chrono::steady_clock::now();
+        for (int c = 0; c < m; ++c) iface[c]->set(p[c], xv[c]);
+        model.revert();
+        Eigen::VectorXd u_try = u_it;
+        const beam::NewtonReport nr = solver.solve(u_try, u_scale, f_scale, nopt);
+        rep.wall_beam_s += seconds_since(tb);
+        rep.beam_iterations += nr.iterations;
+        if (!nr.converged) {
+          why = "beam solve did not converge (" + nr.flag_name + ", " + nr.message + ", scaled residual " + std::to_string(nr.residual_initial) + " -> " + std::to_string(nr.residual_final) + ")";
+          break;
+        }
+        u_it = u_try;
+        for (int c = 0; c < m; ++c) hx[c] = model.station_y()[res.cell_station[c]];
+        const Eigen::VectorXd r = hx - x;
+        // Scales: the largest interface offset / force of this iterate or of any converged step
+        // (a zero-load state near x = 0 is judged on the scale of the path, not of round-off).
+        const double x_ref = std::max({x.lpNorm<Eigen::Infinity>(), x_hist, y_floor});
+        double p_ref = std::max(k_mean * y_floor, p_hist), f_res = 0.0;
+        for (int c = 0; c < m; ++c) p_ref = std::max(p_ref, std::abs(p[c])), f_res = std::max(f_res, k_if[c] * std::abs(r[c]));
+        rep.displacement_residual = m > 0 ? r.lpNorm<Eigen::Infinity>() / x_ref : 0.0;
+        rep.force_residual = m > 0 ? f_res / p_ref : 0.0;
+        rep.residual_history.push_back(rep.displacement_residual);
+        if (!std::isfinite(rep.displacement_residual)) {
+          why = "non-finite interface residual";
+          break;
+        }
+        if (rep.displacement_residual <= opt.tol_displacement && rep.force_residual <= opt.tol_force) {
+          ok = true;
+          break;
+        }
+        x = acc.next(x, hx);
+        if (!x.allFinite()) {
+          why = "non-finite interface update";
+          break;
+        }
+      }
+      rep.iterations += std::min(it, opt.max_iterations);
+      rep.columns_used = acc.columns_used(), rep.columns_dropped += acc.columns_dropped();
+      if (ok) {
+        // Accept: cells stay at the last evaluation (x), the beam at u_it.
+        u = u_it;
+        for (int s = 0; s < model.stations(); ++s) {
+          res.springs[s].step.push_back(i + 1);
+          res.springs[s].y_m.push_back(model.station_y()[s]);
+          res.springs[s].p_N_m.push_back(model.station_p()[s]);
+        }
+        model.commit();
+        for (int c = 0; c < m; ++c) {
+          x_c[c] = x[c], p_c[c] = p[c];
+          x_hist = std::max(x_hist, std::abs(x[c])), p_hist = std::max(p_hist, std::abs(p[c]));
+          res.cell_y[c].push_back(x[c]), res.cell_p[c].push_back(p[c]);
+        }
+        res.cell_point_step.push_back(i + 1);
+        double shear = 0.0, moment = 0.0;
+        model.head_actions(u, &shear, &moment);
+        model.set_load(load);
+        last_shear = shear;
+        converged_load = load;
+        done = s_try;
+        ++rep.substeps;
+        rep.iterations_per_substep.push_back(it);
+        incr = std::min(2.0 * incr, 1.0);
+        continue;
+      }
+      cells.restore_step();
+      model.revert();
+      if (rep.cutbacks >= opt.max_cutbacks) {
+        rep.message = why.empty() ? "coupling did not converge in " + std::to_string(opt.max_iterations) + " iterations" : why;
+        break;
+      }
+      ++rep.cutbacks;
+      incr *= 0.5;
+    }
+    rep.converged = done >= 1.0;
+    rep.wall_s = seconds_since(ts);
+    res.total_iterations += rep.iterations;
+    res.wall_cells_s += rep.wall_cells_s, res.wall_beam_s += rep.wall_beam_s;
+    if (rep.converged) {
+      beam::StepResult sr;
+      sr.step = i + 1;
+      sr.load = converged_load;
+      sr.head_deflection_m = u[0], sr.head_rotation_rad = u[1];
+      model.set_load(converged_load);
+      model.head_actions(u, &sr.head_shear_N, &sr.head_moment_Nm);
+      for (int c = 0; c < m; ++c) iface[c]->set(p_c[c], x_c[c]);
+      model.profile(u, &sr.profile);
+      model.revert();
+      res.steps.push_back(std::move(sr));
+    } else {
+      res.complete = false;
+      res.failed_step = i + 1;
+      std::ostringstream os;
+      os << "coupled load step " << i + 1 << " did not converge after " << rep.cutbacks << " cut-backs: "
+         << rep.message << " (reached " << done * 100.0 << " % of the step)";
+      res.message = os.str();
+      DB_WARN(res.message);
+    }
+    res.reports.push_back(std::move(rep));
+  }
+  res.wall_s = seconds_since(t_start);
+  return res;
+}
+
+}  // namespace dembeam::coupling
