@@ -1,14 +1,19 @@
-# The dembeam program: a thin main plus one file per subcommand.
+# The dembeam program: a thin main plus one file per subcommand. Optional subcommand files
+# (bench, cells) are compiled when present.
 set(DEMBEAM_APP_SOURCES main.cpp version.cpp cmd_run.cpp)
+add_executable(dembeam)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_bench.cpp)
   list(APPEND DEMBEAM_APP_SOURCES cmd_bench.cpp)
-endif()
-add_executable(dembeam ${DEMBEAM_APP_SOURCES})
-target_link_libraries(dembeam PRIVATE dembeam_coupling CLI11::CLI11 dembeam_options
-                      SUNDIALS::kinsol Eigen3::Eigen tomlplusplus::tomlplusplus)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_bench.cpp)
   target_compile_definitions(dembeam PRIVATE DEMBEAM_HAVE_BENCH_DEM)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_cells.cpp AND TARGET dembeam_dem_cells)
+  list(APPEND DEMBEAM_APP_SOURCES cmd_cells.cpp)
+  target_compile_definitions(dembeam PRIVATE DEMBEAM_HAVE_CELLS)
+  target_link_libraries(dembeam PRIVATE dembeam_dem_cells)
+endif()
+target_sources(dembeam PRIVATE ${DEMBEAM_APP_SOURCES})
+target_link_libraries(dembeam PRIVATE dembeam_coupling dembeam_dem CLI11::CLI11 dembeam_options
+                      SUNDIALS::kinsol Eigen3::Eigen tomlplusplus::tomlplusplus)
 target_compile_definitions(dembeam PRIVATE
   DEMBEAM_VERSION="${PROJECT_VERSION}"
   DEMBEAM_GIT_REVISION="${DEMBEAM_GIT_REVISION}"

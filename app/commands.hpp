@@ -14,6 +14,11 @@ void register_check(CLI::App& root);
 /// `dembeam bench dem ...`: DEM throughput benchmark against the peers (dem/).
 void register_bench(CLI::App& root);
 
+/// `dembeam triaxial CASE.toml`: triaxial calibration cell (dem/cells).
+void register_triaxial(CLI::App& root);
+/// `dembeam py-cell CASE.toml`: pile-segment cells that make p–y curves (dem/cells).
+void register_py_cell(CLI::App& root);
+
 /// Version text: dembeam version, git revision, compiler, library versions.
 std::string version_text();
 

@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
 #ifdef DEMBEAM_HAVE_BENCH_DEM
   app::register_bench(root);
 #endif
+#ifdef DEMBEAM_HAVE_CELLS
+  app::register_triaxial(root);
+  app::register_py_cell(root);
+#endif
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
