@@ -115,7 +115,7 @@ std::string Engine::checkpoint() const {
   w.mat(p_.r); w.mat(p_.m); w.mat(p_.inv_m); w.mat(p_.inv_i);
   w.vec(p_.id);
   w.mat(x_build_);
-  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(pair_f_); w.vec(pair_t_); w.vec(trow_); w.vec(tpair_);
+  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(react_); w.vec(tslot_); w.vec(trow_); w.vec(tpair_);
   w.vec(wrow_); w.vec(went_);
   w.put<std::uint64_t>(planes_.size());
   for (const PlaneWall& pw : planes_) {
@@ -182,7 +182,7 @@ void Engine::restore(const std::string& blob) {
   r.mat(p_.r); r.mat(p_.m); r.mat(p_.inv_m); r.mat(p_.inv_i);
   r.vec(p_.id);
   r.mat(x_build_);
-  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(pair_f_); r.vec(pair_t_); r.vec(trow_); r.vec(tpair_);
+  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(react_); r.vec(tslot_); r.vec(trow_); r.vec(tpair_);
   r.vec(wrow_); r.vec(went_);
   planes_.resize(r.get<std::uint64_t>());
   for (PlaneWall& pw : planes_) {

@@ -373,8 +373,7 @@ void Engine::build_lists() {
   row_.swap(row);
   nbr_.swap(nbr);
   hist_.swap(hist);
-  pair_f_.assign(3 * nbr_.size(), 0.0);
-  pair_t_.assign(3 * nbr_.size(), 0.0);
+  react_.assign(6 * nbr_.size(), 0.0);
   // transposed list: for each j, the pairs (i < j) in increasing i
   trow_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (std::int32_t j : nbr_) ++trow_[static_cast<std::size_t>(j) + 1];
@@ -384,6 +383,8 @@ void Engine::build_lists() {
     std::vector<std::int64_t> fill(trow_.begin(), trow_.end() - 1);
     for (std::size_t p = 0; p < nbr_.size(); ++p) tpair_[static_cast<std::size_t>(fill[static_cast<std::size_t>(nbr_[p])]++)] = static_cast<std::int64_t>(p);
   }
+  tslot_.resize(nbr_.size());
+  for (std::size_t q = 0; q < tpair_.size(); ++q) tslot_[static_cast<std::size_t>(tpair_[q])] = static_cast<std::int32_t>(q);
   x_build_ = p_.x;
   counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size());
 }
@@ -456,10 +457,13 @@ namespace {
 
 /// The grain–grain loop over rows [0, n) of the half list (see Engine::compute_pairs).
 template <bool kFull>
-void pair_rows(Eigen::Index n, const LawParams& P, double dt, const double* X, const double* V,
-               const double* W, const double* R, const double* M, double* F, double* T,
-               const std::int64_t* row, const std::int32_t* nbr, double* H, double* PF,
-               double* PT, int nt, long pmin) {
+void pair_rows(Eigen::Index n, const LawParams& Pin, double dt, const double* __restrict X,
+               const double* __restrict V, const double* __restrict W,
+               const double* __restrict R, const double* __restrict M, double* __restrict F,
+               double* __restrict T, const std::int64_t* __restrict row,
+               const std::int32_t* __restrict nbr, double* __restrict H,
+               const std::int32_t* __restrict TS, double* __restrict RE, int nt, long pmin) {
+  const LawParams P = Pin;  // a local copy: provably not aliased by the stores below
 #pragma omp parallel for schedule(static) num_threads(nt) if (n >= pmin)
   for (Eigen::Index i = 0; i < n; ++i) {
     const double* xi = X + 3 * i;
@@ -473,8 +477,8 @@ void pair_rows(Eigen::Index n, const LawParams& P, double dt, const double* X, c
       const double rj = R[j];
       const double radsum = ri + rj;
       double* h = H + 3 * p;
-      double* pf = PF + 3 * p;
-      double* pt = PT + 3 * p;
+      double* pf = RE + 6 * static_cast<std::int64_t>(TS[p]);
+      double* pt = pf + 3;
       if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
         h[0] = h[1] = h[2] = 0.0;
         pf[0] = pf[1] = pf[2] = 0.0;
@@ -503,11 +507,11 @@ void Engine::compute_pairs() {
   if (needs_full(law_))
     pair_rows<true>(p_.size(), law_, spec_.dt, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                     p_.m.data(), p_.f.data(), p_.t.data(), row_.data(), nbr_.data(), hist_.data(),
-                    pair_f_.data(), pair_t_.data(), nt, spec_.parallel_min);
+                    tslot_.data(), react_.data(), nt, spec_.parallel_min);
   else
     pair_rows<false>(p_.size(), law_, spec_.dt, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                      p_.m.data(), p_.f.data(), p_.t.data(), row_.data(), nbr_.data(), hist_.data(),
-                     pair_f_.data(), pair_t_.data(), nt, spec_.parallel_min);
+                     tslot_.data(), react_.data(), nt, spec_.parallel_min);
 }
 
 // ------------------------------------------------------------------ phase 4: walls
@@ -605,9 +609,7 @@ void Engine::integrate_final() {
   const double* im = p_.inv_m.data();
   const double* ii = p_.inv_i.data();
   const std::int64_t* trow = trow_.data();
-  const std::int64_t* tp = tpair_.data();
-  const double* PF = pair_f_.data();
-  const double* PT = pair_t_.data();
+  const double* RE = react_.data();
   double ke = 0.0;
   double best = -1.0;
   std::int32_t best_slot = -1;
@@ -621,9 +623,9 @@ void Engine::integrate_final() {
       double f0 = F[3 * i], f1 = F[3 * i + 1], f2 = F[3 * i + 2];
       double t0 = T[3 * i], t1 = T[3 * i + 1], t2 = T[3 * i + 2];
       for (std::int64_t q = trow[i]; q < trow[i + 1]; ++q) {  // reactions, fixed order
-        const std::int64_t p = tp[q];
-        f0 += PF[3 * p]; f1 += PF[3 * p + 1]; f2 += PF[3 * p + 2];
-        t0 += PT[3 * p]; t1 += PT[3 * p + 1]; t2 += PT[3 * p + 2];
+        const double* re = RE + 6 * q;
+        f0 += re[0]; f1 += re[1]; f2 += re[2];
+        t0 += re[3]; t1 += re[4]; t2 += re[5];
       }
       if (wrow_[static_cast<std::size_t>(i)] != wrow_[static_cast<std::size_t>(i) + 1]) {
         double fw[3] = {f0, f1, f2}, tw[3] = {t0, t1, t2};
@@ -753,7 +755,8 @@ Monitors Engine::monitors(double volume) const {
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi(-pair_f_[3 * p], -pair_f_[3 * p + 1], -pair_f_[3 * p + 2]);
+      const double* re = &react_[6 * static_cast<std::size_t>(tslot_[static_cast<std::size_t>(p)])];
+      const Eigen::Vector3d fi(-re[0], -re[1], -re[2]);
       ++m.contacts;
       ++nc[static_cast<std::size_t>(i)];
       ++nc[static_cast<std::size_t>(j)];
@@ -867,7 +870,8 @@ void Engine::contacts(std::vector<std::int32_t>* ci, std::vector<std::int32_t>* 
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi(-pair_f_[3 * p], -pair_f_[3 * p + 1], -pair_f_[3 * p + 2]);
+      const double* re = &react_[6 * static_cast<std::size_t>(tslot_[static_cast<std::size_t>(p)])];
+      const Eigen::Vector3d fi(-re[0], -re[1], -re[2]);
       ci->push_back(static_cast<std::int32_t>(i));
       cj->push_back(j);
       fn->push_back(fi.dot(del.normalized()));
@@ -884,7 +888,8 @@ std::vector<double> Engine::particle_stress() const {
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi(-pair_f_[3 * p], -pair_f_[3 * p + 1], -pair_f_[3 * p + 2]);
+      const double* re = &react_[6 * static_cast<std::size_t>(tslot_[static_cast<std::size_t>(p)])];
+      const Eigen::Vector3d fi(-re[0], -re[1], -re[2]);
       const Eigen::Vector3d nn = del.normalized();
       s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
       s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();

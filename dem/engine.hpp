@@ -204,8 +204,9 @@ class Engine {
   std::vector<std::int64_t> row_;         // N+1 row starts
   std::vector<std::int32_t> nbr_;         // j of each listed pair
   std::vector<double> hist_;              // ξ, 3 per listed pair [m]
-  std::vector<double> pair_f_;            // reaction force on j, 3 per pair [N]
-  std::vector<double> pair_t_;            // torque on j, 3 per pair [N m]
+  std::vector<double> react_;             // reaction on j (force 3 [N], torque 3 [N m]) per
+                                          // transposed slot: contiguous per j for the gather
+  std::vector<std::int32_t> tslot_;       // transposed slot of each listed pair
   std::vector<std::int64_t> trow_;        // N+1 starts of the transposed list
   std::vector<std::int64_t> tpair_;       // pair index of each transposed entry
   std::vector<std::int64_t> wrow_;        // N+1 starts of each particle's wall candidates

@@ -6,6 +6,7 @@ add_library(dembeam_dem_cells STATIC
   pile_segment_cell.cpp
   triaxial_cell.cpp
   vtk_snapshot.cpp
+  py_curve_fit.cpp
 )
 target_link_libraries(dembeam_dem_cells PUBLIC dembeam_dem dembeam_core dembeam_options)
 target_compile_options(dembeam_dem_cells PRIVATE $<$<CONFIG:Release>:-O3> -ffp-contract=off)

@@ -281,6 +281,55 @@ PileSegmentCell PileSegmentCell::build(const PileCellSpec& spec, std::uint64_t s
   return from_packing(spec, make_packing(spec, seed));
 }
 
+PileSegmentCell PileSegmentCell::from_checkpoint(const PileCellSpec& spec,
+                                                 const std::string& blob) {
+  PileSegmentCell c;
+  c.spec_ = spec;
+  const double dmin = spec.gravel.d_min * spec.grain_multiplier;
+  c.engine_ = make_cell_engine(spec.gravel, spec.mean_stress_Pa(), spec.local_damping,
+                               0.2 * dmin, spec.threads, spec.spatial_sort);
+  c.restore(blob);
+  const Engine& e = *c.engine_;
+  c.bottom_ = plane_index(e, "bottom");
+  c.top_ = plane_index(e, "top");
+  c.front_ = plane_index(e, "front");
+  c.back_ = plane_index(e, "back");
+  c.left_ = plane_index(e, spec.half_symmetry ? "mirror" : "side_lo");
+  c.right_ = plane_index(e, "side_hi");
+  return c;
+}
+
+std::string packing_to_blob(const CellPacking& p) {
+  BlobWriter w;
+  w.out = "DBCELLPACK1";
+  w.i64(p.r.size());
+  for (Eigen::Index i = 0; i < p.r.size(); ++i) {
+    w.f64(p.x(0, i)); w.f64(p.x(1, i)); w.f64(p.x(2, i)); w.f64(p.r[i]);
+  }
+  for (int k = 0; k < 3; ++k) { w.f64(p.box.lo[k]); w.f64(p.box.hi[k]); }
+  w.f64(p.porosity); w.f64(p.stress_Pa); w.i64(p.converged ? 1 : 0); w.i64(p.steps); w.f64(p.wall_s);
+  return w.out;
+}
+
+CellPacking packing_from_blob(const std::string& blob) {
+  if (blob.compare(0, 11, "DBCELLPACK1") != 0)
+    throw UserError("not a cell packing file (bad magic)", exit_code::kIo);
+  BlobReader r{blob, 11};
+  CellPacking p;
+  const std::int64_t n = r.i64();
+  if (n < 0 || static_cast<std::size_t>(n) > blob.size() / 32)
+    throw UserError("cell packing file corrupt (count)", exit_code::kIo);
+  p.x.resize(3, n);
+  p.r.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    p.x(0, i) = r.f64(); p.x(1, i) = r.f64(); p.x(2, i) = r.f64(); p.r[i] = r.f64();
+  }
+  for (int k = 0; k < 3; ++k) { p.box.lo[k] = r.f64(); p.box.hi[k] = r.f64(); }
+  p.porosity = r.f64(); p.stress_Pa = r.f64(); p.converged = r.i64() != 0; p.steps = r.i64();
+  p.wall_s = r.f64();
+  return p;
+}
+
 double PileSegmentCell::velocity_for_inertial_number(double inertial_number) const {
   // I = γ̇ d / sqrt(p/ρ_s) with γ̇ = v / D (gravel_py.md §5)
   const double d = 0.5 * (spec_.gravel.d_min + spec_.gravel.d_max) * spec_.grain_multiplier;

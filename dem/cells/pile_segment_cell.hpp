@@ -151,6 +151,11 @@ struct CellPacking {
   double wall_s = 0;               ///< wall time [s]
 };
 
+/// CellPacking as a binary blob (positions and radii bit-exact) and back (UserError kIo).
+std::string packing_to_blob(const CellPacking& p);
+/// Inverse of packing_to_blob.
+CellPacking packing_from_blob(const std::string& blob);
+
 /// Mirror a packing: axis 0 (x → −x: push direction reversed; box mirrored) or 1 (y → −y).
 CellPacking mirror_packing(const CellPacking& p, int axis);
 
@@ -165,6 +170,9 @@ class PileSegmentCell {
   static PileSegmentCell from_packing(const PileCellSpec& spec, const CellPacking& packing);
   /// make_packing + from_packing.
   static PileSegmentCell build(const PileCellSpec& spec, std::uint64_t seed);
+  /// A cell restored from checkpoint() of a cell with the same spec, without re-consolidating
+  /// (resume of a long push). UserError (kIo) on a corrupt blob.
+  static PileSegmentCell from_checkpoint(const PileCellSpec& spec, const std::string& blob);
   /// A small, fast cell (≈ 10³ grains) of the given named gravel: D = 0.1 m, front 0.3 m,
   /// sides 0.2 m, behind 0.15 m, height 0.08 m, grains × 2 (126) — for tests and smoke runs.
   static PileCellSpec small_spec(const std::string& gravel = "126");
