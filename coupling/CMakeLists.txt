@@ -13,8 +13,9 @@ target_sources(dembeam_coupling PRIVATE
   cell_executor.cpp
   interface_acceleration.cpp
   scheme_b.cpp
+  dem_cell.cpp
 )
-target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem OpenMP::OpenMP_CXX)
+target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem dembeam_dem_cells OpenMP::OpenMP_CXX)
 # The pile run driver (issue 3): beam analysis -> CSV/JSON outputs -> scripts/plot_pile.py.
 target_sources(dembeam_coupling PRIVATE pile_job.cpp)
 target_compile_definitions(dembeam_coupling PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,73 @@
+#include "coupling/dem_cell.hpp"
+
+#include <chrono>
+#include <sstream>
+
+#include "core/check.hpp"
+
+namespace dembeam::coupling {
+
+QuasiStaticCheck check_push(const dem::PushReport& r, const DemCellOptions& o) {
+  QuasiStaticCheck q;
+  if (!r.ok()) {
+    q.status = Status::kFatal;
+    q.message = "DEM guard fired: " + r.step.cause;
+    return q;
+  }
+  const double i_flag = o.inertial_flag_factor * o.push.inertial_number_max;
+  if (r.inertial_number > i_flag) {
+    std::ostringstream os;
+    os << "pushed too fast: inertial number " << r.inertial_number << " > " << i_flag
+       << " (not quasi-static; lower the pile speed / inertial_number_max)";
+    q.status = Status::kRecoverable, q.message = os.str();
+    return q;
+  }
+  if (o.require_relaxed && o.push.relax && !r.relaxed) {
+    std::ostringstream os;
+    os << "relaxation did not reach ufr " << o.push.relax_ufr << " (ufr " << r.ufr << ")";
+    q.status = Status::kRecoverable, q.message = os.str();
+  }
+  return q;
+}
+
+DemCell::DemCell(dem::PileSegmentCell cell, DemCellOptions options, double k0_estimate)
+    : cell_(std::move(cell)), opt_(options), k0_(k0_estimate) {}
+
+CellResponse DemCell::move_to(double y) {
+  CellResponse out;
+  if (y == cell_.y_m()) {
+    out.y_m = cell_.y_m(), out.p_N_m = cell_.p_N_m();
+    return out;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  last_ = cell_.push_to(y, opt_.push);
+  mon_.work_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++mon_.moves;
+  mon_.steps += last_.steps;
+  const QuasiStaticCheck q = check_push(last_, opt_);
+  out.status = q.status, out.message = q.message;
+  out.y_m = last_.y_m, out.p_N_m = last_.p_N_m;
+  return out;
+}
+
+CellMonitors DemCell::monitors() const {
+  CellMonitors m = mon_;
+  const dem::CellMonitors d = cell_.monitors();
+  m.porosity = d.porosity, m.coordination = d.coordination, m.unbalanced_force_ratio = d.ufr;
+  m.inertial_number = last_.inertial_number;
+  return m;
+}
+
+CellFactory dem_cell_factory(dem::PileCellSpec base, std::shared_ptr<const dem::CellPacking> packing,
+                             DemCellOptions options, std::function<double(double, double)> k0_of_depth) {
+  DB_CHECK(packing != nullptr, "dem_cell_factory needs a packing");
+  return [base, packing, options, k0_of_depth](int, double z, double D) -> std::unique_ptr<LateralCell> {
+    dem::PileCellSpec s = base;
+    s.depth_m = z;
+    DB_CHECK(std::abs(D - s.pile_diameter_m) <= 1e-12 * D, "cell diameter " << s.pile_diameter_m << " vs pile " << D);
+    dem::PileSegmentCell cell = dem::PileSegmentCell::from_packing(s, *packing);
+    return std::make_unique<DemCell>(std::move(cell), options, k0_of_depth(z, D));
+  };
+}
+
+}  // namespace dembeam::coupling

@@ -1,0 +1,80 @@
+// DemCell (adapter onto dem::PileSegmentCell) on a small cell, and the DEM failure modes the
+// coupling must catch: a time step above critical refused by the engine guard, a cell pushed
+// too fast (inertial number above the bound) flagged as not quasi-static.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "coupling/dem_cell.hpp"
+#include "coupling/dem_soil_reaction.hpp"
+#include "dem/engine.hpp"
+
+using namespace dembeam;
+using namespace dembeam::coupling;
+
+namespace {
+const dem::CellPacking& small_packing() {
+  static const dem::CellPacking p = dem::PileSegmentCell::make_packing(dem::PileSegmentCell::small_spec("126"), 3);
+  return p;
+}
+DemCell small_cell(double depth, DemCellOptions o = {}) {
+  dem::PileCellSpec s = dem::PileSegmentCell::small_spec("126");
+  s.depth_m = depth;
+  return DemCell(dem::PileSegmentCell::from_packing(s, small_packing()), o, 1e5);
+}
+}  // namespace
+
+TEST_CASE("DemCell: push, checkpoint/restore and DemSoilReaction on a small DEM cell", "[hybrid][dem]") {
+  DemCellOptions o;
+  o.push.relax = true;
+  auto cell = std::make_shared<DemCell>(small_cell(1.0, o));
+  DemSoilReaction r(cell);
+  beam::SoilResponse a, b;
+  REQUIRE(r.trial(0.004, &a) == Status::kOk);
+  CHECK(a.p > 0.0);
+  r.revert();
+  REQUIRE(r.trial(0.004, &b) == Status::kOk);
+  CHECK(b.p == a.p);  // each trial restores the committed checkpoint: bit-identical
+  r.commit();
+  REQUIRE(r.trial(0.008, &b) == Status::kOk);
+  CHECK(b.p > 0.0);
+  const CellMonitors m = cell->monitors();
+  CHECK(m.moves == 3);
+  CHECK(m.steps > 0);
+  CHECK(m.porosity > 0.2);
+  CHECK(m.porosity < 0.7);
+  CHECK(m.coordination > 1.0);
+}
+
+TEST_CASE("A DEM time step above critical is refused by the engine guard", "[hybrid][dem][stability]") {
+  // The cell's own engine: setting dt above the stable step must be refused as data.
+  dem::PileCellSpec s = dem::PileSegmentCell::small_spec("126");
+  dem::PileSegmentCell cell = dem::PileSegmentCell::from_packing(s, small_packing());
+  const dem::Engine& e = cell.engine();
+  CHECK(e.dt() <= e.stable_dt());
+  dem::Engine copy = e;  // a scratch engine (copyable) to try the bad step on
+  const dem::StepReport bad = copy.set_dt(1.5 * e.stable_dt());
+  CHECK_FALSE(bad.ok());
+  CHECK(bad.status == Status::kFatal);
+  CHECK(!bad.cause.empty());
+  CHECK(copy.set_dt(0.5 * e.stable_dt()).ok());
+}
+
+TEST_CASE("A cell pushed too fast (inertial number too high) is flagged", "[hybrid][dem][stability]") {
+  DemCellOptions slow, fast;
+  slow.push.relax = false;
+  fast.push.relax = false;
+  DemCell a = small_cell(1.0, slow);
+  const CellResponse ra = a.move_to(0.003);
+  INFO("slow I " << a.last_push().inertial_number);
+  CHECK(ra.ok());
+  DemCell b = small_cell(1.0, fast);
+  // 300x the speed of the I bound.
+  fast.push.velocity_m_s = 300.0 * b.cell().velocity_for_inertial_number(fast.push.inertial_number_max);
+  DemCell c = small_cell(1.0, fast);
+  const CellResponse rc = c.move_to(0.003);
+  INFO("fast I " << c.last_push().inertial_number << ": " << rc.message);
+  CHECK(rc.status == Status::kRecoverable);
+  CHECK(rc.message.find("too fast") != std::string::npos);
+  CHECK(c.last_push().inertial_number > 10.0 * a.last_push().inertial_number);
+}
