@@ -288,3 +288,30 @@ TEST_CASE("reference scene: packing file and the LAMMPS virial pressure", "[dem]
   CHECK(m.coordination == Approx(5.685).epsilon(2e-3));
   CHECK(m.mean_stress_pair == Approx(98e3).epsilon(0.03));
 }
+
+#include "dem/vtk_output.hpp"
+
+TEST_CASE("ParaView output: particles and contact lines with normal force", "[dem][vtk]") {
+  auto eng = small_box(frictional(0.3), base(2e-5), 64, 1);
+  REQUIRE(eng->initialize().ok());
+  const std::string p = vtu_particles(*eng);
+  const std::string c = vtu_contacts(*eng);
+  CHECK_THAT(p, Catch::Contains("NumberOfPoints=\"64\"") && Catch::Contains("Name=\"stress\"") &&
+                    Catch::Contains("Name=\"radius\"") && Catch::Contains("Name=\"force\""));
+  const int nc = eng->monitors().contacts;
+  CHECK_THAT(c, Catch::Contains("NumberOfCells=\"" + std::to_string(nc) + "\"") &&
+                    Catch::Contains("normal_force"));
+  const auto dir = std::filesystem::temp_directory_path() / "dembeam_vtk_test";
+  {
+    OutputDir out(dir);
+    VtkSeries series(out, "cell", 5);
+    for (int k = 0; k < 10; ++k) {
+      REQUIRE(eng->step().ok());
+      series.maybe_write(*eng);
+    }
+    CHECK(series.count() == 2);
+  }
+  CHECK(std::filesystem::exists(dir / "cell.pvd"));
+  CHECK(std::filesystem::exists(dir / "cell_contacts_00000010.vtu"));
+  std::filesystem::remove_all(dir);
+}
