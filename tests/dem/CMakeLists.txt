@@ -5,3 +5,9 @@ target_compile_options(test_dem PRIVATE $<$<CONFIG:Release>:-O3>)
 add_executable(dem_bench_driver bench_driver.cpp ${PROJECT_SOURCE_DIR}/app/cmd_bench.cpp)
 target_link_libraries(dem_bench_driver PRIVATE dembeam_dem CLI11::CLI11 dembeam_options)
 target_compile_definitions(dem_bench_driver PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Seed-sized (2e5 grains) pile-segment cell generated and relaxed: a documented demonstration.
+if(TARGET dembeam_dem_cells)
+  add_executable(dem_seed_cell_demo seed_cell_demo.cpp)
+  target_link_libraries(dem_seed_cell_demo PRIVATE dembeam_dem_cells dembeam_options)
+endif()

@@ -191,3 +191,26 @@ TEST_CASE("simple-cubic lattice under a servo wall: analytic stiffness", "[dem][
   const double E = sigma / (dh / (2 * n * R));  // apparent modulus of the lattice
   CHECK(std::fabs(E / (k * (2 * n * R) / ((n + 1) * 4 * R * R)) - 1) < 5e-3);
 }
+
+#include "dem/gradation.hpp"
+
+TEST_CASE("sieve curve by mass: sampled gradation follows the curve, deterministic", "[dem][packing]") {
+  // a 532-like curve (5–32 mm) with a kink: 30 % passing at 10 mm
+  SieveCurve c;
+  c.diameter = {5e-3, 10e-3, 32e-3};
+  c.passing = {0.0, 0.3, 1.0};
+  const std::vector<double> r = sample_sieve_radii(c, 0.05, 42);
+  const std::vector<double> r2 = sample_sieve_radii(c, 0.05, 42);
+  CHECK(r == r2);
+  INFO("grains " << r.size());
+  CHECK(std::fabs(mass_passing(r, 10e-3) - 0.3) < 0.02);
+  CHECK(std::fabs(mass_passing(r, 21e-3) - (0.3 + 0.7 * 11.0 / 22.0)) < 0.02);
+  SieveCurve big = SieveCurve::uniform(12.5e-3, 16e-3);
+  big.multiplier = 7.0;  // seed §3.2.2: 7× gravel 126
+  const std::vector<double> rb = sample_sieve_radii(big, 0.05, 1);
+  for (double x : rb) CHECK((x >= 0.5 * 7 * 12.5e-3 && x <= 0.5 * 7 * 16e-3));
+  SieveCurve bad;
+  bad.diameter = {5e-3, 4e-3};
+  bad.passing = {0.0, 1.0};
+  CHECK(bad.validate().size() == 1);
+}
