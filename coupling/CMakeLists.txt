@@ -14,6 +14,7 @@ target_sources(dembeam_coupling PRIVATE
   interface_acceleration.cpp
   scheme_b.cpp
   dem_cell.cpp
+  adaptive_placement.cpp
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem dembeam_dem_cells OpenMP::OpenMP_CXX)
 # The pile run driver (issue 3): beam analysis -> CSV/JSON outputs -> scripts/plot_pile.py.

@@ -74,12 +74,22 @@ CurveSet::CurveSet(std::vector<std::unique_ptr<LateralCell>> cells, CurveGrid gr
   for (auto& c : cells) {
     DB_CHECK(depths_.empty() || c->depth_m() > depths_.back(), "cell depths must increase");
     depths_.push_back(c->depth_m());
-    caches_.push_back(std::make_unique<CellCurveCache>(std::move(c), grid));
+    caches_.push_back(std::make_shared<CellCurveCache>(std::move(c), grid));
   }
   // First grid point of every cell: the curves are defined from the start.
   std::vector<double> first(caches_.size());
   for (std::size_t c = 0; c < caches_.size(); ++c) first[c] = grid.point(1) * caches_[c]->cell().diameter_m();
   extend_all(first, 0);
+}
+
+CurveSet::CurveSet(std::vector<std::shared_ptr<CellCurveCache>> caches) : caches_(std::move(caches)) {
+  DB_CHECK(!caches_.empty(), "a curve set needs at least one cell");
+  std::sort(caches_.begin(), caches_.end(),
+            [](const auto& a, const auto& b) { return a->cell().depth_m() < b->cell().depth_m(); });
+  for (const auto& c : caches_) {
+    DB_CHECK(depths_.empty() || c->cell().depth_m() > depths_.back(), "cell depths must increase");
+    depths_.push_back(c->cell().depth_m());
+  }
 }
 
 Status CurveSet::evaluate(double z_m, const Normalisation& st, double y_m, CurvePoint* out) {

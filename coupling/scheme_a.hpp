@@ -78,8 +78,11 @@ class CurveSet {
  public:
   /// Cells at strictly increasing depths.
   explicit CurveSet(std::vector<std::unique_ptr<LateralCell>> cells, CurveGrid grid = {});
+  /// From existing caches (shared: their points are reused, e.g. by adaptive placement).
+  explicit CurveSet(std::vector<std::shared_ptr<CellCurveCache>> caches);
   int cells() const { return static_cast<int>(caches_.size()); }
   CellCurveCache& cache(int c) { return *caches_[c]; }
+  std::shared_ptr<CellCurveCache> shared_cache(int c) const { return caches_[c]; }
   const CellCurveCache& cache(int c) const { return *caches_[c]; }
   const std::vector<double>& depths() const { return depths_; }
   /// p [N/m] and dp/dy at deflection y of a station at depth z with width D and stress σ'v,
@@ -90,7 +93,7 @@ class CurveSet {
   long total_moves() const;
 
  private:
-  std::vector<std::unique_ptr<CellCurveCache>> caches_;
+  std::vector<std::shared_ptr<CellCurveCache>> caches_;
   std::vector<double> depths_;
 };
 
