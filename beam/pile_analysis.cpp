@@ -132,7 +132,12 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
 
   const std::vector<LoadState> targets = step_targets(ld);
   const int n_steps = static_cast<int>(targets.size());
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(n), u_try;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(n), u_try, prev_u_increment = Eigen::VectorXd::Zero(n);
+  double prev_ctrl_increment = 0.0;
+  bool have_prev = false;
+  const auto control_value = [&ld](const LoadState& s) {
+    return ld.control == ControlKind::kForce ? s.head_shear_N : s.head_deflection_m;
+  };
   LoadState converged_load;  // the path starts unloaded
   double last_shear = 0.0, last_deflection = 0.0;
   res.complete = true;
@@ -152,7 +157,14 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
                                std::abs(trial_load.load_factor) * q_total, std::abs(last_shear),
                                k_hh * std::abs(trial_load.head_deflection_m), f_floor});
       for (int k = 0; k < n; k += 2) f_scale[k] = 1.0 / f_ref, f_scale[k + 1] = 1.0 / (f_ref * h);
+      // Secant predictor: continue the last converged increment, scaled to this increment of
+      // the control variable (only along the same direction; a reversal starts from u).
+      const double ctrl_now = control_value(trial_load) - control_value(converged_load);
       u_try = u;
+      if (have_prev && prev_ctrl_increment != 0.0) {
+        const double ratio = ctrl_now / prev_ctrl_increment;
+        if (ratio > 0.0 && ratio <= 4.0) u_try += ratio * prev_u_increment;
+      }
       const NewtonReport nr = solver.solve(u_try, u_scale, f_scale, nopt);
       ++rep.attempts;
       if (rep.attempts == 1) rep.residual_initial = nr.residual_initial;
@@ -164,7 +176,10 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
       rep.residual_final = nr.residual_final;
       rep.solver_flag = nr.flag_name;
       if (nr.converged) {
-        // The system's last trial is at u_try (StaticSolver contract): accept it.
+        // The system's last trial is at u_try (StaticSolver contract): record, then accept it.
+        prev_u_increment = u_try - u;
+        prev_ctrl_increment = ctrl_now;
+        have_prev = true;
         u = u_try;
         if (options.record_springs)
           for (int s = 0; s < model.stations(); ++s) {
@@ -172,10 +187,20 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
             res.springs[s].y_m.push_back(model.station_y()[s]);
             res.springs[s].p_N_m.push_back(model.station_p()[s]);
           }
-        model.commit();
         double shear = 0.0, moment = 0.0;
         model.head_actions(u, &shear, &moment);
-        model.set_load(trial_load);
+        if (s_try >= 1.0) {  // end of the load step: its result, from the same trial state
+          StepResult sr;
+          sr.step = i + 1;
+          sr.load = trial_load;
+          sr.head_deflection_m = u[0];
+          sr.head_rotation_rad = u[1];
+          sr.head_shear_N = shear;
+          sr.head_moment_Nm = moment;
+          if (options.record_profiles) model.profile(u, &sr.profile);
+          res.steps.push_back(std::move(sr));
+        }
+        model.commit();
         last_shear = shear;
         last_deflection = u[0];
         converged_load = trial_load;
@@ -202,15 +227,6 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
     rep.converged = done >= 1.0;
     if (rep.converged) {
       rep.status = Status::kOk;
-      StepResult sr;
-      sr.step = i + 1;
-      sr.load = converged_load;
-      sr.head_deflection_m = u[0];
-      sr.head_rotation_rad = u[1];
-      model.set_load(converged_load);
-      model.head_actions(u, &sr.head_shear_N, &sr.head_moment_Nm);
-      if (options.record_profiles) model.profile(u, &sr.profile);
-      res.steps.push_back(std::move(sr));
     } else {
       res.complete = false;
       res.failed_step = i + 1;

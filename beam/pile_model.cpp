@@ -138,6 +138,9 @@ double PileModel::prescribed_value(int dof) const {
 }
 
 Status PileModel::evaluate_springs(const double* u) {
+  // Same point as the last successful evaluation since the last commit/revert: the trial
+  // results are identical (trial() starts from the unchanged committed state), so reuse them.
+  if (have_eval_ && std::memcmp(last_u_.data(), u, sizeof(double) * dofs()) == 0) return Status::kOk;
   Status worst = Status::kOk;
   for (std::size_t s = 0; s < springs_.size(); ++s) {
     const SpringStation& st = mesh_.stations[s];
@@ -203,10 +206,8 @@ Status PileModel::raw_residual(const Eigen::VectorXd& u, Eigen::VectorXd* r) {
 
 Status PileModel::jacobian(const double* u, double* values) {
   const int n = dofs();
-  if (!have_eval_ || std::memcmp(last_u_.data(), u, sizeof(double) * n) != 0) {
-    const Status s = evaluate_springs(u);
-    if (s != Status::kOk) return s;
-  }
+  const Status status = evaluate_springs(u);  // cached when u is the last residual point
+  if (status != Status::kOk) return status;
   std::fill(values, values + jac_.nonZeros(), 0.0);
   for (std::size_t e = 0; e < mesh_.elements.size(); ++e) {
     const Mat4& k = k_el_[e];
@@ -263,6 +264,7 @@ SparseJacobian PileModel::initial_tangent_free_head() const {
 
 void PileModel::commit() {
   for (auto& s : springs_) s->commit();
+  have_eval_ = false;
 }
 
 void PileModel::revert() {

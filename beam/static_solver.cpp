@@ -115,6 +115,17 @@ StaticSolver::StaticSolver(NonlinearSystem& system, Backend backend)
   DB_CHECK(k.J, "SUNSparseMatrix failed (nnz " << pat.nonZeros() << ")");
   k.ls.reset(SUNLinSol_KLU(k.u.get(), k.J.get(), ctx));
   DB_CHECK(k.ls, "SUNLinSol_KLU failed (incompatible matrix/vector)");
+  // The pile Jacobian is banded (block tridiagonal) with a dominant diagonal: the natural
+  // ordering has no fill outside the band, and a block-triangular pre-ordering finds nothing.
+  // Both cut the symbolic analysis that 6.4.1 redoes at every KINSol call (STYLE §4).
+  DB_CHECK(SUNLinSol_KLUSetOrdering(k.ls.get(), 2) == SUNLS_SUCCESS, "SUNLinSol_KLUSetOrdering");
+  sun_klu_common* klu = SUNLinSol_KLUGetCommon(k.ls.get());
+  klu->btf = 0;
+  // Initial LU storage: the banded factors need about nnz(A); KLU's default (10 nnz + n) made a
+  // fresh ~0.8 MB mmap per KINSol call, and its munmap (a TLB shootdown) cost more than the
+  // factorisation itself. KLU grows the storage if ever needed.
+  klu->initmem = 1.5;
+  klu->initmem_amd = 1.5;
   k.mem.reset(KINCreate(ctx));
   DB_CHECK(k.mem, "KINCreate failed");
   void* mem = k.mem.get();

@@ -1,0 +1,6 @@
+# Benchmarks (Google Benchmark): built, not run by ctest. Run them by hand, e.g.
+#   ./build-beam/tests/bench/bench_beam --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+# bench_beam: the 200-element, 50-step API sand pile (KINSOL+KLU vs dense Eigen LU), KLU factor vs
+# refactor, residual and Jacobian assembly.
+add_executable(bench_beam bench_beam.cpp)
+target_link_libraries(bench_beam PRIVATE dembeam_beam dembeam_beam_py dembeam_options benchmark::benchmark)
