@@ -4,6 +4,7 @@ set(_beam_test_sources
   test_equilibrium_jacobian.cpp
   test_closed_forms.cpp
   test_stepping.cpp
+  test_sections_loads.cpp
 )
 set(_beam_test_libs dembeam_beam)
 if(TARGET dembeam_beam_py)

@@ -39,7 +39,9 @@ struct Exact {
   double y0, theta0;
 };
 
-Exact hetenyi(double ei, double k, double L, double H, double M, bool fixed_head) {
+/// Exact head response; `k_rot` > 0 adds a rotational head spring: EI w''(0) - k_rot w'(0) = M
+/// (the pile's head moment is the applied moment plus the spring's k_rot θ).
+Exact hetenyi(double ei, double k, double L, double H, double M, bool fixed_head, double k_rot = 0.0) {
   const LD beta = std::pow(static_cast<LD>(k) / (4 * static_cast<LD>(ei)), 0.25L);
   LD b0[4][4], bl[4][4];
   basis(beta, L, 0, b0);
@@ -47,7 +49,7 @@ Exact hetenyi(double ei, double k, double L, double H, double M, bool fixed_head
   Eigen::Matrix<LD, 4, 4> A;
   Eigen::Matrix<LD, 4, 1> rhs;
   for (int f = 0; f < 4; ++f) {
-    A(0, f) = fixed_head ? b0[f][1] : ei * b0[f][2];
+    A(0, f) = fixed_head ? b0[f][1] : ei * b0[f][2] - static_cast<LD>(k_rot) * b0[f][1];
     A(1, f) = ei * b0[f][3];
     A(2, f) = bl[f][2];
     A(3, f) = bl[f][3];
@@ -128,6 +130,77 @@ TEST_CASE("Long Winkler pile tends to the semi-infinite closed forms", "[beam][h
   CHECK(free_head.y == Approx(2 * H * beta / k + 2 * M * beta * beta / k).epsilon(tol));
   CHECK(free_head.theta == Approx(-(2 * H * beta * beta / k + 4 * M * std::pow(beta, 3) / k)).epsilon(tol));
   CHECK(fixed.y == Approx(H * beta / k).epsilon(tol));
+}
+
+TEST_CASE("Rotational head spring against the closed form", "[beam][hetenyi][head_spring]") {
+  const double ei = 2.0e8, L = 20.0, beta = 3.0 / L, k = 4 * ei * std::pow(beta, 4), H = 1e5, M = 3e4;
+  for (double k_rot : {1e6, 2e7, 4e8}) {
+    const Exact ex = hetenyi(ei, k, L, H, M, false, k_rot);
+    PileAnalysisSpec s = test::single_section_pile(L, 0.0, 1.0, ei, 256);
+    s.head.kind = HeadKind::kRotationalSpring;
+    s.head.rotational_stiffness_Nm_rad = k_rot;
+    test::one_force_step(&s, H, M);
+    const PileAnalysisResult r = run_pile_analysis(s, [k](double, double) { return std::make_unique<test::LinearSpring>(k); });
+    REQUIRE(r.complete);
+    CAPTURE(k_rot);
+    CHECK(std::abs(r.steps.back().head_deflection_m / ex.y0 - 1) <= 1e-6);
+    CHECK(std::abs(r.steps.back().head_rotation_rad / ex.theta0 - 1) <= 1e-6);
+    // Pile head moment = applied + spring moment k_rot θ (θ < 0 here: it reduces the moment).
+    CHECK(r.steps.back().profile.M_Nm.front() == Approx(M + k_rot * r.steps.back().head_rotation_rad).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("Head stiffness at zero load equals the inverse closed-form flexibility", "[beam][hetenyi][head_stiffness]") {
+  const double ei = 2.0e8, L = 20.0;
+  for (double beta_l : {1.5, 6.0}) {
+    const double beta = beta_l / L, k = 4 * ei * std::pow(beta, 4);
+    const Exact eh = hetenyi(ei, k, L, 1.0, 0.0, false), em = hetenyi(ei, k, L, 0.0, 1.0, false);
+    PileAnalysisSpec s = test::single_section_pile(L, 0.0, 1.0, ei, 256);
+    const HeadStiffness hs = head_stiffness_at_zero_load(s, [k](double, double) { return std::make_unique<test::LinearSpring>(k); });
+    REQUIRE(hs.ok);
+    CAPTURE(beta_l);
+    CHECK(std::abs(hs.flexibility(0, 0) / eh.y0 - 1) <= 1e-6);
+    CHECK(std::abs(hs.flexibility(0, 1) / em.y0 - 1) <= 1e-6);
+    CHECK(std::abs(hs.flexibility(1, 0) / eh.theta0 - 1) <= 1e-6);
+    CHECK(std::abs(hs.flexibility(1, 1) / em.theta0 - 1) <= 1e-6);
+    // Maxwell–Betti: y per unit moment = (-θ) per unit shear, so the (y, φ = -θ) stiffness is
+    // symmetric and positive definite.
+    CHECK(hs.stiffness(0, 1) == Approx(hs.stiffness(1, 0)).epsilon(1e-9));
+    CHECK(hs.stiffness(0, 0) > 0);
+    CHECK(hs.stiffness.determinant() > 0);
+  }
+}
+
+TEST_CASE("Displacement control: head reaction equals the closed-form stiffness", "[beam][hetenyi][control]") {
+  const double ei = 2.0e8, L = 20.0, beta = 4.0 / L, k = 4 * ei * std::pow(beta, 4);
+  const Exact unit = hetenyi(ei, k, L, 1.0, 0.0, false);
+  PileAnalysisSpec s = test::single_section_pile(L, 0.0, 1.0, ei, 256);
+  s.loading.control = ControlKind::kDisplacement;
+  s.loading.head_deflection_m = {0.01, 0.02, -0.01};
+  const PileAnalysisResult r = run_pile_analysis(s, [k](double, double) { return std::make_unique<test::LinearSpring>(k); });
+  REQUIRE(r.complete);
+  for (const StepResult& st : r.steps) {
+    CHECK(st.head_deflection_m == Approx(s.loading.head_deflection_m[st.step - 1]).epsilon(1e-14));
+    CHECK(std::abs(st.head_shear_N / (st.head_deflection_m / unit.y0) - 1) <= 1e-6);
+    CHECK(std::abs(st.head_rotation_rad / (st.head_shear_N * unit.theta0) - 1) <= 1e-6);
+  }
+}
+
+TEST_CASE("Critical-length study re-meshes to each embedded length", "[beam][hetenyi][critical_length]") {
+  const double ei = 2.0e8, L = 20.0, beta = 0.25, k = 4 * ei * std::pow(beta, 4), H = 1e5;
+  PileAnalysisSpec s = test::single_section_pile(L, 0.0, 1.0, ei, 200);
+  const std::vector<double> lengths{4.0, 8.0, 12.0, 16.0, 24.0, 32.0};
+  const auto pts = critical_length_study(s, [k](double, double) { return std::make_unique<test::LinearSpring>(k); }, H, 0.0, lengths, 1);
+  REQUIRE(pts.size() == lengths.size());
+  for (const CriticalLengthPoint& p : pts) {
+    REQUIRE(p.converged);
+    const Exact ex = hetenyi(ei, k, p.embedded_length_m, H, 0.0, false);
+    CAPTURE(p.embedded_length_m, p.elements);
+    CHECK(p.elements == static_cast<int>(std::lround(200 * p.embedded_length_m / L)));
+    CHECK(std::abs(p.head_deflection_m / ex.y0 - 1) <= 1e-6);
+  }
+  // Long piles approach the semi-infinite value 2Hβ/k (βL = 8: within e^{-8}-ish).
+  CHECK(pts.back().head_deflection_m == Approx(2 * H * beta / k).epsilon(1e-3));
 }
 
 }  // namespace
