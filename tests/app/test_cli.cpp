@@ -49,7 +49,7 @@ const fs::path kGood = kSrc / "cases" / "seed_pile_126" / "case.toml";
 
 }  // namespace
 
-TEST_CASE("--version names the git revision and the libraries", "[cli]") {
+TEST_CASE("the version text names the git revision and the libraries", "[cli]") {
   Run r = dembeam("--version");
   CHECK(r.code == 0);
   CHECK(r.out.find("dembeam ") != std::string::npos);
