@@ -11,6 +11,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_cells.cpp AND TARGET dembeam_dem_cells
   target_compile_definitions(dembeam PRIVATE DEMBEAM_HAVE_CELLS)
   target_link_libraries(dembeam PRIVATE dembeam_dem_cells)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_py_curves.cpp)
+  list(APPEND DEMBEAM_APP_SOURCES cmd_py_curves.cpp)
+  target_compile_definitions(dembeam PRIVATE DEMBEAM_HAVE_PY_CURVES)
+endif()
 target_sources(dembeam PRIVATE ${DEMBEAM_APP_SOURCES})
 target_link_libraries(dembeam PRIVATE dembeam_coupling dembeam_dem CLI11::CLI11 dembeam_options
                       SUNDIALS::kinsol Eigen3::Eigen tomlplusplus::tomlplusplus)

@@ -19,6 +19,9 @@ void register_triaxial(CLI::App& root);
 /// `dembeam py-cell CASE.toml`: pile-segment cells that make p–y curves (dem/cells).
 void register_py_cell(CLI::App& root);
 
+/// `dembeam py-curves CASE.toml --depths ...`: sample the case's p–y springs at depths.
+void register_py_curves(CLI::App& root);
+
 /// Version text: dembeam version, git revision, compiler, library versions.
 std::string version_text();
 

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
 #ifdef DEMBEAM_HAVE_BENCH_DEM
   app::register_bench(root);
 #endif
+#ifdef DEMBEAM_HAVE_PY_CURVES
+  app::register_py_curves(root);
+#endif
 #ifdef DEMBEAM_HAVE_CELLS
   app::register_triaxial(root);
   app::register_py_cell(root);
