@@ -136,11 +136,17 @@ StepReport Engine::initialize() {
   if (spec_.dt > stable_dt()) return refuse_dt(spec_.dt);
   if (spec_.spatial_sort && nbr_.empty()) sort_spatially();
   rebuild_pending_ = true;
-  update_neighbors();
   const double dt = spec_.dt;
-  spec_.dt = 0.0;  // forces of the initial state: no history increment, no kick
-  compute_pairs();
-  integrate_final();
+  spec_.dt = 0.0;  // forces of the initial state: no history increment, no motion, no kick
+  move_walls();    // (dt = 0: nothing moves; arms the first build)
+  update_neighbors();
+  const int nt = effective_threads(spec_.threads);
+#pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
+  {
+    compute_pairs();
+    integrate_final();
+  }
+  finish_final();
   compute_walls();
   spec_.dt = dt;
   initialized_ = true;
@@ -152,26 +158,35 @@ StepReport Engine::step() {
   DB_CHECK(initialized_, "step() before initialize()");
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  integrate_first();
-  const auto t1 = clock::now();
-  update_neighbors();
-  const auto t2 = clock::now();
-  compute_pairs();
-  const auto t3 = clock::now();
-  integrate_final();  // gathers the reactions, evaluates the wall contacts, kicks
-  const auto t4 = clock::now();
-  compute_walls();    // wall totals (force, moment) in a fixed order
+  move_walls();
+  // One parallel region per step; the phases below contain orphaned `omp for` loops bound to
+  // it (4 synchronisation points per step: fork, 2 barriers, join). Outside a region (tiny
+  // systems) the same code runs serially.
+  clock::time_point t1, t2, t3;
+  const int nt = effective_threads(spec_.threads);
+#pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
+  {
+    const bool master = omp_get_thread_num() == 0;
+    integrate_first();
+    update_neighbors();
+    if (master) t1 = clock::now();
+    compute_pairs();
+    if (master) t2 = clock::now();
+    integrate_final();  // gathers the reactions, evaluates the wall contacts, kicks
+    if (master) t3 = clock::now();
+  }
+  finish_final();
+  compute_walls();      // wall totals (force, moment) in a fixed order
   ++counters_.steps;
   time_ += spec_.dt;
   StepReport r = check_guards();
   if (r.ok()) update_servos();
-  const auto t5 = clock::now();
-  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  counters_.phase_s[0] += sec(t0, t1);
-  counters_.phase_s[1] += sec(t1, t2);
-  counters_.phase_s[2] += sec(t2, t3);
-  counters_.phase_s[3] += sec(t3, t4);
-  counters_.phase_s[4] += sec(t4, t5);
+  const auto t4 = clock::now();
+  const auto sec = [](auto x, auto y) { return std::chrono::duration<double>(y - x).count(); };
+  counters_.phase_s[0] += sec(t0, t1);  // walls moved + integrate_first + update_neighbors
+  counters_.phase_s[2] += sec(t1, t2);
+  counters_.phase_s[3] += sec(t2, t3);
+  counters_.phase_s[4] += sec(t3, t4);
   return r;
 }
 
@@ -186,6 +201,26 @@ StepReport Engine::advance(std::int64_t n) {
 }
 
 // ------------------------------------------------------------------ phase 1: kick + drift
+void Engine::move_walls() {
+  // walls move with their (kinematic or servo) velocity; a wall that moved more than skin/2
+  // since the last build forces a rebuild (folded into the displacement reduction)
+  const double dt = spec_.dt;
+  double wd2 = 0.0;
+  for (PlaneWall& w : planes_) {
+    if (w.motion != WallMotion::kFixed) w.point += dt * w.velocity;
+    wd2 = std::max(wd2, (w.point - w.point_at_build).squaredNorm());
+  }
+  if (pile_.active) {
+    pile_.centre += dt * pile_.velocity;
+    wd2 = std::max(wd2, (pile_.centre - pile_.centre_at_build).squaredNorm());
+  }
+  const double half = 0.5 * spec_.skin;
+  md2_ = (rebuild_pending_ || wd2 > half * half) ? std::numeric_limits<double>::infinity() : 0.0;
+  ke_acc_ = 0.0;
+  best_v2_ = -1.0;
+  best_slot_ = -1;
+}
+
 void Engine::integrate_first() {
   const Eigen::Index n = p_.size();
   const double dt = spec_.dt, dtf = 0.5 * dt, alpha = spec_.local_damping;
@@ -197,9 +232,7 @@ void Engine::integrate_first() {
   const double* im = p_.inv_m.data();
   const double* ii = p_.inv_i.data();
   const double* XB = x_build_.data();
-  double md2 = 0.0;
-  const int nt = effective_threads(spec_.threads);
-#pragma omp parallel for schedule(static) num_threads(nt) if (n >= spec_.parallel_min) reduction(max : md2)
+#pragma omp for schedule(static) reduction(max : md2_)
   for (Eigen::Index i = 0; i < n; ++i) {
     double d2 = 0.0;
     for (int k = 0; k < 3; ++k) {
@@ -212,29 +245,22 @@ void Engine::integrate_first() {
       const double d = X[a] - XB[a];
       d2 += d * d;
     }
-    md2 = std::max(md2, d2);
+    md2_ = std::max(md2_, d2);
   }
-  // walls move with their (kinematic or servo) velocity
-  double wd2 = 0.0;
-  for (PlaneWall& w : planes_) {
-    if (w.motion != WallMotion::kFixed) w.point += dt * w.velocity;
-    wd2 = std::max(wd2, (w.point - w.point_at_build).squaredNorm());
-  }
-  if (pile_.active) {
-    pile_.centre += dt * pile_.velocity;
-    wd2 = std::max(wd2, (pile_.centre - pile_.centre_at_build).squaredNorm());
-  }
-  const double half = 0.5 * spec_.skin;
-  if (md2 > half * half || wd2 > half * half) rebuild_pending_ = true;
+  // (implicit barrier: md2_ is final and read-only for every thread from here on)
 }
 
 // ------------------------------------------------------------------ phase 2: neighbours
 void Engine::update_neighbors() {
-  if (!rebuild_pending_) return;
-  build_lists();
-  build_wall_candidates();
-  rebuild_pending_ = false;
-  ++counters_.rebuilds;
+  const double half = 0.5 * spec_.skin;
+  if (!(md2_ > half * half)) return;  // same decision on every thread (md2_ is shared)
+#pragma omp single
+  {
+    build_lists();  // its own parallel region runs on one thread when nested
+    build_wall_candidates();
+    rebuild_pending_ = false;
+    ++counters_.rebuilds;
+  }
 }
 
 namespace {
@@ -464,7 +490,7 @@ void pair_rows(Eigen::Index n, const LawParams& Pin, double dt, const double* __
                const std::int32_t* __restrict nbr, double* __restrict H,
                const std::int32_t* __restrict TS, double* __restrict RE, int nt, long pmin) {
   const LawParams P = Pin;  // a local copy: provably not aliased by the stores below
-#pragma omp parallel for schedule(static) num_threads(nt) if (n >= pmin)
+#pragma omp for schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
     const double* xi = X + 3 * i;
     const double ri = R[i], mi = M[i];
@@ -610,15 +636,10 @@ void Engine::integrate_final() {
   const double* ii = p_.inv_i.data();
   const std::int64_t* trow = trow_.data();
   const double* RE = react_.data();
-  double ke = 0.0;
-  double best = -1.0;
-  std::int32_t best_slot = -1;
-  const int nt = effective_threads(spec_.threads);
-#pragma omp parallel num_threads(nt) if (n >= spec_.parallel_min)
   {
     double lbest = -1.0;
     std::int32_t lslot = -1;
-#pragma omp for schedule(static) reduction(+ : ke)
+#pragma omp for schedule(static) reduction(+ : ke_acc_) nowait
     for (Eigen::Index i = 0; i < n; ++i) {
       double f0 = F[3 * i], f1 = F[3 * i + 1], f2 = F[3 * i + 2];
       double t0 = T[3 * i], t1 = T[3 * i + 1], t2 = T[3 * i + 2];
@@ -646,7 +667,7 @@ void Engine::integrate_final() {
       V[3 * i] += dtf * f0 * im[i]; V[3 * i + 1] += dtf * f1 * im[i]; V[3 * i + 2] += dtf * f2 * im[i];
       W[3 * i] += dtf * t0 * ii[i]; W[3 * i + 1] += dtf * t1 * ii[i]; W[3 * i + 2] += dtf * t2 * ii[i];
       const double v2 = V[3 * i] * V[3 * i] + V[3 * i + 1] * V[3 * i + 1] + V[3 * i + 2] * V[3 * i + 2];
-      ke += M[i] * v2;
+      ke_acc_ += M[i] * v2;
       if (!(v2 <= lbest)) {  // also catches NaN
         lbest = std::isnan(v2) ? std::numeric_limits<double>::infinity() : v2;
         lslot = static_cast<std::int32_t>(i);
@@ -654,16 +675,19 @@ void Engine::integrate_final() {
     }
 #pragma omp critical(dem_argmax)
     {
-      if (lslot >= 0 && (lbest > best || (lbest == best && lslot < best_slot))) {
-        best = lbest;
-        best_slot = lslot;
+      if (lslot >= 0 && (lbest > best_v2_ || (lbest == best_v2_ && lslot < best_slot_))) {
+        best_v2_ = lbest;
+        best_slot_ = lslot;
       }
     }
   }
-  ke_ = 0.5 * ke;
-  max_v2_ = best;
-  max_v2_slot_ = best_slot;
-  nonfinite_ = !std::isfinite(ke) || !std::isfinite(best);
+}
+
+void Engine::finish_final() {
+  ke_ = 0.5 * ke_acc_;
+  max_v2_ = best_v2_;
+  max_v2_slot_ = best_slot_;
+  nonfinite_ = !std::isfinite(ke_acc_) || !std::isfinite(best_v2_);
 }
 
 // ------------------------------------------------------------------ phase 6: guards, servo

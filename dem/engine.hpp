@@ -172,7 +172,9 @@ class Engine {
 
  private:
   // phases of step()
+  void move_walls();
   void integrate_first();
+  void finish_final();
   void update_neighbors();
   void compute_pairs();
   void compute_walls();
@@ -216,6 +218,11 @@ class Engine {
   std::int32_t max_v2_slot_ = -1;
   double ke_ = 0;
   bool nonfinite_ = false;
+  // shared accumulators of the parallel region of a step (members: shared by the team)
+  double md2_ = 0;          // max squared displacement since the build (inf = rebuild)
+  double ke_acc_ = 0;       // Σ m v²
+  double best_v2_ = -1;     // max v² and its slot
+  std::int32_t best_slot_ = -1;
 };
 
 /// Number of OpenMP threads the engine will use for `requested` (0 = default).
