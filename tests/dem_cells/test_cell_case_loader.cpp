@@ -1,0 +1,194 @@
+// Cell case loader (coupling/cell_case_loader.cpp): the shipped cases load, the resolved TOML
+// round-trips, and every bad-input rule produces its message with the key and a line number.
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+#include "coupling/cell_case_loader.hpp"
+
+using namespace dembeam;
+using namespace dembeam::coupling;
+
+namespace {
+
+const char* kTriaxial = R"(
+[case]
+name = "t"
+kind = "triaxial"
+[triaxial]
+confining_Pa = [50e3, 100e3]
+)";
+
+const char* kPy = R"(
+[case]
+name = "p"
+kind = "py_cell"
+[cell]
+depths_m = [1.0, 3.0]
+)";
+
+std::string all_problems(const CellCaseLoad& l) { return l.report.str(); }
+
+}  // namespace
+
+TEST_CASE("cell loader: minimal cases load with the seed's defaults", "[cells][loader]") {
+  CellCaseLoad t = load_cell_case_string(kTriaxial, "t.toml");
+  INFO(all_problems(t));
+  REQUIRE(t.report.ok());
+  CHECK(t.spec->kind == CellCaseKind::kTriaxial);
+  CHECK(t.spec->triaxial.gravel.friction == 0.25);          // Table 1, soil 126
+  CHECK(t.spec->triaxial.kn_at(0) == 4.0e5);                // Table 1 at 50 kPa
+  CellCaseLoad p = load_cell_case_string(kPy, "p.toml");
+  INFO(all_problems(p));
+  REQUIRE(p.report.ok());
+  CHECK(p.spec->cell.pile_diameter_m == 0.25);               // seed §3.1
+  CHECK(p.spec->cell.front_m == 1.2);
+  CHECK(p.spec->cell.side_m == 0.7);
+  CHECK(p.spec->cell.height_m == 0.2);
+  CHECK(p.spec->cell.behind_m >= 2 * 0.25);                  // ≥ 2D default
+  CHECK(p.spec->push.y_max_m == 0.1);                        // seed p_u at 0.1 m
+  CHECK(p.spec->push.control.inertial_number_max == 1e-3);
+  CHECK(p.spec->depths_m == std::vector<double>{1.0, 3.0});
+}
+
+TEST_CASE("cell loader: resolved TOML round-trips", "[cells][loader]") {
+  for (const char* text : {kTriaxial, kPy}) {
+    CellCaseLoad a = load_cell_case_string(text, "a.toml");
+    REQUIRE(a.report.ok());
+    const std::string r1 = resolved_cell_case_toml(*a.spec);
+    CellCaseLoad b = load_cell_case_string(r1, "resolved.toml");
+    INFO(r1 << "\n" << all_problems(b));
+    REQUIRE(b.report.ok());
+    CHECK(resolved_cell_case_toml(*b.spec) == r1);
+  }
+  // with calibration and a custom gravel
+  const std::string cal = std::string(kTriaxial) + R"(
+[calibration]
+target_modulus_Pa = [2e7, 3e7]
+target_peak_deviator_Pa = [1e5, 2e5]
+[gravel]
+name = "custom"
+label = "mine"
+d_min_mm = 10
+d_max_mm = 20
+friction = 0.3
+exponent_a = 1.1
+table_stress_Pa = [50e3, 100e3]
+table_kn_N_m = [3e5, 7e5]
+)";
+  CellCaseLoad a = load_cell_case_string(cal, "c.toml");
+  INFO(all_problems(a));
+  REQUIRE(a.report.ok());
+  const std::string r1 = resolved_cell_case_toml(*a.spec);
+  CellCaseLoad b = load_cell_case_string(r1, "resolved.toml");
+  REQUIRE(b.report.ok());
+  CHECK(resolved_cell_case_toml(*b.spec) == r1);
+  CHECK(b.spec->triaxial.gravel.name == "mine");
+}
+
+TEST_CASE("cell loader: shipped cases load", "[cells][loader]") {
+  for (const char* c : {"cases/triaxial_126/case.toml", "cases/triaxial_532/case.toml",
+                        "cases/py_cell_126/case.toml", "cases/py_cell_532/case.toml",
+                        "cases/py_cell_small/case.toml"}) {
+    CellCaseLoad l = load_cell_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/" + c);
+    INFO(c << "\n" << all_problems(l));
+    CHECK(l.report.ok());
+  }
+}
+
+TEST_CASE("cell loader: every bad-input rule has its message", "[cells][loader]") {
+  struct Bad {
+    std::string base, extra, key, rule;
+  };
+  const std::string T = kTriaxial, P = kPy;
+  const std::vector<Bad> bad = {
+      {"[case]\nname = \"x\"\n", "", "case.kind", "required"},
+      {"[case]\nkind = \"triaxial\"\n", "", "case.name", "required"},
+      {"[case]\nname = \"a b\"\nkind = \"triaxial\"\n", "", "case.name", "letters"},
+      {"[case]\nname = \"x\"\nkind = \"shear\"\n", "", "case.kind", "one of"},
+      {T, "[gravel]\nname = \"999\"\n", "gravel.name", "one of"},
+      {T, "[gravel]\nd_min_mm = 20\nd_max_mm = 10\n", "gravel.d_max_mm", "must be >= d_min_mm"},
+      {T, "[gravel]\nfriction = -1\n", "gravel.friction", ""},
+      {T, "[gravel]\nname = \"custom\"\nd_min_mm = 5\nd_max_mm = 6\nfriction = 0.2\nexponent_a = 1\n",
+       "gravel.table_stress_Pa", "required"},
+      {T, "[gravel]\ntable_stress_Pa = [50e3]\n", "gravel.table_kn_N_m", "go together"},
+      {T, "[gravel]\ntable_stress_Pa = [50e3, 100e3]\ntable_kn_N_m = [1e5]\n", "gravel.table_kn_N_m",
+       "one value per"},
+      {T, "[gravel]\ntable_stress_Pa = [100e3, 50e3]\ntable_kn_N_m = [1e5, 2e5]\n", "gravel.table_stress_Pa",
+       "increasing"},
+      {T, "[gravel]\nlabel = \"x\"\n", "gravel.label", "only used with"},
+      {T, "[gravel]\ndistribution = \"fuller\"\n", "gravel.distribution", "one of"},
+      {T, "[gravel]\ngrain_multiplier = 0\n", "gravel.grain_multiplier", ""},
+      {T, "[gravel]\ncolour = \"grey\"\n", "gravel.colour", "unknown"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nconfining_Pa = []\n", "", "triaxial.confining_Pa",
+       "at least one"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nconfining_Pa = [100e3, 50e3]\n", "",
+       "triaxial.confining_Pa", "increasing"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nconfining_Pa = [-5.0]\n", "", "triaxial.confining_Pa", ""},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nkn_N_m = [1e5]\n", "", "triaxial.kn_N_m",
+       "one value per"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nporosity = 0.9\n", "", "triaxial.porosity", ""},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nsize_m = 0.03\n", "", "triaxial.size_m",
+       "4 largest grain"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nmodulus_strain = 0.2\nmax_axial_strain = 0.1\n", "",
+       "triaxial.modulus_strain", "must be < max_axial_strain"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nsamples = 3\n", "", "triaxial.samples", ""},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nfriction = 5\n", "", "triaxial.friction", "must be -1"},
+      {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\ninertial_number = 0.5\n", "", "triaxial.inertial_number", ""},
+      {T, "[calibration]\ntolerance = 0.1\n", "calibration.target_modulus_Pa", "required"},
+      {T, "[calibration]\ntarget_modulus_Pa = [1e7]\n", "calibration.target_modulus_Pa", "one value per"},
+      {T, "[calibration]\ntarget_modulus_Pa = [1e7, 2e7]\ntarget_peak_deviator_Pa = [1e5]\n",
+       "calibration.target_peak_deviator_Pa", "one value per"},
+      {T, "[calibration]\ntarget_modulus_Pa = [1e7, 2e7]\nfriction_start = 0\n", "calibration.friction_start",
+       "must be -1"},
+      {T, "[cell]\ndepths_m = [1.0]\n", "cell", "not used with kind = \"triaxial\""},
+      {T, "[push]\ny_max_m = 0.1\n", "push", "not used with kind = \"triaxial\""},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\nfront_m = 1\n", "", "cell.depths_m", "required"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = []\n", "", "cell.depths_m", "at least one"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [3.0, 1.0]\n", "", "cell.depths_m", "increasing"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [0.5]\ntop_pressure = \"calibrated_50kPa\"\n", "",
+       "cell.depths_m", "must be >= 1 m"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\ntop_pressure = \"atm\"\n", "",
+       "cell.top_pressure", "one of"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\nfront_m = 0.1\n", "", "cell.front_m",
+       "must be > pile_diameter_m / 2"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\nside_m = 0.1\n", "", "cell.side_m",
+       "must be > pile_diameter_m / 2"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\nbehind_m = 0.1\n", "", "cell.behind_m",
+       "must be > pile_diameter_m / 2"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\nheight_m = 0.01\n", "", "cell.height_m",
+       "1.5 largest grain"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\nk0 = 0\n", "", "cell.k0", "(0, 3]"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\npile_friction = 3\n", "",
+       "cell.pile_friction", "must be -1"},
+      {"[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.0]\nhalf_symmetry = 1\n", "",
+       "cell.half_symmetry", ""},
+      {P, "[push]\nsample_every_m = 0.2\n", "push.sample_every_m", "must be <= y_max_m"},
+      {P, "[push]\nk_window_m = 0.0005\n", "push.k_window_m", "must be >= sample_every_m"},
+      {P, "[push]\npu_band_m = 0.2\n", "push.pu_band_m", "must be < y_max_m"},
+      {P, "[push]\ninertial_number_max = 0\n", "push.inertial_number_max", ""},
+      {P, "[push]\nvelocity_m_s = -1\n", "push.velocity_m_s", ""},
+      {P, "[triaxial]\nsize_m = 0.3\n", "triaxial", "not used with kind = \"py_cell\""},
+      {P, "[numerics]\nlocal_damping = 1.0\n", "numerics.local_damping", "[0, 1)"},
+      {P, "[numerics]\nthreads = -1\n", "numerics.threads", ""},
+      {P, "[numerics]\npacking_friction = -0.5\n", "numerics.packing_friction", "must be -1"},
+      {P, "[numerics]\ndt_factor = 2\n", "numerics.dt_factor", ""},
+      {P, "[output]\nvtk_every = -1\n", "output.vtk_every", ""},
+      {P, "[outptu]\nplots = false\n", "outptu", "unknown"},
+  };
+  for (const Bad& b : bad) {
+    CellCaseLoad l = load_cell_case_string(b.base + b.extra, "bad.toml");
+    const std::string msg = all_problems(l);
+    INFO("input:\n" << b.base << b.extra << "\nproblems:\n" << msg);
+    CHECK(!l.report.ok());
+    CHECK(!l.spec.has_value());
+    bool found = false;
+    for (const Problem& p : l.report.problems())
+      if (p.key == b.key && p.rule.find(b.rule) != std::string::npos && p.file == "bad.toml") found = true;
+    CHECK(found);
+  }
+  // syntax errors and unreadable files become problems, never exceptions
+  CHECK(!load_cell_case_string("[case\nname=", "x.toml").report.ok());
+  CHECK(!load_cell_case_file("/nonexistent/case.toml").report.ok());
+}
