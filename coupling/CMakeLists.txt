@@ -2,6 +2,7 @@
 # typed specs) and the run drivers the CLI calls.
 add_library(dembeam_coupling STATIC
   case_loader.cpp
+  cell_case_loader.cpp
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_core dembeam_options)
 # The hybrid (issue 6): lateral cells, DemSoilReaction, Schemes A/B, interpolation, hybrid job.
