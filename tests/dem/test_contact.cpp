@@ -214,3 +214,82 @@ TEST_CASE("sieve curve by mass: sampled gradation follows the curve, determinist
   bad.passing = {0.0, 1.0};
   CHECK(bad.validate().size() == 1);
 }
+
+TEST_CASE("pile cylinder: force and moment of a pressed grain; kinematic push", "[dem][walls]") {
+  ContactSpec c;
+  c.kn = 1e6;
+  c.kt = 1e6;
+  c.friction = 0.0;
+  Engine eng(c, quiet_engine(1e-6));
+  const double r = 7e-3, R = 0.125, delta = 1e-5;
+  Eigen::Matrix3Xd x(3, 1);
+  x.col(0) << R + r - delta, 0, 0.05;  // touching the pile on its +x side
+  eng.particles().add(x, Eigen::VectorXd::Constant(1, r), 2600.0);
+  eng.particles().inv_m.setZero();  // held in place
+  CylinderWall& pile = eng.pile();
+  pile.active = true;
+  pile.radius = R;
+  pile.centre = {0, 0, 0.1};
+  pile.z_min = 0;
+  pile.z_max = 0.2;
+  REQUIRE(eng.initialize().ok());
+  CHECK(eng.pile().n_contacts == 1);
+  CHECK(eng.pile().force[0] == Approx(-1e6 * delta).epsilon(1e-9));  // grain pushes the pile to −x
+  CHECK(std::fabs(eng.pile().force[1]) < 1e-12);
+  // moment about the centre: arm (R, 0, −0.05) × (−kδ, 0, 0) = (0, 0.05 kδ, 0)
+  CHECK(eng.pile().moment[1] == Approx(0.05 * 1e6 * delta).epsilon(1e-9));
+  // push the pile 1e-6 m/step towards the grain for 5 steps: overlap grows by 5e-6 m
+  eng.pile().velocity = {1.0, 0, 0};
+  REQUIRE(eng.advance(5).ok());
+  CHECK(eng.pile().force[0] == Approx(-1e6 * (delta + 5e-6)).epsilon(1e-6));
+}
+
+TEST_CASE("rolling resistance (optional) stops a spinning grain; off by default it spins on", "[dem][contact]") {
+  // two grains held in place with a fixed overlap (Fn = kn δ), frictionless, the upper one
+  // spinning about a tangent axis: only the rolling resistance M = μ_r R_eff |Fn| can stop it
+  auto spin = [](double mu_r) {
+    ContactSpec c;
+    c.kn = 1e6;
+    c.kt = 1e6;
+    c.friction = 0.0;
+    c.rolling_friction = mu_r;
+    Engine eng(c, quiet_engine(2e-6));
+    const double r = 7e-3;
+    Eigen::Matrix3Xd x(3, 2);
+    x.col(0) << 0, 0, 0;
+    x.col(1) << 0, 0, 2 * r - 1e-5;
+    eng.particles().add(x, Eigen::Vector2d(r, r), 2600.0);
+    eng.particles().inv_m.setZero();
+    eng.particles().inv_i[0] = 0;
+    eng.particles().w.col(1) << 0, 5.0, 0;
+    REQUIRE(eng.initialize().ok());
+    REQUIRE(eng.advance(2000).ok());
+    return eng.particles().w.col(1).norm();
+  };
+  const double w_free = spin(0.0), w_rr = spin(0.1);
+  INFO("free " << w_free << " with rolling resistance " << w_rr);
+  CHECK(w_free == Approx(5.0));
+  CHECK(w_rr < 0.2);
+}
+
+TEST_CASE("porosity of a box region: simple-cubic lattice", "[dem][monitors]") {
+  ContactSpec c;
+  Engine eng(c, quiet_engine(1e-6));
+  const int n = 5;
+  const double R = 5e-3;
+  Eigen::Matrix3Xd x(3, n * n * n);
+  int q = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int d = 0; d < n; ++d) x.col(q++) << (2 * a + 1) * R, (2 * b + 1) * R, (2 * d + 1) * R;
+  eng.particles().add(x, Eigen::VectorXd::Constant(n * n * n, R), 2600.0);
+  REQUIRE(eng.initialize().ok());
+  Box whole;
+  whole.lo = {0, 0, 0};
+  whole.hi = Eigen::Vector3d::Constant(2 * n * R);
+  CHECK(eng.porosity(whole) == Approx(1 - std::numbers::pi / 6).epsilon(1e-9));
+  Box inner;  // cuts spheres through their centres: still the lattice value
+  inner.lo = Eigen::Vector3d::Constant(3 * R);
+  inner.hi = Eigen::Vector3d::Constant(7 * R);
+  CHECK(eng.porosity(inner) == Approx(1 - std::numbers::pi / 6).epsilon(2e-3));
+}
