@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Seed-claims validation of the DEM cells (issue 5; ../shared/spec/gravel_py.md §4–5).
+#
+#   validation/seed_claims/run.sh [--quick | --full] [--jobs-dir DIR]
+#
+#   --quick (default)  reduced-fidelity cells (grains x3, half symmetry for the sweeps, faster
+#                      push): every claim checked for its trend, < 15 min on one free core.
+#   --full             paper fidelity (true grain sizes, full cells, I = 1e-3, depths 1–5 m):
+#                      hours to days on 2 cores; run in the background with nice.
+#
+# Needs a built `dembeam` (DEMBEAM=path, else build*/app/dembeam). Writes
+# validation/seed_claims/results/<mode>/ (not committed): the case files, one dembeam output
+# folder per case, and report.md (claims table + fidelity/cost table).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+mode=quick
+for a in "$@"; do
+  case "$a" in
+    --quick) mode=quick ;;
+    --full) mode=full ;;
+    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
+    *) echo "unknown argument $a" >&2; exit 2 ;;
+  esac
+done
+if [[ -z "${DEMBEAM:-}" ]]; then
+  for c in "$root"/build/app/dembeam "$root"/build-*/app/dembeam; do
+    [[ -x "$c" ]] && DEMBEAM="$c" && break
+  done
+fi
+[[ -x "${DEMBEAM:-}" ]] || { echo "no dembeam binary: build it or set DEMBEAM" >&2; exit 2; }
+out="$here/results/$mode"
+mkdir -p "$out/cases"
+python3 "$here/make_cases.py" "$mode" "$out/cases"
+start=$(date +%s)
+for c in "$out"/cases/*.toml; do
+  name="$(basename "$c" .toml)"
+  kind="$(sed -n 's/^kind = "\(.*\)"/\1/p' "$c" | head -1)"
+  cmd=py-cell; [[ "$kind" == triaxial ]] && cmd=triaxial
+  if [[ -f "$out/$name/summary.json" ]] && grep -q '"status": "complete"' "$out/$name/summary.json"; then
+    echo "== $name: done before"; continue
+  fi
+  echo "== $name ($cmd)"
+  t0=$(date +%s)
+  if [[ -d "$out/$name" ]]; then
+    nice -n 10 "$DEMBEAM" "$cmd" "$c" --resume "$out/$name" -q --no-plots || echo "   $name: exit $?"
+  else
+    nice -n 10 "$DEMBEAM" "$cmd" "$c" -o "$out/$name" -q --no-plots || echo "   $name: exit $?"
+  fi
+  echo "   $(( $(date +%s) - t0 )) s"
+done
+echo "total $(( $(date +%s) - start )) s"
+python3 "$here/report.py" "$mode" "$out"
+echo "report: $out/report.md"
