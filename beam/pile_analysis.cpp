@@ -124,6 +124,7 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
     }
   }
 
+  const double y_limit = std::isnan(spec.solver.max_deflection_m) ? 2.0 * d_max : spec.solver.max_deflection_m;
   NewtonOptions nopt;
   nopt.residual_tolerance = spec.solver.residual_tolerance;
   nopt.step_tolerance = spec.solver.step_tolerance;
@@ -175,7 +176,19 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
       rep.factorizations += nr.factorizations;
       rep.residual_final = nr.residual_final;
       rep.solver_flag = nr.flag_name;
-      if (nr.converged) {
+      bool accepted = nr.converged;
+      std::string reject_reason;
+      if (accepted) {
+        double y_max = 0.0;
+        for (int k = 0; k < n; k += 2) y_max = std::max(y_max, std::abs(u_try[k]));
+        if (y_max > y_limit) {
+          accepted = false;
+          std::ostringstream os;
+          os << "largest deflection " << y_max << " m exceeds solver.max_deflection_m = " << y_limit << " m";
+          reject_reason = os.str();
+        }
+      }
+      if (accepted) {
         // The system's last trial is at u_try (StaticSolver contract): record, then accept it.
         prev_u_increment = u_try - u;
         prev_ctrl_increment = ctrl_now;
@@ -210,6 +223,7 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
         continue;
       }
       model.revert();
+      if (!reject_reason.empty()) rep.solver_flag = "DEFLECTION_LIMIT";
       if (nr.status == Status::kFatal) {
         rep.status = Status::kFatal;
         rep.message = "spring reported a fatal fault: " + nr.message;
@@ -217,7 +231,7 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
       }
       if (rep.cutbacks >= spec.solver.max_cutbacks) {
         rep.status = Status::kRecoverable;
-        rep.message = nr.message;
+        rep.message = reject_reason.empty() ? nr.message : reject_reason;
         break;
       }
       ++rep.cutbacks;

@@ -77,6 +77,10 @@ struct SolverSpec {
   int max_iterations = 50;            ///< Newton iterations per (sub-)step
   int max_cutbacks = 10;              ///< halvings of a failed load increment
   bool line_search = true;            ///< KIN_LINESEARCH (else full Newton)
+  /// A converged (sub-)step whose largest |y| exceeds this is rejected like a failed one
+  /// (cut-back, then stop): near the lateral capacity tanh-type springs give equilibria at
+  /// absurd deflections. NaN = 2 × the largest section diameter [m].
+  double max_deflection_m = py::kNaN;
 };
 
 /// Everything a pile analysis needs.

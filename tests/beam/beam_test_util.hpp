@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string_view>
 
@@ -86,6 +87,8 @@ inline PileAnalysisSpec single_section_pile(double length_m, double stick_up_m, 
   sec.bending_stiffness_Nm2 = ei_Nm2;
   s.pile.sections = {sec};
   s.pile.elements = elements;
+  // Closed-form (linear) checks scale freely: no deflection limit.
+  s.solver.max_deflection_m = std::numeric_limits<double>::infinity();
   return s;
 }
 

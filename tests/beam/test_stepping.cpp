@@ -160,5 +160,21 @@ TEST_CASE("Springs are committed once per converged sub-step and reverted on fai
   }
 }
 
+TEST_CASE("Equilibria beyond the deflection limit are rejected", "[beam][control][limit]") {
+  // Free-head short pile in saturating springs: as H nears the capacity the deflection grows
+  // without bound; the default limit (2 D) must stop the run before absurd deflections.
+  PileAnalysisSpec s = test::single_section_pile(3.0, 0.0, 0.5, 1.0e8, 30);
+  s.solver.max_deflection_m = std::numeric_limits<double>::quiet_NaN();  // default: 2 D = 1 m
+  for (int k = 1; k <= 10; ++k) s.loading.head_shear_N.push_back(1.0e4 * k);
+  const PileAnalysisResult r = run_pile_analysis(s, [](double, double) { return std::make_unique<test::TanhSpring>(2.0e4, 1.0e6); });
+  REQUIRE_FALSE(r.complete);
+  for (const StepResult& st : r.steps)
+    for (double y : st.profile.y_m) CHECK(std::abs(y) <= 1.0);
+  for (const SpringHistory& h : r.springs)
+    for (double y : h.y_m) CHECK(std::abs(y) <= 1.0);
+  INFO(r.message);
+  CHECK(r.failed_step >= 1);
+}
+
 }  // namespace
 }  // namespace dembeam::beam
