@@ -183,16 +183,21 @@ def plot_solver(d, outdir, title):
         return
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
     a1.bar(s["step"], s["iterations"], color=["tab:blue" if c > 0.5 else "tab:red" for c in s["converged"]])
-    a1.plot(s["step"], s["cutbacks"], "k^", label="cut-backs")
     a1.set_xlabel("load step")
     a1.set_ylabel("Newton iterations (red: not converged)")
-    a1.legend(fontsize=8)
+    cut = s["cutbacks"] > 0
+    if cut.any():
+        a1b = a1.twinx()
+        a1b.plot(s["step"][cut], s["cutbacks"][cut], "k^", label="cut-backs")
+        a1b.set_ylabel("cut-backs (▲)")
+        a1b.set_ylim(bottom=0)
     a2.semilogy(s["step"], np.maximum(s["residual_final"], 1e-17), "o-")
     a2.set_xlabel("load step")
     a2.set_ylabel("final scaled residual (max-norm)")
     for a in (a1, a2):
         a.grid(alpha=0.3)
     fig.suptitle(f"{title}: solver")
+    fig.subplots_adjust(wspace=0.4)
     fig.savefig(os.path.join(outdir, "solver_steps.png"), dpi=110, bbox_inches="tight")
     plt.close(fig)
 
