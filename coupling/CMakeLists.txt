@@ -16,8 +16,17 @@ target_sources(dembeam_coupling PRIVATE
   scheme_b.cpp
   dem_cell.cpp
   adaptive_placement.cpp
+  hybrid_job.cpp
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem dembeam_dem_cells OpenMP::OpenMP_CXX)
 # The pile run driver (issue 3): beam analysis -> CSV/JSON outputs -> scripts/plot_pile.py.
 target_sources(dembeam_coupling PRIVATE pile_job.cpp)
 target_compile_definitions(dembeam_coupling PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Optional MPI cell executor (issue 6): -DDEMBEAM_MPI=ON (Open MPI).
+option(DEMBEAM_MPI "Build the MPI cell executor of the hybrid (Open MPI)" OFF)
+if(DEMBEAM_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(dembeam_coupling PRIVATE mpi_cell_executor.cpp)
+  target_link_libraries(dembeam_coupling PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(dembeam_coupling PUBLIC DEMBEAM_HAVE_MPI=1)
+endif()

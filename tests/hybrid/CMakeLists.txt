@@ -1,5 +1,21 @@
 # test_hybrid: the DEM–beam hybrid with stand-in cells (fast), Schemes A/B, interpolation,
 # adaptive placement, stability detections; the MPI equality test when DEMBEAM_MPI is ON.
 dembeam_add_test(test_hybrid
-  SOURCES test_scheme_a.cpp test_scheme_b.cpp test_dem_cell.cpp test_interpolation.cpp
+  SOURCES test_scheme_a.cpp test_scheme_b.cpp test_dem_cell.cpp test_interpolation.cpp test_stability.cpp
   LIBS dembeam_coupling)
+# Drivers (built, not registered with ctest): the seed-pile hybrid run with DEM cells and the
+# stability study that writes the data of validation/stability/.
+add_executable(seed_hybrid_run seed_hybrid_run.cpp)
+target_link_libraries(seed_hybrid_run PRIVATE dembeam_coupling dembeam_options)
+# MPI equality test: only with DEMBEAM_MPI=ON and an mpiexec (Open MPI flags: root in CI
+# containers, 2 ranks on small machines).
+if(DEMBEAM_MPI AND MPIEXEC_EXECUTABLE)
+  add_executable(test_hybrid_mpi test_hybrid_mpi.cpp)
+  target_link_libraries(test_hybrid_mpi PRIVATE dembeam_coupling dembeam_options)
+  add_test(NAME hybrid_mpi_equality
+           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2
+                   $<TARGET_FILE:test_hybrid_mpi>)
+  set_tests_properties(hybrid_mpi_equality PROPERTIES LABELS "unit;mpi" TIMEOUT 300)
+endif()
+add_executable(hybrid_stability_study hybrid_stability_study.cpp)
+target_link_libraries(hybrid_stability_study PRIVATE dembeam_coupling dembeam_options)

@@ -99,6 +99,19 @@ inline beam::PileAnalysisResult elastic_run(const beam::PileAnalysisSpec& spec) 
   });
 }
 
+/// Softening stand-in cells (peak 3 σ'v D at y = 0.04 D, then decline; the seed's "5x size"
+/// curve shape) at the given depths, as a Scheme A curve set that may push to 2 D.
+inline std::vector<std::unique_ptr<LateralCell>> softening_cells(const beam::py::SoilProfile& soil,
+                                                                 const std::vector<double>& depths, double D = 0.25) {
+  std::vector<std::unique_ptr<LateralCell>> cells;
+  for (double z : depths) {
+    const double sv = std::max(beam::py::effective_vertical_stress(soil, z), 1.0);
+    cells.push_back(std::make_unique<StandInCell>(softening_backbone(3.0 * sv * D, 0.04 * D),
+                                                  StandInCell::Path::kElastic, z, D, sv, "stand_in_softening"));
+  }
+  return cells;
+}
+
 /// Fitted-spring (library) reference run.
 inline beam::PileAnalysisResult fitted_run(const beam::PileAnalysisSpec& spec) {
   const beam::py::SoilProfile soil = spec.soil;

@@ -1,0 +1,267 @@
+// Hybrid run driver (coupling/hybrid_job.hpp).
+#include "coupling/hybrid_job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "beam/pile_analysis.hpp"
+#include "beam/pile_mesh.hpp"
+#include "beam/py/factory.hpp"
+#include "beam/py/py_curve.hpp"
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "core/log.hpp"
+
+namespace dembeam::coupling {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The pile-answer tables use the columns of coupling/pile_job.cpp (profiles.csv, head.csv,
+// py_visited.csv). TODO(lead): pile_job.cpp keeps its writers file-local; once they are in a
+// shared header these three functions go.
+std::string profiles_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"step", "z_m", "y_m", "theta_rad", "M_Nm", "V_N", "p_N_m"});
+  for (const beam::StepResult& s : r.steps)
+    for (std::size_t i = 0; i < s.profile.z_m.size(); ++i) {
+      const beam::NodeProfile& p = s.profile;
+      t.add_row({double(s.step), p.z_m[i], p.y_m[i], p.theta_rad[i], p.M_Nm[i], p.V_N[i], p.p_N_m[i]});
+    }
+  return t.str();
+}
+
+std::string head_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"step", "load_factor", "head_shear_N", "head_moment_Nm", "y_head_m", "theta_head_rad",
+              "y_ground_m", "max_abs_M_Nm", "z_max_M_m"});
+  t.add_row({0, 0, 0, 0, 0, 0, 0, 0, 0});
+  for (const beam::StepResult& s : r.steps) {
+    double m = 0.0, zm = 0.0;
+    for (std::size_t i = 0; i < s.profile.M_Nm.size(); ++i)
+      if (std::abs(s.profile.M_Nm[i]) > m) m = std::abs(s.profile.M_Nm[i]), zm = s.profile.z_m[i];
+    const int g = r.mesh.ground_node;
+    const double yg = g < static_cast<int>(s.profile.y_m.size()) ? s.profile.y_m[g] : 0.0;
+    t.add_row({double(s.step), s.load.load_factor, s.head_shear_N, s.head_moment_Nm, s.head_deflection_m,
+               s.head_rotation_rad, yg, m, zm});
+  }
+  return t.str();
+}
+
+std::string py_visited_csv(const beam::PileAnalysisResult& r) {
+  CsvTable t({"station", "z_m", "step", "y_m", "p_N_m"});
+  for (std::size_t s = 0; s < r.springs.size(); ++s) {
+    const beam::SpringHistory& h = r.springs[s];
+    for (std::size_t k = 0; k < h.y_m.size(); ++k) t.add_row({double(s), h.z_m, double(h.step[k]), h.y_m[k], h.p_N_m[k]});
+  }
+  return t.str();
+}
+
+/// Fitted p at depth z, diameter D and deflection y (virgin backbone) [N/m].
+double fitted_p(const beam::py::SoilProfile& soil, double z, double D, double y) {
+  if (beam::py::find_layer(soil, z) < 0) return 0.0;
+  return beam::py::backbone(beam::py::make_curve(soil, z, D), y).p;
+}
+
+double k0_estimate(const beam::py::SoilProfile& soil, double z, double D) {
+  auto s = beam::py::make_spring(soil, z, D);
+  double k = s ? s->initial_stiffness() : 0.0;
+  if (!(k > 0.0)) {  // no fitted resistance here (Eq 6 offset): the stiffness at 1 m
+    auto s1 = beam::py::make_spring(soil, std::max(1.0, z), D);
+    k = s1 ? s1->initial_stiffness() : 0.0;
+  }
+  return k > 0.0 ? k : 1e5;
+}
+
+}  // namespace
+
+int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary) {
+  const auto t_all = Clock::now();
+  Json local;
+  Json& S = summary ? *summary : local;
+  std::vector<std::pair<std::string, double>> phases;
+  const beam::PileAnalysisSpec& as = spec.analysis;
+  const beam::py::SoilProfile soil = as.soil;
+  const double D = as.pile.sections.front().diameter_m;
+
+  // 1. Fitted-equation reference: a complete pile run of its own, in OUT/fitted.
+  auto t = Clock::now();
+  {
+    RunOptions fo = options;
+    fo.quiet = true;
+    Json fs;
+    run_pile_job(as, OutputDir(out.path() / "fitted"), fo, &fs);
+    S["fitted"] = fs;
+  }
+  const beam::PileAnalysisResult fitted =
+      beam::run_pile_analysis(as, [soil](double z, double d) { return beam::py::make_spring(soil, z, d); });
+  phases.push_back({"fitted_reference", seconds_since(t)});
+
+  // 2. Cells.
+  t = Clock::now();
+  CellFactory factory;
+  if (spec.cell_kind == HybridSpec::CellKind::kDem) {
+    if (std::abs(spec.dem_cell.pile_diameter_m - D) > 1e-9 * D)
+      throw UserError("hybrid: the DEM cell's pile_diameter_m (" + std::to_string(spec.dem_cell.pile_diameter_m) +
+                          ") must equal the pile's diameter (" + std::to_string(D) + ")", exit_code::kBadInput);
+    auto packing = std::make_shared<const dem::CellPacking>(dem::PileSegmentCell::make_packing(spec.dem_cell, spec.dem_seed));
+    S["dem_packing"]["grains"] = static_cast<int>(packing->r.size());
+    S["dem_packing"]["porosity"] = packing->porosity;
+    S["dem_packing"]["converged"] = packing->converged;
+    S["dem_packing"]["wall_s"] = packing->wall_s;
+    factory = dem_cell_factory(spec.dem_cell, packing, spec.dem_options,
+                               [soil](double z, double d) { return k0_estimate(soil, z, d); });
+  } else {
+    factory = stand_in_factory(soil, spec.stand_in_path);
+  }
+  std::vector<double> depths = spec.cell_depths_m;
+  if (spec.placement == HybridSpec::Placement::kEveryStation) {
+    depths.clear();
+    const beam::PileMesh mesh = beam::build_pile_mesh(as.pile);
+    for (const auto& st : mesh.stations)
+      if (st.z_m > 0.0 && (depths.empty() || st.z_m > depths.back())) depths.push_back(st.z_m);
+  }
+  if (spec.placement == HybridSpec::Placement::kAdaptive && spec.scheme != HybridSpec::Scheme::kMonotonic)
+    throw UserError("hybrid: adaptive placement needs scheme = \"monotonic\" (Scheme A)", exit_code::kBadInput);
+  std::vector<std::unique_ptr<LateralCell>> cells;
+  if (spec.placement != HybridSpec::Placement::kAdaptive) {
+    for (std::size_t c = 0; c < depths.size(); ++c) {
+      if (c > 0 && depths[c] <= depths[c - 1])
+        throw UserError("hybrid: cell depths must increase strictly", exit_code::kBadInput);
+      cells.push_back(factory(static_cast<int>(c), depths[c], D));
+    }
+    if (cells.empty()) throw UserError("hybrid: no cells placed", exit_code::kBadInput);
+  }
+  phases.push_back({"cell_build", seconds_since(t)});
+
+  // 3. Coupled run.
+  beam::PileAnalysisResult hybrid;
+  CsvTable steps_t({"step", "converged", "iterations", "substeps", "cutbacks", "displacement_residual",
+                    "force_residual", "beam_iterations", "iqn_columns", "iqn_dropped", "cell_moves",
+                    "wall_cells_s", "wall_beam_s", "wall_s"});
+  CsvTable curves_t({"cell", "z_m", "step", "y_m", "p_N_m", "p_fitted_N_m"});
+  CsvTable mon_t({"cell", "z_m", "porosity", "coordination", "ufr", "inertial_number", "moves", "steps", "work_s"});
+  std::vector<CellMonitors> mons;
+  std::vector<double> cell_z;
+  double wall_cells = 0.0;
+  int iterations_total = 0;
+  std::string message;
+  bool fatal = false;
+  t = Clock::now();
+  if (spec.scheme == HybridSpec::Scheme::kMonotonic) {
+    std::shared_ptr<CurveSet> set;
+    SchemeAOptions ao;
+    ao.grid = spec.grid, ao.threads = spec.threads;
+    if (spec.placement == HybridSpec::Placement::kAdaptive) {
+      const auto tp = Clock::now();
+      const AdaptiveResult ar = adaptive_placement(as, factory, spec.adaptive, ao);
+      phases.push_back({"placement", seconds_since(tp)});
+      set = ar.cells;
+      S["adaptive"]["depths_m"] = Json(ar.depths_m);
+      S["adaptive"]["head_deflection_m"] = Json(ar.head_deflection_m);
+      S["adaptive"]["change"] = Json(ar.change);
+      S["adaptive"]["stopped_by_tolerance"] = ar.stopped_by_tolerance;
+      if (!set) throw UserError("hybrid: adaptive placement found no station worth a cell", exit_code::kBadInput);
+    } else {
+      set = std::make_shared<CurveSet>(std::move(cells), spec.grid);
+    }
+    long moves_before = set->total_moves();
+    ao.analysis.on_step = [&](const beam::SolveReport& r, int) {
+      const long mv = set->total_moves();
+      steps_t.add_row({double(r.step), r.converged ? 1.0 : 0.0, double(r.iterations), double(r.substeps),
+                       double(r.cutbacks), 0.0, r.residual_final, double(r.iterations), 0, 0,
+                       double(mv - moves_before), 0.0, 0.0, r.wall_s});
+      moves_before = mv;
+    };
+    const SchemeAResult ra = run_scheme_a(as, set, ao);
+    hybrid = ra.analysis;
+    wall_cells = ra.wall_cells_s;
+    iterations_total = static_cast<int>(ra.analysis.total_iterations);
+    message = ra.analysis.message;
+    fatal = !ra.analysis.reports.empty() && ra.analysis.reports.back().status == Status::kFatal;
+    for (int c = 0; c < set->cells(); ++c) {
+      const CellCurveCache& cc = set->cache(c);
+      cell_z.push_back(cc.cell().depth_m());
+      mons.push_back(cc.cell().monitors());
+      for (std::size_t k = 0; k < cc.y_points().size(); ++k)
+        curves_t.add_row({double(c), cc.cell().depth_m(), 0.0, cc.y_points()[k], cc.p_points()[k],
+                          fitted_p(soil, cc.cell().depth_m(), D, cc.y_points()[k])});
+    }
+    S["scheme"] = "monotonic";
+    S["cell_moves"] = ra.cell_moves;
+    S["prefetches"] = ra.prefetches;
+  } else {
+    for (const auto& c : cells) cell_z.push_back(c->depth_m());
+    LocalCellExecutor ex(std::move(cells), spec.threads);
+    const SchemeBResult rb = run_scheme_b(as, ex, [soil](double z, double d) { return beam::py::make_spring(soil, z, d); },
+                                          spec.partitioned);
+    hybrid.complete = rb.complete, hybrid.failed_step = rb.failed_step, hybrid.message = rb.message;
+    hybrid.steps = rb.steps, hybrid.mesh = rb.mesh, hybrid.springs = rb.springs;
+    wall_cells = rb.wall_cells_s;
+    iterations_total = rb.total_iterations;
+    message = rb.message;
+    fatal = rb.message.find("guard fired") != std::string::npos;
+    for (const CouplingStepReport& r : rb.reports)
+      steps_t.add_row({double(r.step), r.converged ? 1.0 : 0.0, double(r.iterations), double(r.substeps),
+                       double(r.cutbacks), r.displacement_residual, r.force_residual, double(r.beam_iterations),
+                       double(r.columns_used), double(r.columns_dropped), 0.0, r.wall_cells_s, r.wall_beam_s, r.wall_s});
+    for (int c = 0; c < ex.cells(); ++c)
+      for (std::size_t k = 0; k < rb.cell_y[c].size(); ++k)
+        curves_t.add_row({double(c), cell_z[c], double(rb.cell_point_step[k]), rb.cell_y[c][k], rb.cell_p[c][k],
+                          fitted_p(soil, cell_z[c], D, rb.cell_y[c][k])});
+    mons = ex.monitors();
+    S["scheme"] = "partitioned";
+    S["acceleration"] = to_string(spec.partitioned.acceleration.method);
+    Json its = Json::array();
+    for (const CouplingStepReport& r : rb.reports) its.push_back(r.iterations);
+    S["iterations_per_step"] = its;
+  }
+  const double wall_run = seconds_since(t);
+  phases.push_back({"coupled_run", wall_run});
+  phases.push_back({"coupled_run_cells", wall_cells});
+  phases.push_back({"coupled_run_beam", wall_run - wall_cells});
+
+  // 4. Outputs.
+  t = Clock::now();
+  for (std::size_t c = 0; c < mons.size(); ++c) {
+    const CellMonitors& m = mons[c];
+    mon_t.add_row({double(c), cell_z[c], m.porosity, m.coordination, m.unbalanced_force_ratio, m.inertial_number,
+                   double(m.moves), double(m.steps), m.work_s});
+  }
+  CsvTable cmp({"step", "head_shear_N", "y_head_hybrid_m", "y_head_fitted_m"});
+  for (std::size_t i = 0; i < hybrid.steps.size() && i < fitted.steps.size(); ++i)
+    cmp.add_row({double(hybrid.steps[i].step), hybrid.steps[i].head_shear_N, hybrid.steps[i].head_deflection_m,
+                 fitted.steps[i].head_deflection_m});
+  out.write("head.csv", head_csv(hybrid));
+  out.write("profiles.csv", profiles_csv(hybrid));
+  out.write("py_visited.csv", py_visited_csv(hybrid));
+  out.write("cell_curves.csv", curves_t.str());
+  out.write("cell_monitors.csv", mon_t.str());
+  out.write("coupling_steps.csv", steps_t.str());
+  out.write("comparison.csv", cmp.str());
+  phases.push_back({"outputs", seconds_since(t)});
+  phases.push_back({"total", seconds_since(t_all)});
+  CsvTable ph({"phase", "wall_s"});
+  for (const auto& [name, w] : phases) ph.add_text_row({name, format_double(w)});
+  out.write("phases.csv", ph.str());
+
+  S["status"] = hybrid.complete ? "complete" : "incomplete";
+  S["cells"] = static_cast<int>(cell_z.size());
+  S["cell_depths_m"] = Json(cell_z);
+  S["steps_converged"] = static_cast<int>(hybrid.steps.size());
+  S["coupling_iterations"] = iterations_total;
+  if (!hybrid.steps.empty() && !fitted.steps.empty()) {
+    const std::size_t n = std::min(hybrid.steps.size(), fitted.steps.size()) - 1;
+    S["head_deflection_hybrid_m"] = hybrid.steps[n].head_deflection_m;
+    S["head_deflection_fitted_m"] = fitted.steps[n].head_deflection_m;
+    S["head_deflection_ratio"] = hybrid.steps[n].head_deflection_m / fitted.steps[n].head_deflection_m;
+  }
+  for (const auto& [name, w] : phases) S["wall_s"][name] = w;
+  if (!message.empty()) S["message"] = message;
+  out.write("hybrid_summary.json", S.dump());
+  if (fatal) return exit_code::kNumericalFault;
+  return hybrid.complete ? exit_code::kOk : exit_code::kNotConverged;
+}
+
+}  // namespace dembeam::coupling
