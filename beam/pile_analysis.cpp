@@ -121,6 +121,8 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
       sh.reference_displacement_m = model.spring(s).reference_displacement();
       sh.ultimate_resistance_N_m = model.spring(s).ultimate_resistance();
       sh.prototype = model.spring(s).fresh_copy();
+      const std::size_t expected = static_cast<std::size_t>(std::max(ld.steps(), 1));  // sub-steps may add more
+      sh.step.reserve(expected), sh.y_m.reserve(expected), sh.p_N_m.reserve(expected);
     }
   }
 
@@ -133,6 +135,8 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
 
   const std::vector<LoadState> targets = step_targets(ld);
   const int n_steps = static_cast<int>(targets.size());
+  res.steps.reserve(n_steps);
+  res.reports.reserve(n_steps);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n), u_try, prev_u_increment = Eigen::VectorXd::Zero(n);
   double prev_ctrl_increment = 0.0;
   bool have_prev = false;
