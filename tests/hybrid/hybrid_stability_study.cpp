@@ -4,6 +4,7 @@
 //   dem_dt.csv       dt_over_critical, accepted, kinetic_energy_J        (time-step guard of the cell engine)
 //   dem_speed.csv    speed_factor, velocity_m_s, inertial_number, p_N_m, flagged (push rate vs quasi-static)
 //   hybrid_stability_study OUTDIR [--no-dem]
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
   const dem::CellPacking pk = dem::PileSegmentCell::make_packing(dem::PileSegmentCell::small_spec("126"), 3);
   // Time-step guard: accepted below the safety limit (energy stays bounded), refused above.
   {
-    CsvTable t({"dt_over_critical", "accepted", "kinetic_energy_J", "cause"});
+    CsvTable t({"dt_over_critical", "accepted", "kinetic_energy_J", "dt_safety", "cause"});
     dem::PileCellSpec s = dem::PileSegmentCell::small_spec("126");
     dem::PileSegmentCell cell = dem::PileSegmentCell::from_packing(s, pk);
     const double dtc = cell.engine().critical_dt();
@@ -86,10 +87,11 @@ int main(int argc, char** argv) {
       const dem::StepReport r = e.set_dt(f * dtc);
       double ke = std::nan("");
       if (r.ok()) {
-        const dem::StepReport a = e.advance(2000);
+        // The same physical time for every accepted dt (1000 steps at 0.5 dt_crit).
+        const dem::StepReport a = e.advance(static_cast<std::int64_t>(std::lround(500.0 / f)));
         ke = a.ok() ? e.monitors().kinetic_energy : std::nan("");
       }
-      t.add_text_row({format_double(f), r.ok() ? "1" : "0", format_double(ke), r.cause});
+      t.add_text_row({format_double(f), r.ok() ? "1" : "0", format_double(ke), format_double(cell.engine().spec().dt_safety), r.cause});
       std::printf("dt %.2f dt_crit: %s %s\n", f, r.ok() ? "accepted" : "refused", r.cause.c_str());
     }
     out.write("dem_dt.csv", t.str());
