@@ -71,6 +71,7 @@ double median(std::vector<double> v) {
 
 struct Peer {
   std::map<int, double> rate;  // threads -> particle-steps/s
+  std::map<int, double> cpu_rate;  // threads -> particle-steps per CPU-second (Loop time x CPU use)
   double pressure = 0;         // LAMMPS virial pressure of the pair forces [Pa]
   bool have_pressure = false;
 };
@@ -99,6 +100,24 @@ Peer run_lammps(const fs::path& dir, int n, const BenchOptions& o) {
     t = std::atoi(line.c_str() + pt + 8);
     y = std::atof(line.c_str() + py + 21);
     if (y > 0) peer.rate[t] = y;
+  }
+  // CPU time of each timed run from its log ("Loop time of X on P procs", "Y% CPU use"):
+  // a contention-robust companion of the wall-time rate on a shared machine
+  for (int t : o.threads) {
+    std::vector<double> cpu;
+    for (int rep = 1; rep <= o.repeats; ++rep) {
+      std::ifstream lg(work / ("log.lammps." + std::to_string(t) + "." + std::to_string(rep)));
+      std::string l;
+      double loop = 0, pct = 0;
+      int procs = 1;
+      while (std::getline(lg, l)) {
+        if (l.rfind("Loop time of", 0) == 0) std::sscanf(l.c_str(), "Loop time of %lf on %d", &loop, &procs);
+        const auto k = l.find("% CPU use");
+        if (k != std::string::npos) pct = std::atof(l.c_str());
+      }
+      if (loop > 0 && pct > 0) cpu.push_back(loop * pct / 100.0 * procs);
+    }
+    if (!cpu.empty()) peer.cpu_rate[t] = static_cast<double>(n) * o.steps / median(cpu);
   }
   if (o.peer_stress) {
     // same scene, serial LAMMPS once more, printing the pair-virial pressure after the steps
@@ -154,6 +173,8 @@ void bench_dem(const BenchOptions& o) {
             << " timed steps, median of " << o.repeats << "\n";
   struct Row { int n, t; double ours, ns, peer; double p_ours, p_all, p_peer; double z; std::int64_t rb; double ppp; };
   std::vector<Row> rows;
+  struct CpuRow { int n, t; double ours, peer; };
+  std::vector<CpuRow> cpu_rows;
   for (int n : o.sizes) {
     const fs::path file = dir / "packings" / ("packing_" + std::to_string(n) + ".txt.gz");
     const dem::PackingFile pack = dem::read_packing(file);
@@ -174,7 +195,12 @@ void bench_dem(const BenchOptions& o) {
                 << " Z=" << last.coordination << " p_pair=" << last.mean_stress_pair
                 << " p_total=" << last.mean_stress << std::endl;
       const double pr = peer.rate.count(t) ? peer.rate[t] : 0.0;
-      if (pr > 0) std::cout << "lammps threads=" << t << " N=" << n << " particle_steps_per_s=" << pr << std::endl;
+      const double pc = peer.cpu_rate.count(t) ? peer.cpu_rate[t] : 0.0;
+      const double oc = static_cast<double>(n) * o.steps / last.cpu_s;
+      if (pr > 0)
+        std::cout << "lammps threads=" << t << " N=" << n << " particle_steps_per_s=" << pr
+                  << " particle_steps_per_cpu_s=" << pc << std::endl;
+      cpu_rows.push_back({n, t, oc, pc});
       rows.push_back({n, t, rate, 1e9 / rate, pr, last.mean_stress_pair, last.mean_stress,
                       peer.have_pressure ? peer.pressure : 0.0, last.coordination, last.rebuilds,
                       last.pairs_per_particle});
@@ -190,6 +216,12 @@ void bench_dem(const BenchOptions& o) {
                 r.p_ours / 1e3, r.p_peer != 0 ? std::to_string(r.p_peer / 1e3).substr(0, 6).c_str() : "-",
                 r.p_all / 1e3);
   }
+  std::printf("\nper CPU-second (timed steps; ours: process CPU clock incl. OpenMP waits; LAMMPS: Loop "
+              "time x CPU use x procs)\n| N | threads | ours M p-steps/cpu-s | LAMMPS M p-steps/cpu-s | ours/LAMMPS |\n|---|---|---|---|---|\n");
+  for (const CpuRow& r : cpu_rows)
+    std::printf("| %d | %d | %.2f | %s | %s |\n", r.n, r.t, r.ours / 1e6,
+                r.peer > 0 ? std::to_string(r.peer / 1e6).substr(0, 5).c_str() : "-",
+                r.peer > 0 ? std::to_string(r.ours / r.peer).substr(0, 4).c_str() : "-");
   // 2-thread speed-up and O(N) check
   std::printf("\n");
   for (int n : o.sizes) {
