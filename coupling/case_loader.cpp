@@ -26,6 +26,7 @@ beam::py::PyModel read_model(TomlSection& s, const std::string& model) {
     LinearPy m;
     m.modulus_N_m2 = s.number_or("modulus_N_m2", 0.0, non_negative());
     m.modulus_gradient_N_m3 = s.number_or("modulus_gradient_N_m3", 0.0, non_negative());
+    m.unit_weight_N_m3 = s.number_or("unit_weight_N_m3", 0.0, non_negative());
     if (m.modulus_N_m2 == 0.0 && m.modulus_gradient_N_m3 == 0.0)
       s.problem("modulus_N_m2", "0", "a linear layer needs modulus_N_m2 > 0 or "
                                      "modulus_gradient_N_m3 > 0 (zero stiffness)");
@@ -46,6 +47,7 @@ beam::py::PyModel read_model(TomlSection& s, const std::string& model) {
     m.unit_weight_N_m3 = s.number("unit_weight_N_m3", positive());
     m.eps50 = s.number_or("eps50", 0.02, in_open(0.0, 1.0));
     m.J = s.number_or("J", 0.5, in_closed(0.25, 0.5));
+    m.small_y_linear_y50 = s.number_or("small_y_linear_y50", 0.01, in_open(0.0, 1.0));
     m.cyclic = s.boolean_or("cyclic", false);
     return m;
   }
@@ -53,6 +55,7 @@ beam::py::PyModel read_model(TomlSection& s, const std::string& model) {
     TablePy t;
     t.y_m = s.numbers("y_m", non_negative());
     t.p_N_m = s.numbers("p_N_m", non_negative());
+    t.unit_weight_N_m3 = s.number_or("unit_weight_N_m3", 0.0, non_negative());
     if (t.y_m.size() < 2)
       s.problem("y_m", "", "a table needs at least 2 points (y = 0 first)");
     else if (t.y_m.size() != t.p_N_m.size())
@@ -332,6 +335,7 @@ void read_solver(TomlSection s, beam::SolverSpec& v) {
   v.max_iterations = static_cast<int>(s.integer_or("max_iterations", v.max_iterations, 1, 10000));
   v.max_cutbacks = static_cast<int>(s.integer_or("max_cutbacks", v.max_cutbacks, 0, 60));
   v.line_search = s.boolean_or("line_search", v.line_search);
+  v.max_deflection_m = s.number_or("max_deflection_m", v.max_deflection_m, positive());
   s.finish();
 }
 
@@ -426,6 +430,7 @@ toml::table model_table(const beam::py::PyModel& model) {
           t.insert_or_assign("model", "linear");
           put(t, "modulus_N_m2", m.modulus_N_m2);
           put(t, "modulus_gradient_N_m3", m.modulus_gradient_N_m3);
+          put(t, "unit_weight_N_m3", m.unit_weight_N_m3);
         } else if constexpr (std::is_same_v<M, ApiSandPy> || std::is_same_v<M, ReeseSandPy>) {
           t.insert_or_assign("model", std::is_same_v<M, ApiSandPy> ? "api_sand" : "reese_sand");
           put(t, "friction_angle_deg", m.friction_angle_deg);
@@ -439,11 +444,13 @@ toml::table model_table(const beam::py::PyModel& model) {
           put(t, "unit_weight_N_m3", m.unit_weight_N_m3);
           put(t, "eps50", m.eps50);
           put(t, "J", m.J);
+          put(t, "small_y_linear_y50", m.small_y_linear_y50);
           t.insert_or_assign("cyclic", m.cyclic);
         } else if constexpr (std::is_same_v<M, TablePy>) {
           t.insert_or_assign("model", "table");
           t.insert_or_assign("y_m", arr(m.y_m));
           t.insert_or_assign("p_N_m", arr(m.p_N_m));
+          put(t, "unit_weight_N_m3", m.unit_weight_N_m3);
         } else {
           t.insert_or_assign("model", "gravel_fitted");
           t.insert_or_assign("gravel", "custom");
@@ -537,11 +544,13 @@ std::string resolved_case_toml(const CaseSpec& spec) {
   }
   root.insert_or_assign("loading", std::move(ld));
 
-  root.insert_or_assign("solver", toml::table{{"residual_tolerance", a.solver.residual_tolerance},
-                                              {"step_tolerance", a.solver.step_tolerance},
-                                              {"max_iterations", a.solver.max_iterations},
-                                              {"max_cutbacks", a.solver.max_cutbacks},
-                                              {"line_search", a.solver.line_search}});
+  toml::table solver{{"residual_tolerance", a.solver.residual_tolerance},
+                     {"step_tolerance", a.solver.step_tolerance},
+                     {"max_iterations", a.solver.max_iterations},
+                     {"max_cutbacks", a.solver.max_cutbacks},
+                     {"line_search", a.solver.line_search}};
+  put(solver, "max_deflection_m", a.solver.max_deflection_m);  // absent = 2 x largest diameter
+  root.insert_or_assign("solver", std::move(solver));
   root.insert_or_assign("output", toml::table{{"plots", spec.output.plots},
                                               {"critical_length", spec.output.critical_length}});
   std::ostringstream os;
