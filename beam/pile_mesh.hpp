@@ -36,7 +36,9 @@ struct PileMesh {
   int ground_node = 0;                   ///< index of the node at z = 0
   int stations_per_element = 0;          ///< Gauss points per embedded element
 
+  /// Number of nodes.
   int nodes() const { return static_cast<int>(z_m.size()); }
+  /// Number of unknowns: (w, θ) per node, node-major (2 i = w_i, 2 i + 1 = θ_i).
   int dofs() const { return 2 * nodes(); }
   /// Mean element length [m].
   double mean_element_length() const;

@@ -59,15 +59,19 @@ class PileModel final : public NonlinearSystem {
   PileModel(const PileSpec& pile, const HeadSpec& head, ControlKind control,
             std::vector<DistributedLoad> distributed, const SpringFactory& factory);
 
+  /// The mesh (nodes, elements, spring stations).
   const PileMesh& mesh() const { return mesh_; }
+  /// Number of unknowns (2 per node).
   int dofs() const { return mesh_.dofs(); }
   /// DOF index of the head deflection (always 0) and head slope (always 1).
   static constexpr int kHeadW = 0, kHeadTheta = 1;
 
   /// Select the load of the next evaluations.
   void set_load(const LoadState& load) { load_ = load; }
+  /// The load of the evaluations.
   const LoadState& load() const { return load_; }
 
+  /// NonlinearSystem: number of unknowns.
   int size() const override { return dofs(); }
   /// Residual with prescribed DOFs enforced [N, N m]. Trial-evaluates every spring at u.
   Status residual(const double* u, double* r) override;
@@ -88,8 +92,10 @@ class PileModel final : public NonlinearSystem {
   /// stiffness matrix.
   SparseJacobian initial_tangent_free_head() const;
 
-  /// Commit / revert the history of every spring.
+  /// Accept the last trial of every spring (call right after a converged solve, whose last
+  /// residual evaluation is at the solution).
   void commit();
+  /// Forget every spring trial since the last commit (failed attempt).
   void revert();
 
   /// Whether DOF `dof` is prescribed (its row is s_i (u_i - ū_i)).
@@ -102,6 +108,7 @@ class PileModel final : public NonlinearSystem {
   const std::vector<double>& station_p() const { return st_p_; }
   /// The spring of station i (read-only use: name, backbone sampling via fresh_copy()).
   const SoilReaction& spring(int i) const { return *springs_[i]; }
+  /// Number of spring stations (= mesh().stations.size()).
   int stations() const { return static_cast<int>(springs_.size()); }
   /// Head shear [N] and head moment [N m] acting on the pile for solution u: applied values,
   /// or the support reactions where the head DOF is prescribed.

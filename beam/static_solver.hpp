@@ -62,8 +62,12 @@ struct NewtonReport {
 /// handle (context, vectors, sparse matrix, KLU solver, KINSOL memory) for its lifetime.
 class StaticSolver {
  public:
+  /// kKinsolKlu: KINSOL + KLU (production); kDenseEigenLu: dense Newton (benchmark baseline).
   enum class Backend { kKinsolKlu, kDenseEigenLu };
+  /// Creates every SUNDIALS object once (context, vectors, CSC matrix with the system's nnz,
+  /// KLU with natural ordering, KINSOL memory). Throws InternalError if SUNDIALS refuses.
   explicit StaticSolver(NonlinearSystem& system, Backend backend = Backend::kKinsolKlu);
+  /// Frees the SUNDIALS objects (KINSOL memory first, context last).
   ~StaticSolver();
   StaticSolver(const StaticSolver&) = delete;
   StaticSolver& operator=(const StaticSolver&) = delete;
@@ -74,6 +78,7 @@ class StaticSolver {
   NewtonReport solve(Eigen::VectorXd& u, const Eigen::VectorXd& u_scale,
                      const Eigen::VectorXd& f_scale, const NewtonOptions& options);
 
+  /// The backend chosen at construction.
   Backend backend() const { return backend_; }
 
  private:

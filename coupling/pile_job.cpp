@@ -162,7 +162,8 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
     DB_INFO("load step " << rep.step << "/" << total << ": " << d.str() << ", residual " << rep.residual_final);
   };
   const beam::PileAnalysisResult res = beam::run_pile_analysis(spec, factory, ao);
-  progress.finish(res.complete ? "all steps converged" : "stopped at step " + std::to_string(res.failed_step));
+  // Progress::finish prints "N/N done": only for a complete run (the warning below explains a stop).
+  if (res.complete) progress.finish("all steps converged");
   const double t_analysis = seconds_since(t_start);
 
   // 2. Head stiffness at zero load.
