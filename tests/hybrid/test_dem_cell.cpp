@@ -8,6 +8,8 @@
 #include "coupling/dem_cell.hpp"
 #include "coupling/dem_soil_reaction.hpp"
 #include "dem/engine.hpp"
+#include "coupling/scheme_a.hpp"
+#include "hybrid_fixtures.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -77,4 +79,30 @@ TEST_CASE("A cell pushed too fast (inertial number too high) is flagged", "[hybr
   CHECK(rc.status == Status::kRecoverable);
   CHECK(rc.message.find("too fast") != std::string::npos);
   CHECK(c.last_push().inertial_number > 10.0 * a.last_push().inertial_number);
+}
+
+TEST_CASE("Scheme A with DEM cells: no DEM work is repeated on a second pass", "[hybrid][dem]") {
+  // A 0.1 m pile (the small cell's D) on two small DEM cells; the same load path twice.
+  beam::PileAnalysisSpec spec = testing::seed_pile(10, 3, 300.0);
+  spec.pile.sections[0].diameter_m = 0.1, spec.pile.sections[0].wall_thickness_m = 0.005;
+  spec.pile.sections[0].length_m = 3.0;
+  std::vector<std::unique_ptr<LateralCell>> cells;
+  for (double z : {0.6, 1.5}) cells.push_back(std::make_unique<DemCell>(small_cell(z)));
+  CurveGrid g;
+  g.first_step_D = 0.01, g.growth = 1.5, g.max_step_D = 0.05, g.limit_D = 0.5;
+  auto set = std::make_shared<CurveSet>(std::move(cells), g);
+  SchemeAOptions o;
+  o.grid = g;
+  const SchemeAResult a = run_scheme_a(spec, set, o);
+  REQUIRE(a.analysis.complete);
+  long steps1 = 0;
+  for (int c = 0; c < set->cells(); ++c) steps1 += set->cache(c).cell().monitors().steps;
+  CHECK(steps1 > 0);
+  const SchemeAResult b = run_scheme_a(spec, set, o);
+  REQUIRE(b.analysis.complete);
+  long steps2 = 0;
+  for (int c = 0; c < set->cells(); ++c) steps2 += set->cache(c).cell().monitors().steps;
+  CHECK(b.cell_moves == 0);
+  CHECK(steps2 == steps1);  // not one DEM time step more
+  CHECK(b.analysis.steps.back().head_deflection_m == a.analysis.steps.back().head_deflection_m);
 }
