@@ -14,6 +14,7 @@
 #include "core/progress.hpp"
 #include "core/table_writer.hpp"
 #include "coupling/case_loader.hpp"
+#include "coupling/cell_case_loader.hpp"
 #include "coupling/pile_job.hpp"
 
 namespace dembeam::app {
@@ -21,8 +22,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+bool is_cell_kind(const std::string& kind) { return kind == "triaxial" || kind == "py_cell"; }
+
 /// Load and validate, or throw UserError(kBadInput) listing every problem. Nothing is written.
 coupling::CaseSpec load_or_fail(const std::string& file) {
+  const std::string kind = coupling::peek_case_kind(file);
+  if (is_cell_kind(kind))
+    throw UserError(file + ": a \"" + kind + "\" case runs with `dembeam " +
+                        (kind == "triaxial" ? std::string("triaxial") : std::string("py-cell")) +
+                        " " + file + "`",
+                    exit_code::kBadInput);
   coupling::CaseLoad load = coupling::load_case_file(file);
   if (!load.report.ok()) throw UserError(load.report.str(), exit_code::kBadInput);
   return *load.spec;
@@ -144,6 +153,13 @@ void register_check(CLI::App& root) {
   auto file = std::make_shared<std::string>();
   cmd->add_option("case", *file, "Case file (TOML)")->required();
   cmd->callback([file]() {
+    if (is_cell_kind(coupling::peek_case_kind(*file))) {
+      coupling::CellCaseLoad cl = coupling::load_cell_case_file(*file);
+      if (!cl.report.ok()) throw UserError(cl.report.str(), exit_code::kBadInput);
+      std::cout << coupling::resolved_cell_case_toml(*cl.spec);
+      exit_status() = exit_code::kOk;
+      return;
+    }
     coupling::CaseSpec spec = load_or_fail(*file);
     std::cout << coupling::resolved_case_toml(spec);
     exit_status() = exit_code::kOk;

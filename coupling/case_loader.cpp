@@ -394,6 +394,15 @@ CaseLoad load_case_string(const std::string& text, const std::string& name) {
   return load_document(*doc);
 }
 
+std::string peek_case_kind(const std::filesystem::path& file) {
+  auto doc = TomlDocument::load_file(file);
+  if (!doc->parsed()) return "";
+  TomlSection c = doc->root().section("case");
+  if (!c.present()) return "pile";
+  const std::string kind = c.string_or("kind", "pile");
+  return kind;
+}
+
 std::string to_string(beam::HeadKind k) {
   switch (k) {
     case beam::HeadKind::kFree: return "free";

@@ -21,6 +21,10 @@ CaseLoad load_case_file(const std::filesystem::path& file);
 /// The same from text; `name` stands for the file name in messages.
 CaseLoad load_case_string(const std::string& text, const std::string& name);
 
+/// The `[case] kind` of a case file ("pile", "hybrid", "triaxial", "py_cell"), "pile" when the
+/// key is absent, or "" when the file cannot be read or parsed (the loaders then report why).
+std::string peek_case_kind(const std::filesystem::path& file);
+
 /// The fully resolved case as TOML text: loading it again gives an identical CaseSpec.
 std::string resolved_case_toml(const CaseSpec& spec);
 
