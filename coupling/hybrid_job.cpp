@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "beam/pile_analysis.hpp"
 #include "beam/pile_mesh.hpp"
@@ -165,6 +167,11 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
       if (!set) throw UserError("hybrid: adaptive placement found no station worth a cell", exit_code::kBadInput);
     } else {
       set = std::make_shared<CurveSet>(std::move(cells), spec.grid);
+      if (!spec.cell_cache_file.empty() && std::filesystem::exists(spec.cell_cache_file)) {
+        std::ifstream f(spec.cell_cache_file, std::ios::binary);
+        set->load(std::string((std::istreambuf_iterator<char>(f)), {}));
+        S["cell_cache"] = "resumed from " + spec.cell_cache_file;
+      }
     }
     long moves_before = set->total_moves();
     ao.analysis.on_step = [&](const beam::SolveReport& r, int) {
@@ -188,6 +195,8 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
         curves_t.add_row({double(c), cc.cell().depth_m(), 0.0, cc.y_points()[k], cc.p_points()[k],
                           fitted_p(soil, cc.cell().depth_m(), D, cc.y_points()[k])});
     }
+    if (!spec.cell_cache_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
+      write_file_atomic(spec.cell_cache_file, set->save());
     S["scheme"] = "monotonic";
     S["cell_moves"] = ra.cell_moves;
     S["prefetches"] = ra.prefetches;

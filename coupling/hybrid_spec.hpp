@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "beam/pile_spec.hpp"
@@ -50,6 +51,9 @@ struct HybridSpec {
   CurveGrid grid;                    ///< Scheme A: cached-point grid and push limit (in D)
   SchemeBSpec partitioned;           ///< Scheme B: acceleration, tolerances, interface stiffness
   int threads = 0;                   ///< threads across cells (0 = OpenMP default)
+  /// Scheme A, explicit/every-station placement: file of the cells' curves and states. Loaded
+  /// when it exists (resume: no DEM work is redone), written after the run. Empty = none.
+  std::string cell_cache_file;
 };
 
 }  // namespace dembeam::coupling

@@ -8,6 +8,8 @@
 
 #include "beam/py/factory.hpp"
 #include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "dem/cells/cell_common.hpp"
 
 namespace dembeam::coupling {
 namespace {
@@ -159,6 +161,50 @@ double CachedCurveSpring::initial_stiffness() const {
 
 std::unique_ptr<beam::SoilReaction> CachedCurveSpring::fresh_copy() const {
   return std::make_unique<CachedCurveSpring>(set_, z_, norm_);
+}
+
+std::string CellCurveCache::save() const {
+  dem::BlobWriter w;
+  w.f64(cell_->depth_m());
+  w.i64(static_cast<std::int64_t>(y_.size()));
+  for (std::size_t i = 0; i < y_.size(); ++i) w.f64(y_[i]), w.f64(p_[i]);
+  w.f64(requested_);
+  w.str(cell_->checkpoint());
+  return w.out;
+}
+
+void CellCurveCache::load(const std::string& blob) {
+  dem::BlobReader r{blob};
+  const double z = r.f64();
+  if (z != cell_->depth_m())
+    throw UserError("cell cache: depth " + std::to_string(z) + " m does not match the cell at " +
+                        std::to_string(cell_->depth_m()) + " m", exit_code::kIo);
+  const std::int64_t n = r.i64();
+  if (n < 1 || n > 1000000) throw UserError("cell cache: corrupt point count", exit_code::kIo);
+  y_.resize(n), p_.resize(n);
+  for (std::int64_t i = 0; i < n; ++i) y_[i] = r.f64(), p_[i] = r.f64();
+  requested_ = r.f64();
+  cell_->restore(r.str());
+  const Normalisation nm = norm();
+  std::vector<double> xh(y_.size()), fh(p_.size());
+  for (std::size_t i = 0; i < y_.size(); ++i) xh[i] = nm.y_hat(y_[i]), fh[i] = nm.p_hat(p_[i]);
+  if (y_.size() >= 2) curve_ = MonotoneCurve(std::move(xh), std::move(fh));
+}
+
+std::string CurveSet::save() const {
+  dem::BlobWriter w;
+  w.str("dembeam-curve-set-1");
+  w.i64(static_cast<std::int64_t>(caches_.size()));
+  for (const auto& c : caches_) w.str(c->save());
+  return w.out;
+}
+
+void CurveSet::load(const std::string& blob) {
+  dem::BlobReader r{blob};
+  if (r.str() != "dembeam-curve-set-1") throw UserError("cell cache: not a dembeam curve-set checkpoint", exit_code::kIo);
+  if (r.i64() != static_cast<std::int64_t>(caches_.size()))
+    throw UserError("cell cache: different number of cells", exit_code::kIo);
+  for (auto& c : caches_) c->load(r.str());
 }
 
 double station_vertical_stress(const beam::py::SoilProfile& soil, double z_m) {

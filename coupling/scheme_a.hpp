@@ -61,6 +61,9 @@ class CellCurveCache {
   long moves() const { return moves_; }
   double cell_wall_s() const { return wall_s_; }
   std::mutex& mutex() { return mutex_; }
+  /// Points and cell state as a blob, and back (same cell).
+  std::string save() const;
+  void load(const std::string& blob);
 
  private:
   std::unique_ptr<LateralCell> cell_;
@@ -91,6 +94,10 @@ class CurveSet {
   /// Extend every cell (threads across cells, static partition) to its own target [m].
   Status extend_all(const std::vector<double>& targets_m, int threads);
   long total_moves() const;
+  /// Checkpoint of every cell's curve and state (resume of long runs: the DEM work is kept).
+  std::string save() const;
+  /// Restores a blob of save() of a set with the same cell depths (UserError kIo otherwise).
+  void load(const std::string& blob);
 
  private:
   std::vector<std::shared_ptr<CellCurveCache>> caches_;

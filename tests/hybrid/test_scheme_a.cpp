@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "coupling/dem_soil_reaction.hpp"
+#include "core/check.hpp"
 #include "coupling/scheme_a.hpp"
 #include "hybrid_fixtures.hpp"
 
@@ -149,4 +150,22 @@ TEST_CASE("DemSoilReaction: chord tangent, commit/revert on checkpoints, direct 
   for (auto* s : springs) runs += s->cell_runs();
   CHECK(runs > 0);
   CHECK(std::abs(head(res) - head(ref)) <= 1e-7 * std::abs(head(ref)));
+}
+
+TEST_CASE("Scheme A cell curves checkpoint and resume: no cell work is redone", "[hybrid][scheme_a]") {
+  const auto spec = seed_pile(20, 6, 8e3);
+  const std::vector<double> depths{0.7, 1.6, 3.0};
+  auto set = std::make_shared<CurveSet>(make_cells(spec.soil, depths, StandInCell::Path::kMasing));
+  const SchemeAResult a = run_scheme_a(spec, set);
+  REQUIRE(a.analysis.complete);
+  const std::string blob = set->save();
+  auto fresh = std::make_shared<CurveSet>(make_cells(spec.soil, depths, StandInCell::Path::kMasing));
+  const long built = fresh->total_moves();
+  fresh->load(blob);
+  const SchemeAResult b = run_scheme_a(spec, fresh);
+  REQUIRE(b.analysis.complete);
+  CHECK(fresh->total_moves() == built);  // nothing beyond the construction's first points
+  CHECK(head(b.analysis) == head(a.analysis));
+  auto other = std::make_shared<CurveSet>(make_cells(spec.soil, {0.8, 1.6, 3.0}, StandInCell::Path::kMasing));
+  CHECK_THROWS_AS(other->load(blob), UserError);
 }
