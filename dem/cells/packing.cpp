@@ -58,13 +58,15 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
     if (ex.y <= region.lo[1] + 1e-12 || ex.y >= region.hi[1] - 1e-12) frac = 0.5;
     vol -= frac * std::numbers::pi * ex.radius * ex.radius * h;
   }
-  const std::vector<double> d = sample_diameters(g, (1.0 - porosity_target) * vol, seed);
+  std::vector<double> d = sample_diameters(g, (1.0 - porosity_target) * vol, seed);
   const Eigen::Index n = static_cast<Eigen::Index>(d.size());
   std::mt19937_64 rng(seed);
   Eigen::Matrix3Xd pos(3, n);
   Eigen::VectorXd rad(n);
   // Random sequential addition at the reduced radii (no overlaps; solid fraction ≈
-  // (1 − n) s0³ ≈ 0.1, far below the RSA jamming limit), checked on a hash grid.
+  // (1 − n) s0³ ≈ 0.1, far below the RSA jamming limit), checked on a hash grid. Grains are
+  // placed in the sampled order; if one cannot be placed (a grain nearly as tall as the cell,
+  // wide gradations), the placement restarts with the largest grains first.
   double rmax = 0.0;
   for (double di : d) rmax = std::max(rmax, 0.5 * di * ctrl.initial_scale);
   const double cs = 2.0 * rmax;
@@ -74,34 +76,42 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
     const auto iz = static_cast<std::int64_t>(std::floor((x[2] - region.lo[2]) / cs));
     return std::array<std::int64_t, 3>{ix, iy, iz};
   };
-  std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Index>> grid;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double r = 0.5 * d[static_cast<std::size_t>(i)];
-    const double rs = ctrl.initial_scale * r;
-    rad[i] = rs;
-    for (int tries = 0;; ++tries) {
-      DB_CHECK(tries < 1000000, "cannot place a grain of radius " << r << " m in the region");
-      Eigen::Vector3d x;
-      for (int k = 0; k < 3; ++k) {
-        const double lo = region.lo[k] + r, hi = region.hi[k] - r;
-        x[k] = hi > lo ? lo + uniform01(rng) * (hi - lo) : 0.5 * (region.lo[k] + region.hi[k]);
+  auto place_all = [&](const std::vector<double>& dd, int max_tries) {
+    std::map<std::array<std::int64_t, 3>, std::vector<Eigen::Index>> grid;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double r = 0.5 * dd[static_cast<std::size_t>(i)];
+      const double rs = ctrl.initial_scale * r;
+      rad[i] = rs;
+      bool placed = false;
+      for (int tries = 0; tries < max_tries && !placed; ++tries) {
+        Eigen::Vector3d x;
+        for (int k = 0; k < 3; ++k) {
+          const double lo = region.lo[k] + r, hi = region.hi[k] - r;
+          x[k] = hi > lo ? lo + uniform01(rng) * (hi - lo) : 0.5 * (region.lo[k] + region.hi[k]);
+        }
+        if (ex.active && std::hypot(x[0] - ex.x, x[1] - ex.y) < ex.radius + r) continue;
+        const auto c = key(x);
+        bool overlap = false;
+        for (std::int64_t a = -1; a <= 1 && !overlap; ++a)
+          for (std::int64_t b = -1; b <= 1 && !overlap; ++b)
+            for (std::int64_t e = -1; e <= 1 && !overlap; ++e) {
+              auto it = grid.find({c[0] + a, c[1] + b, c[2] + e});
+              if (it == grid.end()) continue;
+              for (Eigen::Index j : it->second)
+                if ((pos.col(j) - x).norm() < rad[j] + rs) { overlap = true; break; }
+            }
+        if (overlap) continue;
+        pos.col(i) = x;
+        grid[c].push_back(i);
+        placed = true;
       }
-      if (ex.active && std::hypot(x[0] - ex.x, x[1] - ex.y) < ex.radius + r) continue;
-      const auto c = key(x);
-      bool overlap = false;
-      for (std::int64_t a = -1; a <= 1 && !overlap; ++a)
-        for (std::int64_t b = -1; b <= 1 && !overlap; ++b)
-          for (std::int64_t e = -1; e <= 1 && !overlap; ++e) {
-            auto it = grid.find({c[0] + a, c[1] + b, c[2] + e});
-            if (it == grid.end()) continue;
-            for (Eigen::Index j : it->second)
-              if ((pos.col(j) - x).norm() < rad[j] + rs) { overlap = true; break; }
-          }
-      if (overlap) continue;
-      pos.col(i) = x;
-      grid[c].push_back(i);
-      break;
+      if (!placed) return false;
     }
+    return true;
+  };
+  if (!place_all(d, 100000)) {
+    std::sort(d.begin(), d.end(), std::greater<double>());
+    DB_CHECK(place_all(d, 1000000), "cannot place " << n << " grains in the region");
   }
   engine.particles().add(pos, rad, engine.contact().density);
   // grow with the generation friction, then restore the law

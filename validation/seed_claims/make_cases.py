@@ -16,7 +16,7 @@ mode, out = sys.argv[1], sys.argv[2]
 quick = mode == "quick"
 os.makedirs(out, exist_ok=True)
 
-M = 3.0 if quick else 1.0          # grain multiplier of the claim cells
+M = 4.0 if quick else 1.0          # grain multiplier of the claim cells
 I = 5e-3 if quick else 1e-3        # push inertial number of the claim cells
 HALF = quick                       # half symmetry for the claim cells (quick only)
 SWEEP_H = 3.0
@@ -86,13 +86,13 @@ for soil in ("126", "532"):
         else:
             cases["sweep_" + tag] = py_case("sweep_" + tag, soil, n, [SWEEP_H])
 # fidelity / cost: soil 126, porosity 0.43, H = 1 m
-FM = 3.0 if quick else 1.0
+FM = 4.0 if quick else 1.0
 fid = {
     "fid_ref": dict(mult=FM, half=False, inertial=1e-3),
     "fid_half": dict(mult=FM, half=True, inertial=1e-3),
     "fid_mult_x1.5": dict(mult=FM * 1.5, half=False, inertial=1e-3),
     "fid_mult_x2": dict(mult=FM * 2.0, half=False, inertial=1e-3),
-    "fid_thin": dict(mult=FM, half=False, inertial=1e-3, height=0.1 if not quick else 0.1),
+    "fid_thin": dict(mult=FM, half=False, inertial=1e-3, height=0.1),
     "fid_fast_I2.5e-3": dict(mult=FM, half=False, inertial=2.5e-3),
     "fid_fast_I1e-2": dict(mult=FM, half=False, inertial=1e-2),
 }

@@ -3,7 +3,7 @@
 #
 #   validation/seed_claims/run.sh [--quick | --full] [--jobs-dir DIR]
 #
-#   --quick (default)  reduced-fidelity cells (grains x3, half symmetry for the sweeps, faster
+#   --quick (default)  reduced-fidelity cells (grains x4, half symmetry for the sweeps, faster
 #                      push): every claim checked for its trend, < 15 min on one free core.
 #   --full             paper fidelity (true grain sizes, full cells, I = 1e-3, depths 1–5 m):
 #                      hours to days on 2 cores; run in the background with nice.
@@ -33,6 +33,7 @@ out="$here/results/$mode"
 mkdir -p "$out/cases"
 python3 "$here/make_cases.py" "$mode" "$out/cases"
 start=$(date +%s)
+run_all() {
 for c in "$out"/cases/*.toml; do
   name="$(basename "$c" .toml)"
   kind="$(sed -n 's/^kind = "\(.*\)"/\1/p' "$c" | head -1)"
@@ -49,6 +50,12 @@ for c in "$out"/cases/*.toml; do
   fi
   echo "   $(( $(date +%s) - t0 )) s"
 done
+}
+run_all
+# calibration round trip: targets from tri_126 (make_calibration_case.py explains)
+if [[ -f "$out/tri_126/summary.json" && ! -f "$out/cases/cal_126.toml" ]]; then
+  python3 "$here/make_calibration_case.py" "$out" && run_all
+fi
 echo "total $(( $(date +%s) - start )) s"
 python3 "$here/report.py" "$mode" "$out"
 echo "report: $out/report.md"
