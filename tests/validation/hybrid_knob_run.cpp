@@ -2,13 +2,15 @@
 // fidelity knob on the command line: the runner of validation/fitted_vs_dem and
 // validation/speed_accuracy until `kind = "hybrid"` cases run through `dembeam run`.
 //   hybrid_knob_run OUTDIR [key=value ...]
-// keys (defaults = the quick hybrid of seed_hybrid_run):
-//   H_N=8000 steps=8 depths=0.75,1.5,2.5 mult=5 half=0 height_m=0.1 front_D=3 side_D=2 behind_D=1.5
+// keys (defaults = the quick hybrid of seed_hybrid_run; height_m=auto is 0.1 m or 1.53 d_max of
+// gravel 126 (16 mm) × mult when that is larger, the cell's lower bound):
+//   H_N=8000 steps=8 depths=0.75,1.5,2.5 mult=5 half=0 height_m=auto front_D=3 side_D=2 behind_D=1.5
 //   I=1e-3 relax=1 relax_steps=4000 scheme=A|B tol_d=1e-4 tol_f=1e-3 placement=explicit|adaptive
 //   adaptive_tol=0.02 max_cells=6 spacing_D=2 grid_first_D=0.004 grid_growth=1.35 grid_max_D=0.04
 //   limit_D=0.8 seed=1 threads=2 elements=50
 // Writes what run_hybrid_job writes (head.csv, cell_curves.csv, phases.csv, comparison.csv,
 // fitted/, hybrid_summary.json) plus knobs.json (the knobs as used); prints the summary JSON.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -42,7 +44,7 @@ int main(int argc, char** argv) {
   }
   std::map<std::string, std::string> k{
       {"H_N", "8000"},          {"steps", "8"},           {"depths", "0.75,1.5,2.5"}, {"mult", "5"},
-      {"half", "0"},            {"height_m", "0.1"},      {"front_D", "3"},           {"side_D", "2"},
+      {"half", "0"},            {"height_m", "auto"},      {"front_D", "3"},           {"side_D", "2"},
       {"behind_D", "1.5"},      {"I", "1e-3"},            {"relax", "1"},             {"relax_steps", "4000"},
       {"scheme", "A"},          {"tol_d", "1e-4"},        {"tol_f", "1e-3"},          {"placement", "explicit"},
       {"adaptive_tol", "0.02"}, {"max_cells", "6"},       {"spacing_D", "2"},         {"grid_first_D", "0.004"},
@@ -72,7 +74,9 @@ int main(int argc, char** argv) {
     dem::PileCellSpec c = dem::PileSegmentCell::small_spec("126");
     c.pile_diameter_m = D;
     c.front_m = num("front_D") * D, c.side_m = num("side_D") * D, c.behind_m = num("behind_D") * D;
-    c.height_m = num("height_m");
+    // auto: 0.1 m (seed_hybrid_run), raised to the cell's floor of 1.5 largest grains (+2 %)
+    c.height_m = k["height_m"] == "auto" ? std::max(0.1, 1.53 * 0.016 * num("mult"))
+                                         : num("height_m");
     c.grain_multiplier = num("mult");
     c.half_symmetry = num("half") != 0.0;
     c.threads = 1;

@@ -1,0 +1,33 @@
+#!/usr/bin/env python3
+"""Pile cases of the seed's pile for fitted_vs_dem: cases/seed_pile_126 on the hybrid's load
+path (fitted), and the same pile with API sand at phi = 40 and 45 deg (gamma of gravel 126,
+above water).   python3 make_cases.py OUTDIR MAX_SHEAR_N STEPS"""
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "chiou2012"))
+from cases import ROOT, set_key, replace_soil, api_block  # noqa: E402
+
+GAMMA_126 = 2600 * 9.81 * (1 - 0.43)  # gravel_py.md A10: 14.54 kN/m3
+
+
+def main(argv):
+    out, H, steps = argv[1], argv[2], argv[3]
+    base = open(os.path.join(ROOT, "cases", "seed_pile_126", "case.toml"), encoding="utf-8").read()
+    os.makedirs(out, exist_ok=True)
+    sets = {"fitted": lambda t: t}
+    for phi in (40, 45):
+        sets["api%d" % phi] = lambda t, phi=phi: replace_soil(t, api_block(phi, gamma=GAMMA_126, bottom=5.0))
+    for name, edit in sets.items():
+        t = edit(base)
+        t = set_key(t, "name", '"seed_pile_126_%s"' % name)
+        t = set_key(t, "max_head_shear_N", repr(float(H)))
+        t = set_key(t, "steps", str(int(steps)))
+        t = set_key(t, "elements", "50")  # the hybrid's mesh (hybrid_knob_run elements=50)
+        t += "\n[output]\nplots = false\ncritical_length = false\n"
+        open(os.path.join(out, name + ".toml"), "w", encoding="utf-8").write(t)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
