@@ -150,13 +150,17 @@ if sweep.get("126") and sweep.get("532"):
     b = {round(n, 2): r for n, r in sweep["532"]}
     common = sorted(set(a) & set(b), reverse=True)
     if common:
-        gaps = [(n, a[n]["p_u_N_m"] / 1e3 - b[n]["p_u_N_m"] / 1e3) for n in common]
-        above = all(g > 0 for _, g in gaps)
+        gaps = [(n, a[n]["p_u_N_m"] / 1e3 - b[n]["p_u_N_m"] / 1e3, a[n]["porosity"], b[n]["porosity"]) for n in common]
+        above = all(g[1] > 0 for g in gaps)
         grows = all(gaps[i + 1][1] > gaps[i][1] for i in range(len(gaps) - 1))
+        equal = all(abs(g[2] - g[3]) <= 0.01 for g in gaps)
+        verdict = ("yes" if above else "no") if equal else ("not a valid test: the realised porosities differ (" +
+                                                            ("yes" if above else "no") + " at equal targets)")
         row("p(126) > p(532) at equal porosity (p_u, H = 3 m)", "yes",
-            "; ".join("n %.2f: %+.2f kN/m" % g for g in gaps), "yes" if above else "no")
+            "; ".join("target n %.2f: 126 − 532 = %+.2f kN/m (realised n %.3f vs %.3f)" % g for g in gaps), verdict)
         row("the 126 − 532 gap grows as porosity falls", "yes", "see previous row",
-            ("yes" if grows else "no") if len(gaps) >= 2 else "not checked (one common porosity)")
+            (("yes" if grows else "no") if equal else "not a valid test (see previous row)") if len(gaps) >= 2
+            else "not checked (one common porosity)")
 # grain size at 30 % porosity
 row("7× grain size at 30 % porosity: K ×1.45, p_u ×1.8", "×1.45, ×1.8",
     "not run: n = 0.30 is below random close packing; radius expansion cannot reach it without prestress",
@@ -185,6 +189,14 @@ for soil, nm, n in (("126", "depth_126_n43", 0.43), ("532", "depth_532_n40", 0.4
         txt = "; ".join("H %g: DEM %.0f / eq %.0f kN/m2" % (r["depth_m"], r["K_slope_N_m2"] / 1e3, fitted_E0(soil, r["depth_m"]))
                         for r in s["_rows"])
         row(f"DEM initial slope vs Eq 5a (K anchor 2.5 kN/m3, A2), soil {soil}", "Fig. 15", txt, "see text")
+# porosity with depth (seed §3.2.3: "porosity basically remains stable")
+for soil, nm in (("126", "depth_126_n43"), ("532", "depth_532_n40")):
+    s = load(nm)
+    if s and s["_rows"]:
+        ns = [r["porosity"] for r in s["_rows"]]
+        row(f"porosity stable with depth, soil {soil} (one packing re-consolidated per depth)", "yes (§3.2.3)",
+            "; ".join("H %g: %.3f" % (r["depth_m"], r["porosity"]) for r in s["_rows"]),
+            ("yes" if max(ns) - min(ns) < 0.01 else "no: range %.3f (Eq 2 makes shallow contacts soft, overlaps large)" % (max(ns) - min(ns))))
 # inertial number
 Is = []
 for nm in os.listdir(res):
