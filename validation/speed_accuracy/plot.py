@@ -44,6 +44,17 @@ def main(argv):
         lines.append("- error ≤ %.0f %%: %s" % (100 * t, ("`%s` — %s, %.0f s (%.1f %% / %.1f %%)" % (
             r["name"], r["description"], r["wall_s"], 100 * r["err_W"], 100 * r["err_L"])) if r else
             "no run of the sweep; use the reference settings or finer"))
+    noise = [r for r in rows if r["knob"].startswith("packing seed")]
+    base = next((r for r in rows if r["name"] == "base_m5"), None)
+    if noise and base:
+        ys = [base["y_W_m"]] + [r["y_W_m"] for r in noise]
+        yl = [base["y_L_m"]] + [r["y_L_m"] for r in noise]
+        spread_W = (max(ys) - min(ys)) / (sum(ys) / len(ys))
+        spread_L = (max(yl) - min(yl)) / (sum(yl) / len(yl))
+        lines.append("\n**Noise floor:** %d packings of the base cell (x5) give head deflections spread over "
+                     "%.0f %% (W) and %.0f %% (L) of their mean. A knob's error below this spread is not "
+                     "resolved by this sweep; a point that beats the base by less than that is luck, not "
+                     "accuracy." % (len(ys), 100 * spread_W, 100 * spread_L))
     lines.append("\nCaveat: the reference is itself coarse-grained; errors are relative to it, not to a "
                  "paper-fidelity cell (≈ 1.8e5 grains, not affordable here).")
     with open(os.path.join(out, "REPORT.md"), "w", encoding="utf-8") as f:
@@ -57,7 +68,7 @@ def main(argv):
         print("plot.py: no matplotlib; table only")
         return 0
     floor = 1e-4
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, ax = plt.subplots(figsize=(11, 6))
     knobs = sorted({r["knob"] for r in rows if r["name"] != "reference"})
     colors = {k: "C%d" % (i % 10) for i, k in enumerate(knobs)}
     for r in rows:
@@ -75,7 +86,8 @@ def main(argv):
         ax.step([r["wall_s"] for r in front], [max(r["err_max"], floor) for r in front], where="post", color="k",
                 lw=1.2, ls="--", label="Pareto front (max of W, L errors)")
     ax.axvline(ref["wall_s"], color="grey", lw=0.8, ls=":")
-    ax.annotate("reference run", (ref["wall_s"], floor * 1.3), fontsize=7, color="grey", rotation=90, ha="right")
+    ax.annotate("reference run (%.0f s)" % ref["wall_s"], (ref["wall_s"], 0.02), xycoords=("data", "axes fraction"),
+                fontsize=7, color="grey", rotation=90, ha="right", va="bottom")
     for k in knobs:
         ax.scatter([], [], color=colors[k], marker="s", label=k)
     ax.scatter([], [], color="grey", marker="o", label="error at working load")
@@ -86,7 +98,7 @@ def main(argv):
     ax.set_ylabel("relative error of head deflection vs reference")
     ax.set_title("Seed pile: error vs wall time over the fidelity knobs (black edge = Pareto)")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(os.path.join(out, "speed_accuracy.png"), dpi=110)
     plt.close(fig)

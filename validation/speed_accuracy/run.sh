@@ -7,7 +7,7 @@
 #   validation/speed_accuracy/run.sh [--quick|--full] [-o OUT]
 #
 #   --quick (default)  reference grains ×3, 14 variants                   (see README for the time)
-#   --full             reference grains ×2.5, + ×3, 5 cells, adaptive ≤ 5   (not run yet)
+#   --full             reference grains ×1.5, + ×3, ×2.5, ×2, 5 cells, adaptive ≤ 5
 #   OUT                default results/validation/speed_accuracy
 # Writes OUT/speed_accuracy.csv, OUT/speed_accuracy.png, OUT/REPORT.md. The committed
 # validation/speed_accuracy/speed_accuracy.csv redraws the chart: python3 plot.py speed_accuracy.csv OUT

@@ -27,7 +27,7 @@ W_FRAC, L_FRAC = 0.5, 1.0   # working load = half the largest load; large load =
 
 def variants(full):
     """(name, knob, description, overrides). The first is the reference (finest affordable)."""
-    ref_mult = "2.5" if full else "3"
+    ref_mult = "1.5" if full else "3"
     v = [("reference", "reference", "grains x%s, 3 cells, segment 0.1 m, I 1e-3, Scheme A" % ref_mult, dict(mult=ref_mult)),
          ("base_m5", "grain multiplier", "grains x5, segment 0.122 m (the quick hybrid)", {}),
          ("mult4", "grain multiplier", "grains x4", dict(mult="4")),
@@ -41,9 +41,14 @@ def variants(full):
          ("I_3e-3", "push rate", "I <= 3e-3, x5", dict(I="3e-3")),
          ("I_1e-2", "push rate", "I <= 1e-2, x5", dict(I="1e-2")),
          ("schemeB_1e-2", "coupling tolerance", "Scheme B, tol 1e-2, x5", dict(scheme="B", tol_d="1e-2", tol_f="1e-2")),
-         ("schemeB_1e-4", "coupling tolerance", "Scheme B, tol 1e-4/1e-3, x5", dict(scheme="B"))]
+         ("schemeB_1e-4", "coupling tolerance", "Scheme B, tol 1e-4/1e-3, x5", dict(scheme="B")),
+         # not a fidelity knob: another packing of the same cell, the noise floor of the comparison
+         ("seed2", "packing seed (noise)", "x5, packing seed 2", dict(seed="2")),
+         ("seed3", "packing seed (noise)", "x5, packing seed 3", dict(seed="3"))]
     if full:
         v += [("mult3", "grain multiplier", "grains x3", dict(mult="3")),
+              ("mult2.5", "grain multiplier", "grains x2.5", dict(mult="2.5")),
+              ("mult2", "grain multiplier", "grains x2", dict(mult="2")),
               ("cells5", "number of cells", "5 cells, x5", dict(depths="0.5,1,1.5,2.5,3.5")),
               ("adaptive5", "adaptive placement", "adaptive, <= 5 cells, x5", dict(placement="adaptive", max_cells="5"))]
     return v
@@ -119,11 +124,12 @@ def main(argv):
         r["err_W"] = abs(r["y_W_m"] / ref["y_W_m"] - 1.0)
         r["err_L"] = abs(r["y_L_m"] / ref["y_L_m"] - 1.0)
         r["err_max"] = max(r["err_W"], r["err_L"])
-    cand = [i for i, r in enumerate(rows) if r["name"] != "reference"]
+    cand = [i for i, r in enumerate(rows) if r["name"] != "reference" and not r["knob"].startswith("packing seed")]
     front = pareto([(rows[i]["wall_s"], rows[i]["err_max"]) for i in cand])
     for j, i in enumerate(cand):
         rows[i]["pareto"] = 1 if j in front else 0
-    ref["pareto"] = 0
+    for r in rows:
+        r.setdefault("pareto", 0)
     cols = ["name", "knob", "description", "wall_s", "exit", "y_W_m", "y_L_m", "err_W", "err_L", "err_max", "pareto"]
     with open(os.path.join(out, "speed_accuracy.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
