@@ -90,7 +90,7 @@ table_kn_N_m = [3e5, 7e5]
 TEST_CASE("cell loader: shipped cases load", "[cells][loader]") {
   for (const char* c : {"cases/triaxial_126/case.toml", "cases/triaxial_532/case.toml",
                         "cases/py_cell_126/case.toml", "cases/py_cell_532/case.toml",
-                        "cases/py_cell_small/case.toml"}) {
+                        "cases/py_cell_small/case.toml", "cases/triaxial_532_by_number/case.toml"}) {
     CellCaseLoad l = load_cell_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/" + c);
     INFO(c << "\n" << all_problems(l));
     CHECK(l.report.ok());
