@@ -33,12 +33,19 @@ def main(argv):
              "(L); reference = the finest run of the sweep (`reference`: %.0f s, y(W) = %.3f mm, y(L) = %.3f mm). "
              "Pareto front on (wall time, max of the two errors), excluding the reference.\n"
              % (os.path.basename(path), ref["wall_s"], ref["y_W_m"] * 1e3, ref["y_L_m"] * 1e3),
-             "| run | knob | setting | wall (s) | y(W) mm | y(L) mm | err W | err L | Pareto |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "Paired = change against `base_m5` (x5): meaningful only for the knobs that keep its packing "
+             "(push rate, number of cells, adaptive placement, coupling scheme/tolerance); multiplier, "
+             "segment height, half symmetry and seed make a new packing.\n",
+             "| run | knob | setting | wall (s) | y(W) mm | y(L) mm | err W | err L | paired W / L | Pareto |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    base0 = next((r for r in rows if r["name"] == "base_m5"), None)
+    same = ("push rate", "number of cells", "adaptive placement", "coupling tolerance")
     for r in sorted(rows, key=lambda r: r["wall_s"]):
-        lines.append("| %s | %s | %s | %.1f | %.3f | %.3f | %.1f %% | %.1f %% | %s |" % (
+        paired = ("%+.1f / %+.1f %%" % (100 * (r["y_W_m"] / base0["y_W_m"] - 1), 100 * (r["y_L_m"] / base0["y_L_m"] - 1))
+                  if base0 and r["knob"] in same else "")
+        lines.append("| %s | %s | %s | %.1f | %.3f | %.3f | %.1f %% | %.1f %% | %s | %s |" % (
             r["name"], r["knob"], r["description"], r["wall_s"], r["y_W_m"] * 1e3, r["y_L_m"] * 1e3,
-            100 * r["err_W"], 100 * r["err_L"], "yes" if r["pareto"] else ""))
+            100 * r["err_W"], 100 * r["err_L"], paired, "yes" if r["pareto"] else ""))
     lines.append("\n**Recommended defaults** (cheapest Pareto run within each error budget):\n")
     for t, r in rec.items():
         lines.append("- error ≤ %.0f %%: %s" % (100 * t, ("`%s` — %s, %.0f s (%.1f %% / %.1f %%)" % (
