@@ -48,7 +48,10 @@ for c in python3 /usr/bin/python3; do
 done
 
 t0=$(date +%s)
-rm -rf "$out"
+if [ -d "$out" ] && [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.dembeam_validation" ]; then
+  echo "run.sh: $out exists, is not empty and is not an earlier validation run; choose another -o" >&2; exit 2
+fi
+rm -rf "$out"; mkdir -p "$out"; touch "$out/.dembeam_validation"
 mkdir -p "$out/py" "$out/runs"
 echo "chiou2012 validation ($mode) with $DB -> $out"
 full_flag=""; points=101

@@ -56,7 +56,11 @@ else
   H=8000; steps=8; depths=0.75,1.5,2.5; mult=5
 fi
 t0=$(date +%s)
-rm -rf "$out"; mkdir -p "$out/cases" "$out/runs" "$out/py"
+if [ -d "$out" ] && [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.dembeam_validation" ]; then
+  echo "run.sh: $out exists, is not empty and is not an earlier validation run; choose another -o" >&2; exit 2
+fi
+rm -rf "$out"; mkdir -p "$out"; touch "$out/.dembeam_validation"
+mkdir -p "$out/cases" "$out/runs" "$out/py"
 echo "fitted_vs_dem ($mode) -> $out"
 # 1. the hybrid (writes its own fitted-spring reference run into hybrid/fitted)
 th=$(date +%s)

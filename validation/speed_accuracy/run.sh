@@ -42,7 +42,11 @@ for c in python3 /usr/bin/python3; do
   if command -v "$c" >/dev/null 2>&1 && "$c" -c "import matplotlib" >/dev/null 2>&1; then PY="$c"; break; fi
 done
 t0=$(date +%s)
-rm -rf "$out"; mkdir -p "$out"
+if [ -d "$out" ] && [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.dembeam_validation" ]; then
+  echo "run.sh: $out exists, is not empty and is not an earlier validation run; choose another -o" >&2; exit 2
+fi
+rm -rf "$out"; mkdir -p "$out"; touch "$out/.dembeam_validation"
+mkdir -p "$out"
 echo "speed_accuracy ($mode) -> $out"
 "$PY" "$here/sweep.py" "$out" "$HK" "$DB" "--$mode"
 "$PY" "$here/plot.py" "$out/speed_accuracy.csv" "$out" > /dev/null
