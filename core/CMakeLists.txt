@@ -7,5 +7,8 @@ add_library(dembeam_core STATIC
   progress.cpp
   toml_reader.cpp
   interrupt.cpp
+  plot_script.cpp
 )
 target_link_libraries(dembeam_core PUBLIC dembeam_options tomlplusplus::tomlplusplus)
+# Plot scripts are found in the source tree (scripts/) first.
+set_source_files_properties(plot_script.cpp PROPERTIES COMPILE_DEFINITIONS DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

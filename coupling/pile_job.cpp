@@ -14,6 +14,7 @@
 #include "beam/py/factory.hpp"
 #include "core/exit_codes.hpp"
 #include "core/log.hpp"
+#include "core/plot_script.hpp"
 #include "core/progress.hpp"
 
 #ifndef DEMBEAM_SOURCE_DIR
@@ -29,35 +30,6 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-/// scripts/plot_pile.py in the source tree, else next to the executable; empty if neither.
-fs::path find_plot_script() {
-  std::error_code ec;
-  const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "scripts" / "plot_pile.py";
-  if (!std::string(DEMBEAM_SOURCE_DIR).empty() && fs::exists(src, ec)) return src;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    for (const fs::path& p : {exe.parent_path() / "plot_pile.py", exe.parent_path() / "scripts" / "plot_pile.py"})
-      if (fs::exists(p, ec)) return p;
-  }
-  return {};
-}
-
-/// The first of `python3` (PATH) and /usr/bin/python3 that can import matplotlib (a pyenv or
-/// venv python3 earlier in PATH often lacks it); empty if none.
-std::string find_python_with_matplotlib() {
-  for (const char* cand : {"python3", "/usr/bin/python3"}) {
-    const std::string probe = std::string(cand) + " -c 'import matplotlib' >/dev/null 2>&1";
-    if (std::system(probe.c_str()) == 0) return cand;
-  }
-  return {};
 }
 
 std::string profiles_csv(const beam::PileAnalysisResult& r) {
@@ -282,20 +254,9 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
   // 6. Plots (best effort: a missing python3/matplotlib never fails the run).
   if (options.plots) {
     t0 = std::chrono::steady_clock::now();
-    const fs::path script = find_plot_script();
-    bool drawn = false;
-    if (script.empty()) {
-      DB_WARN("plots skipped: scripts/plot_pile.py not found");
-    } else if (const std::string python = find_python_with_matplotlib(); python.empty()) {
-      DB_WARN("plots skipped: no python3 with matplotlib found (tried python3, /usr/bin/python3)");
-    } else {
-      const std::string cmd = python + " " + shell_quote(script.string()) + " " + shell_quote(out.path().string()) +
-                              (options.case_name.empty() ? "" : " --title " + shell_quote(options.case_name)) +
-                              " > " + shell_quote((out.path() / "plot_pile.log").string()) + " 2>&1";
-      const int prc = std::system(cmd.c_str());
-      drawn = prc == 0;
-      if (!drawn) DB_WARN("plot script failed (exit " << prc << "); see plot_pile.log");
-    }
+    const bool drawn = run_plot_script(
+        "plot_pile.py", out.path(),
+        options.case_name.empty() ? std::string() : "--title " + shell_quote(options.case_name));
     if (summary) {
       (*summary)["plots"] = drawn;
       (*summary)["timings"]["plots_s"] = seconds_since(t0);
