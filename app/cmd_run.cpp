@@ -11,10 +11,12 @@
 #include "core/exit_codes.hpp"
 #include "core/log.hpp"
 #include "core/output_dir.hpp"
+#include "core/plot_script.hpp"
 #include "core/progress.hpp"
 #include "core/table_writer.hpp"
 #include "coupling/case_loader.hpp"
 #include "coupling/cell_case_loader.hpp"
+#include "coupling/hybrid_job.hpp"
 #include "coupling/pile_job.hpp"
 
 namespace dembeam::app {
@@ -128,7 +130,25 @@ void register_run(CLI::App& root) {
     ro.plots = spec.output.plots && !o->no_plots;
     ro.critical_length = spec.output.critical_length;
     ro.case_name = spec.name;
-    int rc = coupling::run_pile_job(spec.analysis, out, ro, &summary);
+    int rc;
+    if (spec.kind == coupling::CaseKind::kHybrid) {
+      coupling::HybridSpec h = spec.hybrid;
+      h.analysis = spec.analysis;
+      if (!spec.cell_case_file.empty()) {
+        coupling::CellCaseLoad cl = coupling::load_cell_case_file(spec.cell_case_file);
+        if (cl.spec) out.write("resolved_cell_case.toml", coupling::resolved_cell_case_toml(*cl.spec));
+      }
+      summary["analysis"] = "hybrid";
+      rc = coupling::run_hybrid_job(h, out, ro, &summary);
+      if (ro.plots) {
+        const std::string title = "--title " + shell_quote(spec.name);
+        bool drawn = run_plot_script("plot_pile.py", out.path(), title);
+        drawn = run_plot_script("plot_hybrid.py", out.path(), title) && drawn;
+        summary["plots"] = drawn;
+      }
+    } else {
+      rc = coupling::run_pile_job(spec.analysis, out, ro, &summary);
+    }
 
     double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary["wall_time_s"] = wall;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/table_writer.hpp"
+#include "coupling/cell_case_loader.hpp"
 
 namespace dembeam::coupling {
 namespace {
@@ -339,6 +340,122 @@ void read_solver(TomlSection s, beam::SolverSpec& v) {
   s.finish();
 }
 
+
+// ---- [hybrid] -------------------------------------------------------------------------------
+
+void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& case_dir) {
+  HybridSpec& y = spec.hybrid;
+  const std::string scheme = h.choice_or("scheme", {"monotonic", "partitioned"}, "monotonic");
+  y.scheme = scheme == "partitioned" ? HybridSpec::Scheme::kPartitioned
+                                     : HybridSpec::Scheme::kMonotonic;
+  const std::string placement =
+      h.choice_or("placement", {"explicit", "adaptive", "every_station"}, "explicit");
+  y.placement = placement == "adaptive"        ? HybridSpec::Placement::kAdaptive
+                : placement == "every_station" ? HybridSpec::Placement::kEveryStation
+                                               : HybridSpec::Placement::kExplicit;
+  const double toe = spec.analysis.pile.sections.empty() ? kNaN
+                                                         : spec.analysis.pile.embedded_length();
+  if (y.placement == HybridSpec::Placement::kExplicit) {
+    y.cell_depths_m = h.numbers("cell_depths_m", positive());
+    if (y.cell_depths_m.empty())
+      h.problem("cell_depths_m", "", "required with placement = \"explicit\": depths of the cells");
+    for (std::size_t i = 0; i < y.cell_depths_m.size(); ++i) {
+      if (i > 0 && !(y.cell_depths_m[i] > y.cell_depths_m[i - 1])) {
+        h.problem("cell_depths_m", fmt(y.cell_depths_m[i]), "depths must be strictly increasing");
+        break;
+      }
+      if (std::isfinite(toe) && y.cell_depths_m[i] > toe) {
+        h.problem("cell_depths_m", fmt(y.cell_depths_m[i]),
+                  "depth below the pile toe (embedded length " + fmt(toe) + " m)");
+        break;
+      }
+    }
+  } else if (h.has("cell_depths_m")) {
+    h.problem("cell_depths_m", "", "only used with placement = \"explicit\"");
+  }
+  if (y.placement == HybridSpec::Placement::kAdaptive &&
+      y.scheme == HybridSpec::Scheme::kPartitioned)
+    h.problem("placement", "\"adaptive\"", "adaptive placement works with scheme = \"monotonic\"");
+  y.adaptive.tolerance = h.number_or("adaptive_tolerance", y.adaptive.tolerance, in_open(0.0, 1.0));
+  y.adaptive.max_cells = static_cast<int>(h.integer_or("adaptive_max_cells", y.adaptive.max_cells, 1, 1000));
+  y.adaptive.min_spacing_D = h.number_or("adaptive_min_spacing_D", y.adaptive.min_spacing_D, non_negative());
+
+  const std::string cells = h.choice_or("cells", {"dem", "stand_in"}, "dem");
+  y.cell_kind = cells == "stand_in" ? HybridSpec::CellKind::kStandIn : HybridSpec::CellKind::kDem;
+  const std::string path = h.choice_or("stand_in_path", {"elastic", "masing"}, "masing");
+  y.stand_in_path = path == "elastic" ? StandInCell::Path::kElastic : StandInCell::Path::kMasing;
+  if (y.cell_kind == HybridSpec::CellKind::kDem) {
+    std::string rel = h.string("cell_case");
+    if (!rel.empty()) {
+      std::filesystem::path f(rel);
+      if (f.is_relative()) f = case_dir / f;
+      f = f.lexically_normal();
+      spec.cell_case_file = f.string();
+      CellCaseLoad cl = load_cell_case_file(f);
+      if (!cl.report.ok()) {
+        h.problem("cell_case", '"' + rel + '"',
+                  "the cell case does not load:\n    " + cl.report.str());
+      } else if (cl.spec->kind != CellCaseKind::kPyCell) {
+        h.problem("cell_case", '"' + rel + '"', "must be a kind = \"py_cell\" case");
+      } else {
+        y.dem_cell = cl.spec->cell;
+        y.dem_seed = cl.spec->seed;
+        y.dem_options.push = cl.spec->push.control;
+        const auto& secs = spec.analysis.pile.sections;
+        if (!secs.empty() && std::isfinite(secs.back().diameter_m)) {
+          double d_max = 0, d_min = 1e300;
+          for (const auto& sct : secs) {
+            d_max = std::max(d_max, sct.diameter_m);
+            d_min = std::min(d_min, sct.diameter_m);
+          }
+          if (d_max != d_min || y.dem_cell.pile_diameter_m != d_max)
+            h.problem("cell_case", '"' + rel + '"',
+                      "its pile_diameter_m (" + fmt(y.dem_cell.pile_diameter_m) +
+                          " m) must equal the pile's diameter (" + fmt(d_max) +
+                          " m, one diameter along the pile)");
+        }
+      }
+    }
+  } else if (h.has("cell_case")) {
+    h.problem("cell_case", "", "only used with cells = \"dem\"");
+  }
+  y.dem_options.inertial_flag_factor =
+      h.number_or("inertial_flag_factor", y.dem_options.inertial_flag_factor, at_least(1.0));
+  y.dem_options.require_relaxed = h.boolean_or("require_relaxed", y.dem_options.require_relaxed);
+
+  y.grid.first_step_D = h.number_or("grid_first_step_D", y.grid.first_step_D, positive());
+  y.grid.growth = h.number_or("grid_growth", y.grid.growth, in_closed(1.0, 10.0));
+  y.grid.max_step_D = h.number_or("grid_max_step_D", y.grid.max_step_D, positive());
+  y.grid.limit_D = h.number_or("grid_limit_D", y.grid.limit_D, positive());
+  if (y.grid.max_step_D < y.grid.first_step_D)
+    h.problem("grid_max_step_D", fmt(y.grid.max_step_D),
+              "must be >= grid_first_step_D (" + fmt(y.grid.first_step_D) + ")");
+
+  auto& b = y.partitioned;
+  const std::string acc =
+      h.choice_or("acceleration", {"iqn_ils", "aitken", "constant", "none"}, "iqn_ils");
+  b.acceleration.method = acc == "aitken"     ? Acceleration::kAitken
+                          : acc == "constant" ? Acceleration::kConstant
+                          : acc == "none"     ? Acceleration::kNone
+                                              : Acceleration::kIqnIls;
+  b.acceleration.omega0 = h.number_or("omega0", b.acceleration.omega0, in_open(0.0, 2.0));
+  b.acceleration.omega_max = h.number_or("omega_max", b.acceleration.omega_max, positive());
+  b.acceleration.max_columns =
+      static_cast<int>(h.integer_or("max_columns", b.acceleration.max_columns, 1, 10000));
+  b.acceleration.reuse_steps =
+      static_cast<int>(h.integer_or("reuse_steps", b.acceleration.reuse_steps, 0, 1000));
+  b.acceleration.filter = h.number_or("filter", b.acceleration.filter, in_open(0.0, 1.0));
+  b.tol_displacement = h.number_or("tol_displacement", b.tol_displacement, in_open(0.0, 1.0));
+  b.tol_force = h.number_or("tol_force", b.tol_force, in_open(0.0, 1.0));
+  b.max_iterations = static_cast<int>(h.integer_or("max_iterations", b.max_iterations, 1, 100000));
+  b.max_cutbacks = static_cast<int>(h.integer_or("max_cutbacks", b.max_cutbacks, 0, 60));
+  b.interface_stiffness_factor =
+      h.number_or("interface_stiffness_factor", b.interface_stiffness_factor, positive());
+  y.threads = static_cast<int>(h.integer_or("threads", y.threads, 0, 4096));
+  y.cell_cache_file = h.string_or("cell_cache_file", y.cell_cache_file);
+  h.finish();
+}
+
 CaseLoad load_document(TomlDocument& doc) {
   CaseLoad out;
   if (doc.parsed()) {
@@ -359,8 +476,8 @@ CaseLoad load_document(TomlDocument& doc) {
       c.problem("name", "\"\"", "must not be empty");
     }
     spec.question = c.string_or("question", "");
-    c.choice_or("kind", {"pile"}, "pile");
-    spec.kind = CaseKind::kPile;
+    const std::string kind = c.choice_or("kind", {"pile", "hybrid"}, "pile");
+    spec.kind = kind == "hybrid" ? CaseKind::kHybrid : CaseKind::kPile;
     c.finish();
 
     read_pile(root.section("pile", true), spec.analysis.pile);
@@ -371,6 +488,14 @@ CaseLoad load_document(TomlDocument& doc) {
     read_loading(root.section("loading", true), spec.analysis.loading, spec.analysis.pile,
                  spec.analysis.head);
     read_solver(root.section("solver"), spec.analysis.solver);
+    if (spec.kind == CaseKind::kHybrid) {
+      const std::filesystem::path dir =
+          std::filesystem::absolute(std::filesystem::path(doc.file())).parent_path();
+      read_hybrid(root.section("hybrid", true), spec, dir);
+    } else if (root.has("hybrid")) {
+      root.section("hybrid");
+      root.problem("hybrid", "", "only used with [case] kind = \"hybrid\"");
+    }
     TomlSection o = root.section("output");
     spec.output.plots = o.boolean_or("plots", true);
     spec.output.critical_length = o.boolean_or("critical_length", true);
@@ -414,7 +539,7 @@ std::string to_string(beam::HeadKind k) {
 std::string to_string(beam::ControlKind k) {
   return k == beam::ControlKind::kDisplacement ? "displacement" : "force";
 }
-std::string to_string(CaseKind) { return "pile"; }
+std::string to_string(CaseKind k) { return k == CaseKind::kHybrid ? "hybrid" : "pile"; }
 
 // ---- resolved TOML --------------------------------------------------------------------------
 
@@ -560,6 +685,46 @@ std::string resolved_case_toml(const CaseSpec& spec) {
                      {"line_search", a.solver.line_search}};
   put(solver, "max_deflection_m", a.solver.max_deflection_m);  // absent = 2 x largest diameter
   root.insert_or_assign("solver", std::move(solver));
+  if (spec.kind == CaseKind::kHybrid) {
+    const HybridSpec& y = spec.hybrid;
+    toml::table h;
+    h.insert_or_assign("scheme", y.scheme == HybridSpec::Scheme::kPartitioned ? "partitioned"
+                                                                             : "monotonic");
+    const char* pl[] = {"explicit", "adaptive", "every_station"};
+    h.insert_or_assign("placement", pl[static_cast<int>(y.placement)]);
+    if (y.placement == HybridSpec::Placement::kExplicit)
+      h.insert_or_assign("cell_depths_m", arr(y.cell_depths_m));
+    h.insert_or_assign("adaptive_tolerance", y.adaptive.tolerance);
+    h.insert_or_assign("adaptive_max_cells", y.adaptive.max_cells);
+    h.insert_or_assign("adaptive_min_spacing_D", y.adaptive.min_spacing_D);
+    const bool dem = y.cell_kind == HybridSpec::CellKind::kDem;
+    h.insert_or_assign("cells", dem ? "dem" : "stand_in");
+    h.insert_or_assign("stand_in_path",
+                       y.stand_in_path == StandInCell::Path::kElastic ? "elastic" : "masing");
+    if (dem) h.insert_or_assign("cell_case", spec.cell_case_file);
+    h.insert_or_assign("inertial_flag_factor", y.dem_options.inertial_flag_factor);
+    h.insert_or_assign("require_relaxed", y.dem_options.require_relaxed);
+    h.insert_or_assign("grid_first_step_D", y.grid.first_step_D);
+    h.insert_or_assign("grid_growth", y.grid.growth);
+    h.insert_or_assign("grid_max_step_D", y.grid.max_step_D);
+    h.insert_or_assign("grid_limit_D", y.grid.limit_D);
+    const auto& b = y.partitioned;
+    const char* ac[] = {"none", "constant", "aitken", "iqn_ils"};
+    h.insert_or_assign("acceleration", ac[static_cast<int>(b.acceleration.method)]);
+    h.insert_or_assign("omega0", b.acceleration.omega0);
+    h.insert_or_assign("omega_max", b.acceleration.omega_max);
+    h.insert_or_assign("max_columns", b.acceleration.max_columns);
+    h.insert_or_assign("reuse_steps", b.acceleration.reuse_steps);
+    h.insert_or_assign("filter", b.acceleration.filter);
+    h.insert_or_assign("tol_displacement", b.tol_displacement);
+    h.insert_or_assign("tol_force", b.tol_force);
+    h.insert_or_assign("max_iterations", b.max_iterations);
+    h.insert_or_assign("max_cutbacks", b.max_cutbacks);
+    h.insert_or_assign("interface_stiffness_factor", b.interface_stiffness_factor);
+    h.insert_or_assign("threads", y.threads);
+    h.insert_or_assign("cell_cache_file", y.cell_cache_file);
+    root.insert_or_assign("hybrid", std::move(h));
+  }
   root.insert_or_assign("output", toml::table{{"plots", spec.output.plots},
                                               {"critical_length", spec.output.critical_length}});
   std::ostringstream os;

@@ -5,12 +5,14 @@
 #include <string>
 
 #include "beam/pile_spec.hpp"
+#include "coupling/hybrid_spec.hpp"
 
 namespace dembeam::coupling {
 
 /// What a case runs.
 enum class CaseKind {
-  kPile,  ///< laterally loaded pile on formula p–y springs (fitted gravel, API sand, ...)
+  kPile,    ///< laterally loaded pile on formula p–y springs (fitted gravel, API sand, ...)
+  kHybrid,  ///< the same pile with DEM cells (or stand-ins) at chosen depths ([hybrid])
 };
 
 /// What a run writes besides the always-written tables.
@@ -25,6 +27,11 @@ struct CaseSpec {
   CaseKind kind = CaseKind::kPile;
   beam::PileAnalysisSpec analysis;
   OutputSpec output;
+  /// kHybrid: everything but `analysis` (which is copied in when the run starts).
+  HybridSpec hybrid;
+  /// kHybrid with DEM cells: the py_cell case file that describes the cells (gravel, cell
+  /// geometry, numerics, push control), as an absolute path.
+  std::string cell_case_file;
 };
 
 }  // namespace dembeam::coupling

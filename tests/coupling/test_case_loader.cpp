@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "coupling/case_loader.hpp"
 
@@ -111,7 +112,8 @@ TEST_CASE("a good case file maps onto the typed specs", "[io][case]") {
 }
 
 TEST_CASE("the resolved case loads again to the same specs", "[io][case]") {
-  for (const char* name : {"seed_pile_126", "seed_pile_532", "api_sand_pile", "chiou2012"}) {
+  for (const char* name : {"seed_pile_126", "seed_pile_532", "api_sand_pile", "chiou2012",
+                           "hybrid_seed_126"}) {
     fs::path f = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / name / "case.toml";
     CaseLoad r = load_case_file(f);
     INFO(f.string() << "\n" << r.report.str());
@@ -281,4 +283,48 @@ TEST_CASE("unreadable inputs get a clear message, never a crash", "[io][case][va
   CHECK(r.report.problems()[0].rule.find("TOML syntax error") != std::string::npos);
   CHECK(r.report.problems()[0].line == 2);
   fs::remove_all(dir);
+}
+
+TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][case][hybrid]") {
+  fs::path f = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126" / "case.toml";
+  CaseLoad good = load_case_file(f);
+  INFO(good.report.str());
+  REQUIRE(good.report.ok());
+  CHECK(good.spec->kind == CaseKind::kHybrid);
+  CHECK(good.spec->hybrid.cell_depths_m == std::vector<double>{0.75, 1.5, 2.5});
+  CHECK(good.spec->hybrid.dem_cell.pile_diameter_m == 0.25);
+  CHECK(good.spec->hybrid.dem_cell.grain_multiplier == 4.0);  // from cells.toml
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  // The loader resolves cell_case relative to the case file; keep the folder for the copies.
+  fs::path dir = f.parent_path();
+  auto load_variant = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    auto pos = t.find(from);
+    REQUIRE(pos != std::string::npos);
+    t.replace(pos, from.size(), to);
+    fs::path tmp = dir / "variant_under_test.toml";
+    { std::ofstream(tmp) << t; }
+    CaseLoad r = load_case_file(tmp);
+    fs::remove(tmp);
+    REQUIRE_FALSE(r.report.ok());
+    return r.report;
+  };
+  auto has = [](const ValidationReport& rep, const std::string& key, const std::string& part) {
+    for (const auto& p : rep.problems())
+      if (p.key == key && p.rule.find(part) != std::string::npos) return true;
+    return false;
+  };
+  CHECK(has(load_variant("cell_depths_m = [0.75, 1.5, 2.5]", "cell_depths_m = [0.75, 6.0]"),
+            "hybrid.cell_depths_m", "below the pile toe"));
+  CHECK(has(load_variant("cell_depths_m = [0.75, 1.5, 2.5]", "cell_depths_m = [1.5, 0.75]"),
+            "hybrid.cell_depths_m", "strictly increasing"));
+  CHECK(has(load_variant("diameter_m = 0.25", "diameter_m = 0.3"), "hybrid.cell_case",
+            "must equal the pile's diameter"));
+  CHECK(has(load_variant("cell_case = \"cells.toml\"", "cell_case = \"missing.toml\""),
+            "hybrid.cell_case", "does not load"));
+  CHECK(has(load_variant("scheme = \"monotonic\"", "scheme = \"monotone\""), "hybrid.scheme",
+            "must be one of"));
 }

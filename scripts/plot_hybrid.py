@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Plots of a hybrid run folder (dembeam run on a kind = "hybrid" case).
+
+Usage: python3 scripts/plot_hybrid.py RUN_DIR [--title TEXT]
+
+Reads comparison.csv (head deflection, hybrid and fitted springs), cell_curves.csv (p-y points
+each DEM cell made, with the fitted-equation p at the same depth and y) and cell_monitors.csv,
+and writes RUN_DIR/plots/hybrid_head.png and hybrid_cells.png. The profiles and the head curve
+of the hybrid itself are drawn by scripts/plot_pile.py from the same folder.
+"""
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__)
+        return 2
+    run = argv[1]
+    title = argv[argv.index("--title") + 1] if "--title" in argv else os.path.basename(run.rstrip("/"))
+    out = os.path.join(run, "plots")
+    os.makedirs(out, exist_ok=True)
+
+    comp = read(os.path.join(run, "comparison.csv"))
+    H = [0.0] + [float(r["head_shear_N"]) / 1e3 for r in comp]
+    yh = [0.0] + [float(r["y_head_hybrid_m"]) * 1e3 for r in comp]
+    yf = [0.0] + [float(r["y_head_fitted_m"]) * 1e3 for r in comp]
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    ax.plot(yh, H, "o-", label="hybrid (DEM cells)")
+    ax.plot(yf, H, "s--", label="fitted equations (seed Eq 5-8)")
+    ax.set_xlabel("head deflection y [mm]")
+    ax.set_ylabel("head shear H [kN]")
+    ax.set_title(f"{title}: head load-deflection")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "hybrid_head.png"), dpi=110)
+    plt.close(fig)
+
+    cells = {}
+    for r in read(os.path.join(run, "cell_curves.csv")):
+        cells.setdefault((int(r["cell"]), float(r["z_m"])), []).append(
+            (float(r["y_m"]), float(r["p_N_m"]), float(r["p_fitted_N_m"])))
+    n = max(len(cells), 1)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), squeeze=False)
+    for ax, ((c, z), pts) in zip(axes[0], sorted(cells.items())):
+        pts.sort()
+        y = [p[0] * 1e3 for p in pts]
+        ax.plot(y, [p[1] / 1e3 for p in pts], "o-", ms=3, label="DEM cell")
+        ax.plot(y, [p[2] / 1e3 for p in pts], "--", label="fitted equations")
+        ax.set_title(f"cell {c}: z = {z:g} m")
+        ax.set_xlabel("y [mm]")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("p [kN/m]")
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle(f"{title}: p-y curves made by the cells")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "hybrid_cells.png"), dpi=110)
+    plt.close(fig)
+    print(f"plots written to {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
