@@ -120,7 +120,8 @@ void register_run(CLI::App& root) {
     summary["started_utc"] = timestamp();
     summary["version"] = version_text();
     summary["status"] = "incomplete";
-    summary["status_reason"] = "running (a summary left in this state means the run was killed)";
+    const std::string running = "running (a summary left in this state means the run was killed)";
+    summary["status_reason"] = running;
     out.write("summary.json", summary.dump());
     DB_INFO("dembeam run " << o->case_file << " -> " << dir.string());
     DB_INFO(version_text());
@@ -150,6 +151,15 @@ void register_run(CLI::App& root) {
       rc = coupling::run_pile_job(spec.analysis, out, ro, &summary);
     }
 
+    // The jobs set status and reason; make sure neither is left at its "running" value.
+    if (rc == exit_code::kOk) {
+      summary["status"] = "complete";
+      summary["status_reason"] = "all load steps converged";
+    } else {
+      summary["status"] = "incomplete";
+      if (summary["status_reason"].dump(0) == Json(running).dump(0))
+        summary["status_reason"] = "stopped with exit code " + std::to_string(rc) + " (see run.log)";
+    }
     double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary["wall_time_s"] = wall;
     summary["finished_utc"] = timestamp();
