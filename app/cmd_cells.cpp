@@ -420,6 +420,9 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
     std::unique_ptr<dem::PileSegmentCell> cell;
     dem::CellMonitors m0;
     double p0 = 0.0, p0_noise = 0.0;
+    // Porosity and K0 of the consolidated state (before the push): read back on --resume, so
+    // that a resumed run reports the same numbers as an uninterrupted one.
+    double porosity0 = 0.0, k0_0 = 0.0;
     bool done_before = false;
     if (f.resume && f.has(dname + "/checkpoint.bin")) {
       std::string blob;
@@ -431,12 +434,16 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
         const std::string ij = read_bytes(f.dir / dname / "initial.json");
         p0 = json_number(ij, "p0_N_m");
         p0_noise = json_number(ij, "p0_noise_sigma_N_m");
+        porosity0 = json_number(ij, "porosity");
+        k0_0 = json_number(ij, "k0_measured");
       }
     } else {
       cell = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_packing(cs, pk));
       m0 = cell->monitors();
       p0 = cell->p_N_m();
       p0_noise = m0.p_noise_N_m;
+      porosity0 = m0.porosity;
+      k0_0 = m0.k0_measured;
       Json ij = Json::object();
       ij["sigma_v_target_Pa"] = m0.sigma_v_target_Pa;
       ij["sigma_top_Pa"] = m0.sigma_top_Pa;
@@ -503,7 +510,7 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
     const double pu = dem::ultimate_resistance(ys, pm, P.y_max_m, P.pu_band_m);
     const double wall = rows.empty() ? 0.0 : rows.back().wall_s;
     sum.add_row({cs.depth_m, cs.vertical_stress_Pa(), cs.mean_stress_Pa(), mi.kn_N_m, mi.dt_s, double(mi.particles),
-                 mi.porosity, mi.k0_measured, v, P.control.inertial_number_max, imax, K, P.k_window_m, pu, P.pu_band_m,
+                 porosity0, k0_0, v, P.control.inertial_number_max, imax, K, P.k_window_m, pu, P.pu_band_m,
                  p0, p0_noise,
                  double(cell->consolidation().converged), double(cell->consolidation().steps), double(push_steps), wall});
     Json dj = Json::object();
