@@ -4,6 +4,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 dir="${1:-$here/build}"; shift || true
-cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" > "$dir.configure.log" 2>&1 || {
-  cat "$dir.configure.log"; exit 1; }
+mkdir -p "$dir"
+cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" > "$dir/configure.log" 2>&1 || {
+  cat "$dir/configure.log"; exit 1; }
 cmake --build "$dir" -j"$(nproc)"

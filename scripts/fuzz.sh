@@ -10,9 +10,10 @@ target="${1:?usage: scripts/fuzz.sh TARGET [SECONDS]}"
 secs="${2:-600}"
 "$here/scripts/install_deps.sh" --with-fuzz
 dir="$here/build-fuzz"
+mkdir -p "$dir"
 CC=clang CXX=clang++ cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DDEMBEAM_FUZZ=ON -DDEMBEAM_SANITIZE=ON -DDEMBEAM_BUILD_TESTS=OFF -DDEMBEAM_BUILD_BENCH=OFF \
-  > "$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
+  > "$dir/configure.log" 2>&1 || { cat "$dir/configure.log"; exit 1; }
 cmake --build "$dir" -j"$(nproc)" --target "fuzz_$target"
 mkdir -p "$dir/corpus/$target" "$dir/crashes/$target"
 log="$dir/fuzz_$target.log"
