@@ -27,7 +27,7 @@
 #include "coupling/cell_case_loader.hpp"
 #include "dem/cells/cell_common.hpp"
 #include "dem/cells/py_curve_fit.hpp"
-#include "dem/cells/vtk_snapshot.hpp"
+#include "dem/vtk_output.hpp"
 
 namespace dembeam::app {
 namespace fs = std::filesystem;
@@ -455,8 +455,8 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
       ij["consolidation_steps"] = static_cast<long>(cell->consolidation().steps);
       dout.write("initial.json", ij.dump());
       if (spec.output.vtk) {
-        dout.write("vtk/particles_0000.vtk", dem::vtk_particles(cell->engine()));
-        dout.write("vtk/forces_0000.vtk", dem::vtk_force_chains(cell->engine(), 0.0));
+        dout.write("vtk/particles_0000.vtu", dem::vtu_particles(cell->engine()));
+        dout.write("vtk/contacts_0000.vtu", dem::vtu_contacts(cell->engine()));
       }
       DB_INFO(dname << ": consolidated (" << cell->consolidation().converged << ") sigma_top " << m0.sigma_top_Pa
                     << " Pa, K0 " << m0.k0_measured << ", porosity " << m0.porosity << ", kn " << m0.kn_N_m
@@ -483,8 +483,8 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
       if (spec.output.vtk && (last || (spec.output.vtk_every > 0 && k % spec.output.vtk_every == 0))) {
         char nm[64];
         std::snprintf(nm, sizeof nm, "%04d", k);
-        dout.write(std::string("vtk/particles_") + nm + ".vtk", dem::vtk_particles(cell->engine()));
-        dout.write(std::string("vtk/forces_") + nm + ".vtk", dem::vtk_force_chains(cell->engine(), 0.0));
+        dout.write(std::string("vtk/particles_") + nm + ".vtu", dem::vtu_particles(cell->engine()));
+        dout.write(std::string("vtk/contacts_") + nm + ".vtu", dem::vtu_contacts(cell->engine()));
       }
       if (last || interrupt_requested() || (P.checkpoint_every > 0 && k % P.checkpoint_every == 0))
         dout.write("checkpoint.bin", curve_state_blob(cell->checkpoint(), rows, wall));

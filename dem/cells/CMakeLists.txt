@@ -5,7 +5,6 @@ add_library(dembeam_dem_cells STATIC
   cell_common.cpp
   pile_segment_cell.cpp
   triaxial_cell.cpp
-  vtk_snapshot.cpp
   py_curve_fit.cpp
 )
 target_link_libraries(dembeam_dem_cells PUBLIC dembeam_dem dembeam_core dembeam_options)
