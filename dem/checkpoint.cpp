@@ -71,7 +71,8 @@ struct Reader {
     const auto n = get<std::uint64_t>();
     need(n * sizeof(T));
     v.resize(n);
-    std::memcpy(static_cast<void*>(v.data()), b.data() + pos, n * sizeof(T));
+    if (n > 0)  // an empty vector's data() may be null: memcpy(null, ..., 0) is undefined
+      std::memcpy(static_cast<void*>(v.data()), b.data() + pos, n * sizeof(T));
     pos += n * sizeof(T);
   }
   template <class M>
@@ -79,7 +80,8 @@ struct Reader {
     const auto r = get<std::int64_t>(), c = get<std::int64_t>();
     need(static_cast<std::size_t>(r * c) * sizeof(double));
     m.resize(r, c);
-    std::memcpy(m.data(), b.data() + pos, static_cast<std::size_t>(r * c) * sizeof(double));
+    if (r * c > 0)
+      std::memcpy(m.data(), b.data() + pos, static_cast<std::size_t>(r * c) * sizeof(double));
     pos += static_cast<std::size_t>(r * c) * sizeof(double);
   }
   std::string str() {

@@ -140,14 +140,28 @@ TEST_CASE("DemSoilReaction: chord tangent, commit/revert on checkpoints, direct 
   const auto ref = elastic_run(spec);
   const CellFactory cf = stand_in_factory(spec.soil, StandInCell::Path::kElastic);
   long runs = 0;
-  std::vector<DemSoilReaction*> springs;
+  // The analysis owns (and frees) its springs; the test keeps them alive through shared
+  // ownership so it can read their counters afterwards.
+  struct SharedSpring final : beam::SoilReaction {
+    std::shared_ptr<beam::SoilReaction> s;
+    explicit SharedSpring(std::shared_ptr<beam::SoilReaction> sp) : s(std::move(sp)) {}
+    Status trial(double y, beam::SoilResponse* out) override { return s->trial(y, out); }
+    void commit() override { s->commit(); }
+    void revert() override { s->revert(); }
+    std::string_view name() const override { return s->name(); }
+    double reference_displacement() const override { return s->reference_displacement(); }
+    double ultimate_resistance() const override { return s->ultimate_resistance(); }
+    double initial_stiffness() const override { return s->initial_stiffness(); }
+    std::unique_ptr<beam::SoilReaction> fresh_copy() const override { return s->fresh_copy(); }
+  };
+  std::vector<std::shared_ptr<DemSoilReaction>> springs;
   const auto res = beam::run_pile_analysis(spec, [&](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
-    auto s = std::make_unique<DemSoilReaction>(std::shared_ptr<LateralCell>(cf(0, z, D)));
-    springs.push_back(s.get());
-    return s;
+    auto s = std::make_shared<DemSoilReaction>(std::shared_ptr<LateralCell>(cf(0, z, D)));
+    springs.push_back(s);
+    return std::make_unique<SharedSpring>(s);
   });
   REQUIRE(res.complete);
-  for (auto* s : springs) runs += s->cell_runs();
+  for (const auto& s : springs) runs += s->cell_runs();
   CHECK(runs > 0);
   CHECK(std::abs(head(res) - head(ref)) <= 1e-7 * std::abs(head(ref)));
 }
