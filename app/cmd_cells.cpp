@@ -27,6 +27,7 @@
 #include "coupling/cell_case_loader.hpp"
 #include "dem/cells/cell_common.hpp"
 #include "dem/cells/py_curve_fit.hpp"
+#include "core/plot_script.hpp"
 #include "dem/vtk_output.hpp"
 
 namespace dembeam::app {
@@ -136,22 +137,15 @@ struct RunFrame {
   }
 };
 
-/// scripts/plot_cells.py DIR with a python3 that has matplotlib; warns and continues otherwise.
-void draw_plots(const fs::path& dir) {
-  std::error_code ec;
-  fs::path script = fs::path(DEMBEAM_SOURCE_DIR) / "scripts" / "plot_cells.py";
-  if (!fs::exists(script, ec)) {
-    DB_WARN("plots skipped: scripts/plot_cells.py not found");
-    return;
-  }
-  for (const char* py : {"python3", "/usr/bin/python3"}) {
-    if (std::system((std::string(py) + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) != 0) continue;
-    const std::string cmd = std::string(py) + " '" + script.string() + "' '" + dir.string() + "' >>'" +
-                            (dir / "run.log").string() + "' 2>&1";
-    if (std::system(cmd.c_str()) != 0) DB_WARN("plot script failed (see run.log)");
-    return;
-  }
-  DB_WARN("plots skipped: no python3 with matplotlib");
+/// Closing lines shared by both cell commands: status, timing, summary.json, plots.
+int finish_run(RunFrame& f, Json& summary, int rc, bool plots) {
+  summary["status"] = rc == exit_code::kOk ? "complete" : "incomplete";
+  summary["exit_code"] = rc;
+  summary["wall_time_s"] = f.elapsed();
+  summary["finished_utc"] = timestamp();
+  f.out->write("summary.json", summary.dump());
+  if (plots && rc == exit_code::kOk) run_plot_script("plot_cells.py", f.dir);
+  return rc;
 }
 
 // ---- triaxial ---------------------------------------------------------------------------------
@@ -324,13 +318,7 @@ int run_triaxial_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quie
     summary["calibrated_k_at_100kPa_N_m"] = cal.k0_N_m;
     DB_INFO("calibration: fitted Eq 2 exponent a = " << cal.exponent_a);
   }
-  summary["status"] = rc == exit_code::kOk ? "complete" : "incomplete";
-  summary["exit_code"] = rc;
-  summary["wall_time_s"] = f.elapsed();
-  summary["finished_utc"] = timestamp();
-  f.out->write("summary.json", summary.dump());
-  if (plots && rc == exit_code::kOk) draw_plots(f.dir);
-  return rc;
+  return finish_run(f, summary, rc, plots);
 }
 
 // ---- py-cell ----------------------------------------------------------------------------------
@@ -534,13 +522,7 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
   prog.finish();
   f.out->write("summary.csv", sum.str());
   summary["depths"] = depths;
-  summary["status"] = rc == exit_code::kOk ? "complete" : "incomplete";
-  summary["exit_code"] = rc;
-  summary["wall_time_s"] = f.elapsed();
-  summary["finished_utc"] = timestamp();
-  f.out->write("summary.json", summary.dump());
-  if (plots && rc == exit_code::kOk) draw_plots(f.dir);
-  return rc;
+  return finish_run(f, summary, rc, plots);
 }
 
 struct CellOpts {
