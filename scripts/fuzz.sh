@@ -4,6 +4,10 @@
 # Builds build-fuzz with clang (ASan + UBSan + libFuzzer), runs from the seed corpus in
 # tests/fuzz/corpus/TARGET (new inputs go to build-fuzz/corpus/TARGET), and prints a one-line
 # summary: executions, time, crashes. Crash inputs land in build-fuzz/crashes/TARGET/.
+# The checkpoint target has no committed seeds (a binary corpus goes stale with every change of
+# the checkpoint format): when tests/fuzz/corpus/checkpoint is empty, its seeds are written by
+# the current build (make_checkpoint_seeds) into build-fuzz/seeds/checkpoint at every run, and
+# the grown corpus is discarded when the checkpoint format version of the seeds changes.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 target="${1:?usage: scripts/fuzz.sh TARGET [SECONDS]}"
@@ -15,12 +19,31 @@ CC=clang CXX=clang++ cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInf
   -DDEMBEAM_FUZZ=ON -DDEMBEAM_SANITIZE=ON -DDEMBEAM_BUILD_TESTS=OFF -DDEMBEAM_BUILD_BENCH=OFF \
   > "$dir/configure.log" 2>&1 || { cat "$dir/configure.log"; exit 1; }
 cmake --build "$dir" -j"$(nproc)" --target "fuzz_$target"
+# crash inputs of an earlier run are kept aside, so that `crashes` counts this run only
+if [ -n "$(ls -A "$dir/crashes/$target" 2>/dev/null)" ]; then
+  mv "$dir/crashes/$target" "$dir/crashes/$target.$(date -u +%Y%m%dT%H%M%S)"
+fi
 mkdir -p "$dir/corpus/$target" "$dir/crashes/$target"
+seeds="$here/tests/fuzz/corpus/$target"
+if [ "$target" = checkpoint ] && [ -z "$(ls -A "$seeds" 2>/dev/null)" ]; then
+  cmake --build "$dir" -j"$(nproc)" --target make_checkpoint_seeds
+  seeds="$dir/seeds/checkpoint"
+  rm -rf "$seeds"
+  "$dir/tests/fuzz/make_checkpoint_seeds" "$seeds"
+  # u32 format version at bytes 8..11 of every blob
+  ver=$(dd if="$(ls "$seeds"/* | head -1)" bs=1 skip=8 count=4 2>/dev/null | od -An -tu4 | tr -d ' ')
+  if [ "$(cat "$dir/corpus/checkpoint.version" 2>/dev/null)" != "$ver" ]; then
+    echo "checkpoint format version $ver: starting a fresh grown corpus"
+    rm -rf "$dir/corpus/checkpoint"
+    mkdir -p "$dir/corpus/checkpoint"
+    echo "$ver" > "$dir/corpus/checkpoint.version"
+  fi
+fi
 log="$dir/fuzz_$target.log"
 set +e
 "$dir/tests/fuzz/fuzz_$target" -max_total_time="$secs" -timeout=10 -rss_limit_mb=4096 \
   -artifact_prefix="$dir/crashes/$target/" -print_final_stats=1 \
-  "$dir/corpus/$target" "$here/tests/fuzz/corpus/$target" > "$log" 2>&1
+  "$dir/corpus/$target" "$seeds" > "$log" 2>&1
 rc=$?
 set -e
 execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
