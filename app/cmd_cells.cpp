@@ -414,8 +414,20 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
     bool done_before = false;
     if (f.resume && f.has(dname + "/checkpoint.bin")) {
       std::string blob;
-      curve_state_read(read_bytes(f.dir / dname / "checkpoint.bin"), &blob, &rows, &wall0);
-      cell = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_checkpoint(cs, blob));
+      const fs::path ck = f.dir / dname / "checkpoint.bin";
+      try {
+        curve_state_read(read_bytes(ck), &blob, &rows, &wall0);
+        cell = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_checkpoint(cs, blob));
+      } catch (const UserError& e) {
+        // name the file, keep it, and say so in the summary (never a result presented as complete)
+        const std::string msg = "cannot resume from " + ck.string() + ": " + e.what() +
+                                " (the file is left as it is; remove it to redo " + dname +
+                                " from its consolidated start)";
+        summary["status_reason"] = msg;
+        summary["exit_code"] = exit_code::kIo;
+        f.out->write("summary.json", summary.dump());
+        throw UserError(msg, exit_code::kIo);
+      }
       done_before = static_cast<int>(rows.size()) >= n_samples;
       DB_INFO(dname << ": resumed at sample " << rows.size() << " of " << n_samples);
       if (f.has(dname + "/initial.json")) {
