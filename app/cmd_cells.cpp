@@ -196,15 +196,49 @@ dem::TriaxialResult result_from_blob(const std::string& b) {
   return r;
 }
 
+/// The porosity control of a packing for summary.json; logs its one-line message.
+Json porosity_control_json(const dem::PorosityControlReport& c) {
+  Json j = Json::object();
+  j["active"] = c.active;
+  if (!c.active) {
+    j["message"] = "legacy procedure (packing_friction >= 0): porosity set by the servo";
+    return j;
+  }
+  j["reached"] = c.reached;
+  j["target"] = c.target;
+  j["porosity"] = c.porosity;
+  j["compaction_friction"] = c.friction;
+  j["message"] = c.message;
+  Json tr = Json::array();
+  for (const dem::PorosityTrial& t : c.trials) {
+    Json x = Json::object();
+    x["friction"] = t.friction;
+    x["porosity"] = t.porosity;
+    x["steps"] = static_cast<long>(t.steps);
+    x["converged"] = t.converged;
+    tr.push_back(x);
+  }
+  j["trials"] = tr;
+  return j;
+}
+
+void log_porosity_control(const dem::PorosityControlReport& c) {
+  if (!c.active) return;
+  if (c.reached) DB_INFO("porosity control: " << c.message);
+  else DB_WARN("porosity control: " << c.message);
+}
+
 std::string packing_blob(const dem::TriaxialPacking& p) {
   dem::CellPacking c;
   c.x = p.x; c.r = p.r; c.box = p.box; c.steps = p.steps; c.wall_s = p.wall_s;
+  c.porosity = p.porosity; c.control = p.control;
   return dem::packing_to_blob(c);
 }
 dem::TriaxialPacking packing_unblob(const std::string& b) {
   dem::CellPacking c = dem::packing_from_blob(b);
   dem::TriaxialPacking p;
   p.x = c.x; p.r = c.r; p.box = c.box; p.steps = c.steps; p.wall_s = c.wall_s;
+  p.porosity = c.porosity; p.control = c.control;
   return p;
 }
 
@@ -227,8 +261,11 @@ int run_triaxial_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quie
     f.out->write("packing.bin", packing_blob(pk));
     DB_INFO("packing: " << pk.r.size() << " grains, " << pk.steps << " steps, " << pk.wall_s << " s");
   }
+  log_porosity_control(pk.control);
   summary["particles"] = static_cast<long>(pk.r.size());
   summary["packing_wall_s"] = pk.wall_s;
+  summary["packing_porosity"] = pk.porosity;
+  summary["porosity_control"] = porosity_control_json(pk.control);
   Progress prog("triaxial test", static_cast<long>(t.confining_Pa.size()), quiet);
   CsvTable sum({"confining_Pa", "kn_N_m", "friction", "porosity_consolidated", "consolidated",
                 "initial_modulus_Pa", "modulus_window_strain", "peak_deviator_Pa", "peak_axial_strain",
@@ -387,6 +424,8 @@ int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, boo
   pj["converged"] = pk.converged;
   pj["steps"] = static_cast<long>(pk.steps);
   pj["wall_s"] = pk.wall_s;
+  pj["porosity_control"] = porosity_control_json(pk.control);
+  log_porosity_control(pk.control);
   summary["packing"] = pj;
   const int n_samples = static_cast<int>(std::llround(std::ceil(P.y_max_m / P.sample_every_m - 1e-9)));
   Progress prog("p-y sample", static_cast<long>(n_samples * spec.depths_m.size()), quiet);

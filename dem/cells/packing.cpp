@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include "core/check.hpp"
 
@@ -46,18 +47,138 @@ StepReport set_stable_dt(Engine& engine, double factor) {
   return engine.set_dt(factor * engine.stable_dt());
 }
 
-StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exclusion& ex,
-                                    const Gradation& g, double porosity_target,
-                                    const PackingControl& ctrl, std::uint64_t seed) {
-  DB_CHECK(engine.particles().size() == 0, "packing into a non-empty engine");
-  DB_CHECK(porosity_target > 0 && porosity_target < 1, "porosity " << porosity_target);
+namespace {
+/// Soil volume of `region`: the part of the pile cylinder inside it (full or half) removed.
+double soil_volume(const Box& region, const Exclusion& ex) {
   double vol = region.volume();
-  if (ex.active) {  // the part of the pile cylinder inside the region (full or half)
+  if (ex.active) {
     const double h = region.hi[2] - region.lo[2];
     double frac = 1.0;
     if (ex.y <= region.lo[1] + 1e-12 || ex.y >= region.hi[1] - 1e-12) frac = 0.5;
     vol -= frac * std::numbers::pi * ex.radius * ex.radius * h;
   }
+  return vol;
+}
+}  // namespace
+
+StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exclusion& ex,
+                                    const Gradation& g, double porosity_target,
+                                    const PackingControl& ctrl, std::uint64_t seed) {
+  return grow_grains(engine, region, region, ex, g, porosity_target, ctrl, seed);
+}
+
+Box enlarged_region(const Box& region, const Exclusion& ex, double target, double offset) {
+  DB_CHECK(target > 0 && target + offset < 0.95 && offset >= 0, "porosity " << target);
+  const double v0 = soil_volume(region, ex);
+  const double want = v0 * (1.0 - target) / (1.0 - target - offset);  // soil volume wanted
+  const double ax = ex.active ? ex.x : 0.5 * (region.lo[0] + region.hi[0]);
+  const double ay = ex.active ? ex.y : 0.5 * (region.lo[1] + region.hi[1]);
+  auto scaled = [&](double s) {
+    Box b = region;
+    b.lo[0] = ax + s * (region.lo[0] - ax);
+    b.hi[0] = ax + s * (region.hi[0] - ax);
+    b.lo[1] = ay + s * (region.lo[1] - ay);
+    b.hi[1] = ay + s * (region.hi[1] - ay);
+    b.hi[2] = region.lo[2] + s * (region.hi[2] - region.lo[2]);
+    return b;
+  };
+  double lo = 1.0, hi = 2.0;  // the soil volume grows monotonically with s
+  for (int it = 0; it < 60; ++it) {
+    const double m = 0.5 * (lo + hi);
+    (soil_volume(scaled(m), ex) < want ? lo : hi) = m;
+  }
+  return scaled(hi);
+}
+
+PorosityControlReport search_compaction_friction(
+    double target, double f_natural, const PorosityControl& c,
+    const std::function<PorosityTrial(double f)>& trial) {
+  DB_CHECK(c.friction_max > c.friction_min && c.friction_min >= 0 && c.max_trials >= 2,
+           "bad porosity control");
+  PorosityControlReport rep;
+  rep.active = true;
+  rep.target = target;
+  double best_err = 1e300;
+  auto run = [&](double f) {
+    const PorosityTrial t = trial(f);
+    const double err = std::fabs(t.porosity - target);
+    if (err < best_err) {  // the same rule as the caller's: strictly closer (first on ties)
+      best_err = err;
+      rep.porosity = t.porosity;
+      rep.friction = f;
+    }
+    rep.trials.push_back(t);
+    return t.porosity;
+  };
+  auto done = [&] { return best_err <= c.tolerance; };
+  std::ostringstream msg;
+  msg.precision(4);
+  const double f0 = std::clamp(f_natural, c.friction_min, c.friction_max);
+  const double n0 = run(f0);
+  double fa = 0, na = 0, fb = 0, nb = 0;  // bracket: n(fa) <= target <= n(fb), fa < fb
+  bool bracket = false;
+  if (!done()) {
+    // towards the bound in two moves (half way, then the bound): a near target is bracketed
+    // without the costliest trial (frictionless compaction converges slowest)
+    const bool denser = n0 > target;  // too loose: compact with less friction
+    const double bound = denser ? c.friction_min : c.friction_max;
+    double fp = f0, np = n0;
+    for (double f : {0.5 * (f0 + bound), bound}) {
+      if (bracket || done() || f == fp) continue;
+      const double n = run(f);
+      if (denser ? n <= target : n >= target) {
+        if (denser) { fa = f; na = n; fb = fp; nb = np; }
+        else { fa = fp; na = np; fb = f; nb = n; }
+        bracket = true;
+      }
+      fp = f; np = n;
+    }
+    if (!bracket && !done())
+      msg << "target porosity " << target << " is " << (denser ? "below the densest" : "above the loosest")
+          << " this procedure reaches (" << np << " with compaction friction " << fp << ")";
+  }
+  // Illinois regula falsi on n(f) − target
+  int side = 0;
+  while (bracket && !done() && static_cast<int>(rep.trials.size()) < c.max_trials) {
+    double f = fa + (target - na) * (fb - fa) / (nb - na);
+    if (!(f > fa && f < fb)) f = 0.5 * (fa + fb);
+    const double n = run(f);
+    if (n < target) {
+      fa = f; na = n;
+      if (side == -1) nb = target + 0.5 * (nb - target);
+      side = -1;
+    } else {
+      fb = f; nb = n;
+      if (side == +1) na = target + 0.5 * (na - target);
+      side = +1;
+    }
+  }
+  rep.reached = done();
+  std::ostringstream head;
+  head.precision(4);
+  if (rep.reached) {
+    head << "porosity " << rep.porosity << " (target " << target << " ± " << c.tolerance
+         << ") with compaction friction " << rep.friction << " after " << rep.trials.size()
+         << " trials";
+  } else {
+    head << "porosity target " << target << " NOT reached: ";
+    if (msg.str().empty())
+      head << "no trial within ± " << c.tolerance << " after " << rep.trials.size() << " trials";
+    else
+      head << msg.str();
+    head << "; the closest packing is kept: porosity " << rep.porosity
+         << " (compaction friction " << rep.friction << ")";
+  }
+  rep.message = head.str();
+  return rep;
+}
+
+StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
+                       const Exclusion& ex, const Gradation& g, double porosity_target,
+                       const PackingControl& ctrl, std::uint64_t seed) {
+  DB_CHECK(engine.particles().size() == 0, "packing into a non-empty engine");
+  DB_CHECK(porosity_target > 0 && porosity_target < 1, "porosity " << porosity_target);
+  const double vol = soil_volume(region, ex);
   std::vector<double> d = sample_diameters(g, (1.0 - porosity_target) * vol, seed);
   const Eigen::Index n = static_cast<Eigen::Index>(d.size());
   std::mt19937_64 rng(seed);
@@ -71,9 +192,9 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
   for (double di : d) rmax = std::max(rmax, 0.5 * di * ctrl.initial_scale);
   const double cs = 2.0 * rmax;
   auto key = [&](const Eigen::Vector3d& x) {
-    const auto ix = static_cast<std::int64_t>(std::floor((x[0] - region.lo[0]) / cs));
-    const auto iy = static_cast<std::int64_t>(std::floor((x[1] - region.lo[1]) / cs));
-    const auto iz = static_cast<std::int64_t>(std::floor((x[2] - region.lo[2]) / cs));
+    const auto ix = static_cast<std::int64_t>(std::floor((x[0] - growth_box.lo[0]) / cs));
+    const auto iy = static_cast<std::int64_t>(std::floor((x[1] - growth_box.lo[1]) / cs));
+    const auto iz = static_cast<std::int64_t>(std::floor((x[2] - growth_box.lo[2]) / cs));
     return std::array<std::int64_t, 3>{ix, iy, iz};
   };
   auto place_all = [&](const std::vector<double>& dd, int max_tries) {
@@ -86,8 +207,9 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
       for (int tries = 0; tries < max_tries && !placed; ++tries) {
         Eigen::Vector3d x;
         for (int k = 0; k < 3; ++k) {
-          const double lo = region.lo[k] + r, hi = region.hi[k] - r;
-          x[k] = hi > lo ? lo + uniform01(rng) * (hi - lo) : 0.5 * (region.lo[k] + region.hi[k]);
+          const double lo = growth_box.lo[k] + r, hi = growth_box.hi[k] - r;
+          x[k] = hi > lo ? lo + uniform01(rng) * (hi - lo)
+                         : 0.5 * (growth_box.lo[k] + growth_box.hi[k]);
         }
         if (ex.active && std::hypot(x[0] - ex.x, x[1] - ex.y) < ex.radius + r) continue;
         const auto c = key(x);

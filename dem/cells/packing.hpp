@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,22 @@ struct Exclusion {
   double radius = 0;         ///< [m]
 };
 
+/// Automatic porosity control (the classic DEM preparation: the lower the inter-particle
+/// friction during isotropic compression, the denser the packing). The grains are grown at a
+/// porosity `generation_offset` looser than the target in an enlarged box; each trial
+/// compresses that same grown state with a trial friction f to the packing stress, restores the
+/// gravel's friction, re-consolidates and measures the porosity n(f). f is bracketed in
+/// [friction_min, friction_max] and found by regula falsi (Illinois). A target outside
+/// [n(friction_min), n(friction_max)] cannot be reached: the closest packing is kept and the
+/// report says so.
+struct PorosityControl {
+  double tolerance = 0.004;        ///< |n − target| accepted [-]
+  int max_trials = 7;              ///< compactions at most
+  double friction_min = 0.0;       ///< friction of the densest compaction [-]
+  double friction_max = 1.0;       ///< friction of the loosest compaction [-]
+  double generation_offset = 0.06; ///< growth porosity = target + this [-]
+};
+
 /// Generation controls of the radius expansion.
 struct PackingControl {
   double initial_scale = 0.55;   ///< radii start at this fraction of full size [-]
@@ -54,8 +71,49 @@ struct PackingControl {
   int steps_per_stage = 300;     ///< DEM steps per stage
   int relax_steps = 3000;        ///< max steps of the final relaxation at full size
   double relax_ufr = 1e-2;       ///< stop relaxing below this unbalanced-force ratio [-]
-  double friction = -1;          ///< grain friction while growing (−1: the gravel's f) [-]
+  /// Grain friction while growing, and the switch of the porosity control: −1 (default) =
+  /// automatic (PorosityControl: the friction of the compaction is searched so that the target
+  /// porosity is met); ≥ 0 = the legacy procedure, grown with this friction in the target
+  /// region, porosity set by the servo (lands near jamming whatever the target).
+  double friction = -1;
+  PorosityControl control;       ///< the automatic control (used when friction = −1)
 };
+
+/// One compaction of the search.
+struct PorosityTrial {
+  double friction = 0;             ///< compaction friction [-]
+  double porosity = 0;             ///< porosity measured after the gravel's f is restored [-]
+  std::int64_t steps = 0;          ///< DEM steps of the trial
+  bool converged = false;          ///< both consolidations met their criteria
+};
+
+/// Outcome of the porosity control.
+struct PorosityControlReport {
+  bool active = false;             ///< false: legacy procedure (PackingControl::friction ≥ 0)
+  bool reached = false;            ///< |porosity − target| ≤ tolerance
+  double target = 0;               ///< asked [-]
+  double porosity = 0;             ///< of the packing kept (the closest trial) [-]
+  double friction = 0;             ///< its compaction friction [-]
+  std::vector<PorosityTrial> trials;  ///< in order
+  std::string message;             ///< one line for logs and summaries
+};
+
+/// The search of PorosityControl. `trial(f)` compacts with friction f and returns the trial;
+/// the caller keeps the state of the trial strictly closest to the target so far (the first on
+/// ties), the one the report names. f_natural (the gravel's f, clamped) is tried first.
+PorosityControlReport search_compaction_friction(
+    double target, double f_natural, const PorosityControl& ctrl,
+    const std::function<PorosityTrial(double f)>& trial);
+
+/// Growth box for the control: `region` scaled by s about (ax, ay) in x, y and about its bottom
+/// in z, with s³ = (1 − target)/(1 − target − offset) on the soil volume (the pile excluded).
+Box enlarged_region(const Box& region, const Exclusion& ex, double target, double offset);
+
+/// Radius expansion of the grains of porosity `porosity_target` in `region` (their solid volume
+/// and count) inside `growth_box` (⊇ region; equal for the legacy procedure).
+StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
+                       const Exclusion& ex, const Gradation& g, double porosity_target,
+                       const PackingControl& ctrl, std::uint64_t seed);
 
 /// Fills `engine` (no particles yet; walls added; not initialised) with grains for porosity
 /// `porosity_target` of `region` minus the exclusion, places them and grows them to full size.

@@ -178,50 +178,105 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
   if (!pr.empty())
     throw UserError("invalid pile cell:\n" + format_problems(pr), exit_code::kBadInput);
   const auto t0 = std::chrono::steady_clock::now();
-  PileSegmentCell c;
-  c.spec_ = spec;
-  const double dmean = spec.gravel.d_min * spec.grain_multiplier;
-  c.engine_ = make_cell_engine(spec.gravel, spec.packing_stress_Pa, spec.local_damping,
-                               0.2 * dmean, spec.threads, spec.spatial_sort);
-  Engine& e = *c.engine_;
-  const Box b = spec.box();
-  int idx[6];
-  add_cell_walls(e, b, spec, idx);
-  c.bottom_ = idx[0]; c.top_ = idx[1]; c.front_ = idx[2]; c.back_ = idx[3];
-  c.left_ = idx[4]; c.right_ = idx[5];
-  e.pile().active = true;
-  e.pile().radius = 0.5 * spec.pile_diameter_m;
-  e.pile().centre = {0.0, 0.0, 0.5 * spec.height_m};
-  e.pile().friction = spec.pile_friction >= 0 ? spec.pile_friction : spec.gravel.friction;
+  const double dmin = spec.gravel.d_min * spec.grain_multiplier;
+  const Box region = spec.box();
   Exclusion ex;
   ex.active = true;
-  ex.radius = e.pile().radius;
+  ex.radius = 0.5 * spec.pile_diameter_m;
   Gradation g{spec.gravel.d_min, spec.gravel.d_max, spec.distribution, spec.grain_multiplier};
+  const double dstep_max = 1e-3 * g.d_mean_m();  // servo: walls move ≤ 1e-3 d_mean a step
+  const bool automatic = spec.packing.friction < 0;
+  const PorosityControl& pc = spec.packing.control;
+  const Box gbox =
+      automatic ? enlarged_region(region, ex, spec.porosity, pc.generation_offset) : region;
+  // a cell around `box` with the grains given (or none: to be grown)
+  auto new_cell = [&](const Box& box) {
+    PileSegmentCell c;
+    c.spec_ = spec;
+    c.engine_ = make_cell_engine(spec.gravel, spec.packing_stress_Pa, spec.local_damping,
+                                 0.2 * dmin, spec.threads, spec.spatial_sort);
+    int idx[6];
+    add_cell_walls(*c.engine_, box, spec, idx);
+    c.bottom_ = idx[0]; c.top_ = idx[1]; c.front_ = idx[2]; c.back_ = idx[3];
+    c.left_ = idx[4]; c.right_ = idx[5];
+    Engine& e = *c.engine_;
+    e.pile().active = true;
+    e.pile().radius = ex.radius;
+    e.pile().centre = {0.0, 0.0, 0.5 * spec.height_m};
+    e.pile().friction = spec.pile_friction >= 0 ? spec.pile_friction : spec.gravel.friction;
+    return c;
+  };
+  // isotropic servo at the packing stress (the mirror plane and the bottom stay fixed)
+  auto servo_consolidate = [&](PileSegmentCell& c) {
+    Engine& e = *c.engine_;
+    for (PlaneWall& w : e.planes()) {
+      if (w.name == "mirror" || w.name == "bottom") continue;  // bottom fixed: z origin kept
+      w.motion = WallMotion::kServo;
+      w.target_stress = spec.packing_stress_Pa;
+      w.servo_max_velocity = dstep_max / e.dt();
+    }
+    c.consolidation_ = consolidate(e, spec.consolidation, &update_areas_cb, &c);
+    if (!c.consolidation_.step.ok())
+      throw UserError("packing consolidation failed: " + c.consolidation_.step.cause,
+                      exit_code::kNumericalFault);
+    return c.consolidation_;
+  };
+  auto snapshot = [&](PileSegmentCell& c, CellPacking& out) {
+    Engine& e = *c.engine_;
+    e.zero_velocities();
+    out.x = e.particles().x;
+    out.r = e.particles().r;
+    out.box = e.domain();
+    out.stress_Pa = spec.packing_stress_Pa;
+    out.converged = c.consolidation_.converged;
+    out.porosity = c.monitors().porosity;
+  };
   CellPacking out;
-  StepReport r = pack_by_radius_expansion(e, b, ex, g, spec.porosity, spec.packing, seed);
-  if (!r.ok())
-    throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
-  // isotropic servo at the packing stress (the mirror plane stays fixed)
-  const double dstep_max = 1e-3 * g.d_mean_m();
-  for (int i = 0; i < 6; ++i) {
-    PlaneWall& w = e.planes()[static_cast<std::size_t>(idx[i])];
-    if (w.name == "mirror" || w.name == "bottom") continue;  // bottom fixed: z origin kept
-    w.motion = WallMotion::kServo;
-    w.target_stress = spec.packing_stress_Pa;
-    w.servo_max_velocity = dstep_max / e.dt();
+  PileSegmentCell grown = new_cell(gbox);
+  PackingControl grow_ctrl = spec.packing;
+  if (automatic) grow_ctrl.friction = spec.gravel.friction;  // a loose gas: f hardly matters
+  StepReport r = grow_grains(*grown.engine_, region, gbox, ex, g, spec.porosity, grow_ctrl, seed);
+  if (!r.ok()) throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
+  std::int64_t steps = grown.engine_->counters().steps;
+  if (!automatic) {  // legacy: servo with the gravel's f, porosity where it lands
+    servo_consolidate(grown);
+    snapshot(grown, out);
+    steps = grown.engine_->counters().steps;
+  } else {
+    grown.engine_->zero_velocities();
+    const Eigen::Matrix3Xd x0 = grown.engine_->particles().x;
+    const Eigen::VectorXd r0 = grown.engine_->particles().r;
+    double best_err = 1e300;
+    auto trial = [&](double f) {
+      PileSegmentCell c = new_cell(gbox);
+      Engine& e = *c.engine_;
+      e.particles().add(x0, r0, spec.gravel.density);
+      ContactSpec law = e.contact();
+      ContactSpec comp = law;
+      comp.friction = f;
+      e.set_contact(comp);
+      StepReport sr = set_stable_dt(e, 0.95);
+      if (sr.ok()) sr = e.initialize();
+      if (!sr.ok()) throw UserError("packing trial: " + sr.cause, exit_code::kNumericalFault);
+      PorosityTrial t;
+      t.friction = f;
+      const bool c1 = servo_consolidate(c).converged;
+      e.set_contact(law);  // the gravel's f, then equilibrium again at the packing stress
+      const bool c2 = servo_consolidate(c).converged;
+      t.converged = c1 && c2;
+      t.steps = e.counters().steps;
+      t.porosity = c.monitors().porosity;
+      steps += t.steps;
+      const double err = std::fabs(t.porosity - spec.porosity);
+      if (err < best_err) {
+        best_err = err;
+        snapshot(c, out);
+      }
+      return t;
+    };
+    out.control = search_compaction_friction(spec.porosity, spec.gravel.friction, pc, trial);
   }
-  c.consolidation_ = consolidate(e, spec.consolidation, &update_areas_cb, &c);
-  if (!c.consolidation_.step.ok())
-    throw UserError("packing consolidation failed: " + c.consolidation_.step.cause,
-                    exit_code::kNumericalFault);
-  e.zero_velocities();
-  out.x = e.particles().x;
-  out.r = e.particles().r;
-  out.box = e.domain();
-  out.stress_Pa = spec.packing_stress_Pa;
-  out.converged = c.consolidation_.converged;
-  out.steps = e.counters().steps;
-  out.porosity = c.monitors().porosity;
+  out.steps = steps;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -308,6 +363,15 @@ std::string packing_to_blob(const CellPacking& p) {
   }
   for (int k = 0; k < 3; ++k) { w.f64(p.box.lo[k]); w.f64(p.box.hi[k]); }
   w.f64(p.porosity); w.f64(p.stress_Pa); w.i64(p.converged ? 1 : 0); w.i64(p.steps); w.f64(p.wall_s);
+  // porosity control (appended: older blobs end here)
+  const PorosityControlReport& c = p.control;
+  w.i64(c.active ? 1 : 0); w.i64(c.reached ? 1 : 0); w.f64(c.target); w.f64(c.porosity);
+  w.f64(c.friction);
+  w.i64(static_cast<std::int64_t>(c.trials.size()));
+  for (const PorosityTrial& t : c.trials) {
+    w.f64(t.friction); w.f64(t.porosity); w.i64(t.steps); w.i64(t.converged ? 1 : 0);
+  }
+  w.str(c.message);
   return w.out;
 }
 
@@ -327,6 +391,19 @@ CellPacking packing_from_blob(const std::string& blob) {
   for (int k = 0; k < 3; ++k) { p.box.lo[k] = r.f64(); p.box.hi[k] = r.f64(); }
   p.porosity = r.f64(); p.stress_Pa = r.f64(); p.converged = r.i64() != 0; p.steps = r.i64();
   p.wall_s = r.f64();
+  if (r.pos < blob.size()) {
+    PorosityControlReport& c = p.control;
+    c.active = r.i64() != 0; c.reached = r.i64() != 0; c.target = r.f64(); c.porosity = r.f64();
+    c.friction = r.f64();
+    const std::int64_t nt = r.i64();
+    if (nt < 0 || nt > 1000) throw UserError("cell packing file corrupt (trials)", exit_code::kIo);
+    for (std::int64_t k = 0; k < nt; ++k) {
+      PorosityTrial t;
+      t.friction = r.f64(); t.porosity = r.f64(); t.steps = r.i64(); t.converged = r.i64() != 0;
+      c.trials.push_back(t);
+    }
+    c.message = r.str();
+  }
   return p;
 }
 

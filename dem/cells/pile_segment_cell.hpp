@@ -149,6 +149,7 @@ struct CellPacking {
   bool converged = false;          ///< packing consolidation met its criteria
   std::int64_t steps = 0;          ///< DEM steps used
   double wall_s = 0;               ///< wall time [s]
+  PorosityControlReport control;   ///< the automatic porosity control (active = false: legacy)
 };
 
 /// CellPacking as a binary blob (positions and radii bit-exact) and back (UserError kIo).

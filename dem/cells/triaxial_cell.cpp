@@ -75,14 +75,19 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
     throw UserError("invalid triaxial cell:\n" + format_problems(pr), exit_code::kBadInput);
   const auto t0 = std::chrono::steady_clock::now();
   const double dmin = spec.gravel.d_min * spec.grain_multiplier;
-  auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.local_damping,
-                            0.2 * dmin, spec.threads, true);
   Box b;
   b.lo = {0, 0, 0};
   b.hi = {spec.size_m, spec.size_m, spec.size_m};
-  e->add_box_walls(b, 0.0);
   Gradation g{spec.gravel.d_min, spec.gravel.d_max, spec.distribution, spec.grain_multiplier};
-  StepReport r = pack_by_radius_expansion(*e, b, Exclusion{}, g, spec.porosity, spec.packing, seed);
+  const bool automatic = spec.packing.friction < 0;
+  const PorosityControl& pc = spec.packing.control;
+  const Box gbox = automatic ? enlarged_region(b, Exclusion{}, spec.porosity, pc.generation_offset) : b;
+  auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.local_damping,
+                            0.2 * dmin, spec.threads, true);
+  e->add_box_walls(gbox, 0.0);
+  PackingControl grow = spec.packing;
+  if (automatic) grow.friction = spec.gravel.friction;
+  StepReport r = grow_grains(*e, b, gbox, Exclusion{}, g, spec.porosity, grow, seed);
   if (!r.ok()) throw UserError("triaxial packing failed: " + r.cause, exit_code::kNumericalFault);
   e->zero_velocities();
   TriaxialPacking p;
@@ -90,6 +95,57 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
   p.r = e->particles().r;
   p.box = e->domain();
   p.steps = e->counters().steps;
+  p.porosity = e->porosity(p.box);
+  if (automatic) {
+    // trials: compaction at the first σ3 with friction f, then the test friction restored
+    const Eigen::Matrix3Xd x0 = p.x;
+    const Eigen::VectorXd r0 = p.r;
+    const double s3 = spec.confining_Pa.front();
+    const double f_test = spec.friction >= 0 ? spec.friction : spec.gravel.friction;
+    double best_err = 1e300;
+    auto trial = [&](double f) {
+      GravelSpec gs = spec.gravel;
+      gs.friction = f;
+      gs.table_p = {s3};
+      gs.table_k = {spec.kn_at(0)};
+      auto te = make_cell_engine(gs, s3, spec.local_damping, 0.2 * dmin, spec.threads, true);
+      te->add_box_walls(gbox, 0.0);
+      te->particles().add(x0, r0, gs.density);
+      StepReport sr = set_stable_dt(*te, spec.dt_factor);
+      if (sr.ok()) sr = te->initialize();
+      if (!sr.ok()) throw UserError("triaxial packing trial: " + sr.cause, exit_code::kNumericalFault);
+      const double vmax = 1e-3 * d_mean(spec) / te->dt();
+      for (PlaneWall& w : te->planes()) {
+        w.motion = WallMotion::kServo;
+        w.target_stress = s3;
+        w.servo_max_velocity = vmax;
+      }
+      PorosityTrial t;
+      t.friction = f;
+      ConsolidationReport c1 = consolidate(*te, spec.consolidation, &box_areas, nullptr);
+      if (!c1.step.ok()) throw UserError("triaxial packing trial: " + c1.step.cause, exit_code::kNumericalFault);
+      ContactSpec law = te->contact();
+      law.friction = f_test;
+      te->set_contact(law);
+      ConsolidationReport c2 = consolidate(*te, spec.consolidation, &box_areas, nullptr);
+      if (!c2.step.ok()) throw UserError("triaxial packing trial: " + c2.step.cause, exit_code::kNumericalFault);
+      t.converged = c1.converged && c2.converged;
+      t.steps = te->counters().steps;
+      t.porosity = te->porosity(te->domain());
+      p.steps += t.steps;
+      const double err = std::fabs(t.porosity - spec.porosity);
+      if (err < best_err) {
+        best_err = err;
+        te->zero_velocities();
+        p.x = te->particles().x;
+        p.r = te->particles().r;
+        p.box = te->domain();
+        p.porosity = t.porosity;
+      }
+      return t;
+    };
+    p.control = search_compaction_friction(spec.porosity, f_test, pc, trial);
+  }
   p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;
 }

@@ -85,12 +85,17 @@ struct TriaxialPacking {
   Box box;              ///< wall box [m]
   std::int64_t steps = 0;  ///< DEM steps of the generation
   double wall_s = 0;    ///< [s]
+  double porosity = 0;  ///< after the packing's consolidation at the first σ3 [-]
+  PorosityControlReport control;  ///< the automatic porosity control (active = false: legacy)
 };
 
 /// Progress callback: (fraction done 0..1, short text).
 using TriaxialProgress = std::function<void(double, const std::string&)>;
 
-/// Generates the series' packing (radius expansion in the cube). UserError on a bad spec.
+/// Generates the series' packing (radius expansion in the cube). With packing.friction = −1
+/// (default) the porosity after consolidation at the first σ3 with the test friction is
+/// controlled to spec.porosity (PorosityControl); ≥ 0: legacy, radius expansion at
+/// spec.porosity in the fixed cube (porosity set later by the servo). UserError on a bad spec.
 TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t seed);
 /// One test at σ3 = spec.confining_Pa[i] with kn, f given (consolidation + compression).
 TriaxialResult run_triaxial(const TriaxialSpec& spec, const TriaxialPacking& packing,

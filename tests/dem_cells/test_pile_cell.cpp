@@ -131,3 +131,98 @@ TEST_CASE("small cell: a resumed push equals an uninterrupted one", "[cells][pil
   CHECK(a.engine().planes()[1].point[2] == b.engine().planes()[1].point[2]);
   CHECK_THROWS(b.restore(std::string("garbage")));
 }
+
+TEST_CASE("porosity control: the search brackets and meets a monotone n(f)", "[cells][packing]") {
+  // synthetic n(f) = 0.36 + 0.08 f (denser with less friction, as a compaction)
+  PorosityControl c;
+  auto trial = [](double f) {
+    PorosityTrial t;
+    t.friction = f;
+    t.porosity = 0.36 + 0.08 * f;
+    return t;
+  };
+  // reachable, on either side of the natural friction
+  for (double target : {0.37, 0.40, 0.43}) {
+    const PorosityControlReport r = search_compaction_friction(target, 0.25, c, trial);
+    INFO(r.message);
+    CHECK(r.reached);
+    CHECK(std::fabs(r.porosity - target) <= c.tolerance);
+    CHECK(std::fabs(r.friction - (target - 0.36) / 0.08) <= c.tolerance / 0.08);
+    CHECK(static_cast<int>(r.trials.size()) <= c.max_trials);
+  }
+  // too dense and too loose: not reached, the closest is the bound, the message says so
+  const PorosityControlReport d = search_compaction_friction(0.30, 0.25, c, trial);
+  INFO(d.message);
+  CHECK_FALSE(d.reached);
+  CHECK(d.porosity == Approx(0.36));
+  CHECK(d.friction == 0.0);
+  CHECK(d.message.find("NOT reached") != std::string::npos);
+  CHECK(d.message.find("below the densest") != std::string::npos);
+  const PorosityControlReport l = search_compaction_friction(0.50, 0.25, c, trial);
+  INFO(l.message);
+  CHECK_FALSE(l.reached);
+  CHECK(l.porosity == Approx(0.44));
+  CHECK(l.message.find("above the loosest") != std::string::npos);
+}
+
+TEST_CASE("porosity control: a small cell reaches its target porosity; one out of reach is reported",
+          "[cells][packing]") {
+  // The shared packing (target 0.43) and a denser target: both within the control tolerance,
+  // the denser with less compaction friction (the knob's direction).
+  const CellPacking& a = small_packing();
+  INFO(a.control.message);
+  REQUIRE(a.control.active);
+  CHECK(a.control.reached);
+  PileCellSpec s = PileSegmentCell::small_spec("126");
+  const double tol = s.packing.control.tolerance;
+  CHECK(std::fabs(a.porosity - 0.43) <= tol);
+  s.spatial_sort = false;
+  s.porosity = 0.41;
+  const CellPacking b = PileSegmentCell::make_packing(s, 7);
+  INFO(b.control.message);
+  CHECK(b.control.reached);
+  CHECK(std::fabs(b.porosity - 0.41) <= tol);
+  CHECK(b.control.friction < a.control.friction);
+  // the measured porosity of the kept packing is the one reported (not the target)
+  PileSegmentCell cell = PileSegmentCell::from_packing(small_spec_depth(1.0), a);
+  // re-consolidation at 1 m (σ_v ≈ 14 kPa, packing at 10 kPa) moves it by overlaps only
+  CHECK(std::fabs(cell.monitors().porosity - a.porosity) < 0.01);
+  // 0.30 is below random close packing of these near-monosized spheres: not reachable
+  s.porosity = 0.30;
+  const CellPacking c = PileSegmentCell::make_packing(s, 7);
+  INFO(c.control.message);
+  CHECK_FALSE(c.control.reached);
+  CHECK(c.control.message.find("NOT reached") != std::string::npos);
+  CHECK(c.porosity > 0.30 + 0.03);
+  // the kept packing is the closest of the trials
+  for (const PorosityTrial& t : c.control.trials) CHECK(t.porosity >= c.porosity);
+}
+
+TEST_CASE("small cell, half symmetry: servo state, frictionless mirror, p(0) within noise",
+          "[cells][pile]") {
+  PileCellSpec s = small_spec_depth(2.0);
+  s.half_symmetry = true;
+  const CellPacking pk = PileSegmentCell::make_packing(s, 7);
+  INFO(pk.control.message);
+  CHECK(pk.control.reached);
+  PileSegmentCell cell = PileSegmentCell::from_packing(s, pk);
+  REQUIRE(cell.consolidation().converged);
+  const CellMonitors m = cell.monitors();
+  const double tol = s.consolidation.stress_tolerance + 0.01;
+  CHECK(std::fabs(m.sigma_top_Pa / s.vertical_stress_Pa() - 1.0) < tol);
+  CHECK(std::fabs(m.sigma_front_Pa / (s.k0 * s.vertical_stress_Pa()) - 1.0) < tol);
+  const Engine& e = cell.engine();
+  const PlaneWall& mirror = e.planes()[static_cast<std::size_t>(plane_index(e, "mirror"))];
+  // frictionless mirror: only a normal (y) force, no shear in x or z
+  INFO("mirror force " << mirror.force.transpose());
+  CHECK(mirror.normal_stress() > 0.0);
+  CHECK(std::fabs(mirror.force[0]) <= 1e-12 * std::fabs(mirror.force[1]));
+  CHECK(std::fabs(mirror.force[2]) <= 1e-12 * std::fabs(mirror.force[1]));
+  // p(0): the half cell's p is doubled, and so is its noise bound
+  CHECK(std::fabs(cell.p_N_m()) < 4.0 * m.p_noise_N_m);
+  PushControl ctrl;
+  ctrl.relax = false;
+  const PushReport r = cell.push_to(0.1 * s.pile_diameter_m, ctrl);
+  REQUIRE(r.ok());
+  CHECK(r.p_N_m > 4.0 * m.p_noise_N_m);
+}
