@@ -207,12 +207,16 @@ Json porosity_control_json(const dem::PorosityControlReport& c) {
   j["reached"] = c.reached;
   j["target"] = c.target;
   j["porosity"] = c.porosity;
+  j["compaction_parameter"] = c.parameter;
   j["compaction_friction"] = c.friction;
+  j["growth_porosity"] = c.generation_porosity;
   j["message"] = c.message;
   Json tr = Json::array();
   for (const dem::PorosityTrial& t : c.trials) {
     Json x = Json::object();
+    x["parameter"] = t.parameter;
     x["friction"] = t.friction;
+    x["growth_porosity"] = t.generation_porosity;
     x["porosity"] = t.porosity;
     x["steps"] = static_cast<long>(t.steps);
     x["converged"] = t.converged;

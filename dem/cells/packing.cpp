@@ -68,7 +68,7 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
 }
 
 Box enlarged_region(const Box& region, const Exclusion& ex, double target, double offset) {
-  DB_CHECK(target > 0 && target + offset < 0.95 && offset >= 0, "porosity " << target);
+  DB_CHECK(target > 0 && target + offset < 0.95 && target + offset > 0.05, "porosity " << target);
   const double v0 = soil_volume(region, ex);
   const double want = v0 * (1.0 - target) / (1.0 - target - offset);  // soil volume wanted
   const double ax = ex.active ? ex.x : 0.5 * (region.lo[0] + region.hi[0]);
@@ -82,7 +82,7 @@ Box enlarged_region(const Box& region, const Exclusion& ex, double target, doubl
     b.hi[2] = region.lo[2] + s * (region.hi[2] - region.lo[2]);
     return b;
   };
-  double lo = 1.0, hi = 2.0;  // the soil volume grows monotonically with s
+  double lo = 0.5, hi = 2.0;  // the soil volume grows monotonically with s
   for (int it = 0; it < 60; ++it) {
     const double m = 0.5 * (lo + hi);
     (soil_volume(scaled(m), ex) < want ? lo : hi) = m;
@@ -90,22 +90,24 @@ Box enlarged_region(const Box& region, const Exclusion& ex, double target, doubl
   return scaled(hi);
 }
 
-PorosityControlReport search_compaction_friction(
-    double target, double f_natural, const PorosityControl& c,
-    const std::function<PorosityTrial(double f)>& trial) {
-  DB_CHECK(c.friction_max > c.friction_min && c.friction_min >= 0 && c.max_trials >= 2,
+PorosityControlReport search_compaction(double target, const PorosityControl& c,
+                                        const std::function<PorosityTrial(double x)>& trial) {
+  DB_CHECK(c.generation_offset >= 0 && c.prestress_offset >= 0 && c.max_trials >= 2,
            "bad porosity control");
   PorosityControlReport rep;
   rep.active = true;
   rep.target = target;
   double best_err = 1e300;
-  auto run = [&](double f) {
-    const PorosityTrial t = trial(f);
+  auto run = [&](double x) {
+    PorosityTrial t = trial(x);
+    t.parameter = x;
     const double err = std::fabs(t.porosity - target);
     if (err < best_err) {  // the same rule as the caller's: strictly closer (first on ties)
       best_err = err;
       rep.porosity = t.porosity;
-      rep.friction = f;
+      rep.parameter = x;
+      rep.friction = t.friction;
+      rep.generation_porosity = t.generation_porosity;
     }
     rep.trials.push_back(t);
     return t.porosity;
@@ -113,42 +115,47 @@ PorosityControlReport search_compaction_friction(
   auto done = [&] { return best_err <= c.tolerance; };
   std::ostringstream msg;
   msg.precision(4);
-  const double f0 = std::clamp(f_natural, c.friction_min, c.friction_max);
-  const double n0 = run(f0);
-  double fa = 0, na = 0, fb = 0, nb = 0;  // bracket: n(fa) <= target <= n(fb), fa < fb
+  const double x0 = 0.0;
+  const double n0 = run(x0);
+  double xa = 0, na = 0, xb = 0, nb = 0;  // bracket: n(xa) <= target <= n(xb), xa < xb
   bool bracket = false;
   if (!done()) {
     // towards the bound in two moves (half way, then the bound): a near target is bracketed
     // without the costliest trial (frictionless compaction converges slowest)
-    const bool denser = n0 > target;  // too loose: compact with less friction
-    const double bound = denser ? c.friction_min : c.friction_max;
-    double fp = f0, np = n0;
-    for (double f : {0.5 * (f0 + bound), bound}) {
-      if (bracket || done() || f == fp) continue;
-      const double n = run(f);
+    const bool denser = n0 > target;
+    const double bound = denser ? -1.0 : 1.0;
+    double xp = x0, np = n0;
+    for (double x : {0.5 * bound, bound}) {
+      if (bracket || done()) continue;
+      const double n = run(x);
       if (denser ? n <= target : n >= target) {
-        if (denser) { fa = f; na = n; fb = fp; nb = np; }
-        else { fa = fp; na = np; fb = f; nb = n; }
+        if (denser) { xa = x; na = n; xb = xp; nb = np; }
+        else { xa = xp; na = np; xb = x; nb = n; }
         bracket = true;
       }
-      fp = f; np = n;
+      xp = x; np = n;
     }
-    if (!bracket && !done())
-      msg << "target porosity " << target << " is " << (denser ? "below the densest" : "above the loosest")
-          << " this procedure reaches (" << np << " with compaction friction " << fp << ")";
+    if (!bracket && !done()) {
+      const PorosityTrial& t = rep.trials.back();
+      msg << "target porosity " << target << " is "
+          << (denser ? "below the densest" : "above the loosest")
+          << " this procedure reaches (" << np << " with compaction friction " << t.friction
+          << ", growth porosity " << t.generation_porosity << ")";
+    }
   }
-  // Illinois regula falsi on n(f) − target
+  // Illinois regula falsi on n(x) − target (n need not be exactly monotone: a non-bracketing
+  // result just replaces the nearer end)
   int side = 0;
   while (bracket && !done() && static_cast<int>(rep.trials.size()) < c.max_trials) {
-    double f = fa + (target - na) * (fb - fa) / (nb - na);
-    if (!(f > fa && f < fb)) f = 0.5 * (fa + fb);
-    const double n = run(f);
+    double x = xa + (target - na) * (xb - xa) / (nb - na);
+    if (!(x > xa && x < xb)) x = 0.5 * (xa + xb);
+    const double n = run(x);
     if (n < target) {
-      fa = f; na = n;
+      xa = x; na = n;
       if (side == -1) nb = target + 0.5 * (nb - target);
       side = -1;
     } else {
-      fb = f; nb = n;
+      xb = x; nb = n;
       if (side == +1) na = target + 0.5 * (na - target);
       side = +1;
     }
@@ -158,16 +165,16 @@ PorosityControlReport search_compaction_friction(
   head.precision(4);
   if (rep.reached) {
     head << "porosity " << rep.porosity << " (target " << target << " ± " << c.tolerance
-         << ") with compaction friction " << rep.friction << " after " << rep.trials.size()
-         << " trials";
+         << ") with compaction friction " << rep.friction << ", growth porosity " << rep.generation_porosity
+         << " after " << rep.trials.size() << " trials";
   } else {
     head << "porosity target " << target << " NOT reached: ";
     if (msg.str().empty())
       head << "no trial within ± " << c.tolerance << " after " << rep.trials.size() << " trials";
     else
       head << msg.str();
-    head << "; the closest packing is kept: porosity " << rep.porosity
-         << " (compaction friction " << rep.friction << ")";
+    head << "; the closest packing is kept: porosity " << rep.porosity << " (compaction friction "
+         << rep.friction << ", growth porosity " << rep.generation_porosity << ")";
   }
   rep.message = head.str();
   return rep;

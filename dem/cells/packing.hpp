@@ -48,20 +48,34 @@ struct Exclusion {
   double radius = 0;         ///< [m]
 };
 
-/// Automatic porosity control (the classic DEM preparation: the lower the inter-particle
-/// friction during isotropic compression, the denser the packing). The grains are grown at a
-/// porosity `generation_offset` looser than the target in an enlarged box; each trial
-/// compresses that same grown state with a trial friction f to the packing stress, restores the
-/// gravel's friction, re-consolidates and measures the porosity n(f). f is bracketed in
-/// [friction_min, friction_max] and found by regula falsi (Illinois). A target outside
-/// [n(friction_min), n(friction_max)] cannot be reached: the closest packing is kept and the
-/// report says so.
+/// Automatic porosity control. Each trial grows the grains (their number fixed by the target
+/// porosity of the cell region) in a box of growth porosity n_g, compresses them to the
+/// packing stress with the servo at a compaction friction f, restores the gravel's friction,
+/// re-consolidates and measures the porosity. One parameter x ∈ [−1, 1] sets the procedure
+/// (larger x, looser packing):
+///  * x ≤ 0: n_g = target + generation_offset (a loose gas, grown once and shared), f =
+///    f_gravel (1 + x) during the compression (the classic dense preparation: less friction,
+///    denser; x = −1 frictionless);
+///  * x > 0: f = f_gravel, n_g = target + generation_offset − x (generation_offset +
+///    prestress_offset): grown nearer to, or beyond, the target the grains jam during the
+///    growth and the servo then relieves them, which jams looser than a compression from a
+///    gas. (A compaction friction above f_gravel does not help: restoring f collapses the
+///    packing back, measured on soil 532; nor does a faster compression, measured on 126.)
+/// x starts at 0 (the natural packing), is bracketed (half way, then the bound) and found by
+/// regula falsi (Illinois). A target outside [n(−1), n(+1)] cannot be reached: the closest
+/// packing is kept and the report says so.
 struct PorosityControl {
   double tolerance = 0.004;        ///< |n − target| accepted [-]
   int max_trials = 7;              ///< compactions at most
-  double friction_min = 0.0;       ///< friction of the densest compaction [-]
-  double friction_max = 1.0;       ///< friction of the loosest compaction [-]
+  double prestress_offset = 0.03;  ///< growth porosity = target − this at x = 1 [-]
   double generation_offset = 0.06; ///< growth porosity = target + this [-]
+  /// Compaction friction at parameter x [-].
+  double friction_at(double x, double f_gravel) const { return x < 0 ? f_gravel * (1.0 + x) : f_gravel; }
+  /// Growth porosity at parameter x [-].
+  double generation_porosity_at(double x, double target) const {
+    return x <= 0 ? target + generation_offset
+                  : target + generation_offset - x * (generation_offset + prestress_offset);
+  }
 };
 
 /// Generation controls of the radius expansion.
@@ -81,7 +95,9 @@ struct PackingControl {
 
 /// One compaction of the search.
 struct PorosityTrial {
+  double parameter = 0;            ///< x of PorosityControl [-]
   double friction = 0;             ///< compaction friction [-]
+  double generation_porosity = 0;  ///< growth porosity [-]
   double porosity = 0;             ///< porosity measured after the gravel's f is restored [-]
   std::int64_t steps = 0;          ///< DEM steps of the trial
   bool converged = false;          ///< both consolidations met their criteria
@@ -93,20 +109,22 @@ struct PorosityControlReport {
   bool reached = false;            ///< |porosity − target| ≤ tolerance
   double target = 0;               ///< asked [-]
   double porosity = 0;             ///< of the packing kept (the closest trial) [-]
+  double parameter = 0;            ///< its x [-]
   double friction = 0;             ///< its compaction friction [-]
+  double generation_porosity = 0;  ///< its growth porosity [-]
   std::vector<PorosityTrial> trials;  ///< in order
   std::string message;             ///< one line for logs and summaries
 };
 
-/// The search of PorosityControl. `trial(f)` compacts with friction f and returns the trial;
-/// the caller keeps the state of the trial strictly closest to the target so far (the first on
-/// ties), the one the report names. f_natural (the gravel's f, clamped) is tried first.
-PorosityControlReport search_compaction_friction(
-    double target, double f_natural, const PorosityControl& ctrl,
-    const std::function<PorosityTrial(double f)>& trial);
+/// The search of PorosityControl. `trial(x)` compacts at parameter x and returns the trial
+/// (with its friction and rate filled in); the caller keeps the state of the trial strictly
+/// closest to the target so far (the first on ties), the one the report names.
+PorosityControlReport search_compaction(double target, const PorosityControl& ctrl,
+                                        const std::function<PorosityTrial(double x)>& trial);
 
-/// Growth box for the control: `region` scaled by s about (ax, ay) in x, y and about its bottom
-/// in z, with s³ = (1 − target)/(1 − target − offset) on the soil volume (the pile excluded).
+/// Growth box for the control: `region` scaled by s about the pile axis (or the centre) in x, y
+/// and about its bottom in z, so that its soil volume (the pile excluded) is
+/// (1 − target)/(1 − target − offset) × the region's (offset < 0: a smaller box).
 Box enlarged_region(const Box& region, const Exclusion& ex, double target, double offset);
 
 /// Radius expansion of the grains of porosity `porosity_target` in `region` (their solid volume

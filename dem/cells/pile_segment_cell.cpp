@@ -187,8 +187,7 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
   const double dstep_max = 1e-3 * g.d_mean_m();  // servo: walls move ≤ 1e-3 d_mean a step
   const bool automatic = spec.packing.friction < 0;
   const PorosityControl& pc = spec.packing.control;
-  const Box gbox =
-      automatic ? enlarged_region(region, ex, spec.porosity, pc.generation_offset) : region;
+  const Box gbox = region;  // legacy growth box
   // a cell around `box` with the grains given (or none: to be grown)
   auto new_cell = [&](const Box& box) {
     PileSegmentCell c;
@@ -207,13 +206,13 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
     return c;
   };
   // isotropic servo at the packing stress (the mirror plane and the bottom stay fixed)
-  auto servo_consolidate = [&](PileSegmentCell& c) {
+  auto servo_consolidate = [&](PileSegmentCell& c, double rate) {
     Engine& e = *c.engine_;
     for (PlaneWall& w : e.planes()) {
       if (w.name == "mirror" || w.name == "bottom") continue;  // bottom fixed: z origin kept
       w.motion = WallMotion::kServo;
       w.target_stress = spec.packing_stress_Pa;
-      w.servo_max_velocity = dstep_max / e.dt();
+      w.servo_max_velocity = rate * dstep_max / e.dt();
     }
     c.consolidation_ = consolidate(e, spec.consolidation, &update_areas_cb, &c);
     if (!c.consolidation_.step.ok())
@@ -232,27 +231,48 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
     out.porosity = c.monitors().porosity;
   };
   CellPacking out;
-  PileSegmentCell grown = new_cell(gbox);
   PackingControl grow_ctrl = spec.packing;
-  if (automatic) grow_ctrl.friction = spec.gravel.friction;  // a loose gas: f hardly matters
-  StepReport r = grow_grains(*grown.engine_, region, gbox, ex, g, spec.porosity, grow_ctrl, seed);
-  if (!r.ok()) throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
-  std::int64_t steps = grown.engine_->counters().steps;
-  if (!automatic) {  // legacy: servo with the gravel's f, porosity where it lands
-    servo_consolidate(grown);
+  if (automatic) grow_ctrl.friction = spec.gravel.friction;
+  std::int64_t steps = 0;
+  // grows the grains in `box` (≠ region: the control's growth box); returns the cell
+  auto grow = [&](const Box& box) {
+    PileSegmentCell c = new_cell(box);
+    StepReport r = grow_grains(*c.engine_, region, box, ex, g, spec.porosity, grow_ctrl, seed);
+    if (!r.ok()) throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
+    steps += c.engine_->counters().steps;
+    c.engine_->zero_velocities();
+    return c;
+  };
+  if (!automatic) {  // legacy: grown at the target in the region, servo with the gravel's f
+    PileSegmentCell grown = grow(gbox);
+    const std::int64_t s0 = grown.engine_->counters().steps;
+    servo_consolidate(grown, 1.0);
     snapshot(grown, out);
-    steps = grown.engine_->counters().steps;
+    steps += grown.engine_->counters().steps - s0;
   } else {
-    grown.engine_->zero_velocities();
-    const Eigen::Matrix3Xd x0 = grown.engine_->particles().x;
-    const Eigen::VectorXd r0 = grown.engine_->particles().r;
+    Eigen::Matrix3Xd gas_x;  // the shared gas state of x <= 0
+    Eigen::VectorXd gas_r;
     double best_err = 1e300;
-    auto trial = [&](double f) {
-      PileSegmentCell c = new_cell(gbox);
+    auto trial = [&](double x) {
+      const double ng = pc.generation_porosity_at(x, spec.porosity);
+      const Box box = enlarged_region(region, ex, spec.porosity, ng - spec.porosity);
+      Eigen::Matrix3Xd gx;
+      Eigen::VectorXd gr;
+      if (x > 0 || gas_r.size() == 0) {
+        PileSegmentCell gc = grow(box);
+        gx = gc.engine_->particles().x;
+        gr = gc.engine_->particles().r;
+        if (x <= 0) { gas_x = gx; gas_r = gr; }
+      } else {
+        gx = gas_x;
+        gr = gas_r;
+      }
+      PileSegmentCell c = new_cell(box);
       Engine& e = *c.engine_;
-      e.particles().add(x0, r0, spec.gravel.density);
+      e.particles().add(gx, gr, spec.gravel.density);
       ContactSpec law = e.contact();
       ContactSpec comp = law;
+      const double f = pc.friction_at(x, law.friction);
       comp.friction = f;
       e.set_contact(comp);
       StepReport sr = set_stable_dt(e, 0.95);
@@ -260,9 +280,10 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
       if (!sr.ok()) throw UserError("packing trial: " + sr.cause, exit_code::kNumericalFault);
       PorosityTrial t;
       t.friction = f;
-      const bool c1 = servo_consolidate(c).converged;
+      t.generation_porosity = ng;
+      const bool c1 = servo_consolidate(c, 1.0).converged;
       e.set_contact(law);  // the gravel's f, then equilibrium again at the packing stress
-      const bool c2 = servo_consolidate(c).converged;
+      const bool c2 = servo_consolidate(c, 1.0).converged;
       t.converged = c1 && c2;
       t.steps = e.counters().steps;
       t.porosity = c.monitors().porosity;
@@ -274,7 +295,7 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
       }
       return t;
     };
-    out.control = search_compaction_friction(spec.porosity, spec.gravel.friction, pc, trial);
+    out.control = search_compaction(spec.porosity, pc, trial);
   }
   out.steps = steps;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -366,10 +387,11 @@ std::string packing_to_blob(const CellPacking& p) {
   // porosity control (appended: older blobs end here)
   const PorosityControlReport& c = p.control;
   w.i64(c.active ? 1 : 0); w.i64(c.reached ? 1 : 0); w.f64(c.target); w.f64(c.porosity);
-  w.f64(c.friction);
+  w.f64(c.parameter); w.f64(c.friction); w.f64(c.generation_porosity);
   w.i64(static_cast<std::int64_t>(c.trials.size()));
   for (const PorosityTrial& t : c.trials) {
-    w.f64(t.friction); w.f64(t.porosity); w.i64(t.steps); w.i64(t.converged ? 1 : 0);
+    w.f64(t.parameter); w.f64(t.friction); w.f64(t.generation_porosity); w.f64(t.porosity);
+    w.i64(t.steps); w.i64(t.converged ? 1 : 0);
   }
   w.str(c.message);
   return w.out;
@@ -394,12 +416,13 @@ CellPacking packing_from_blob(const std::string& blob) {
   if (r.pos < blob.size()) {
     PorosityControlReport& c = p.control;
     c.active = r.i64() != 0; c.reached = r.i64() != 0; c.target = r.f64(); c.porosity = r.f64();
-    c.friction = r.f64();
+    c.parameter = r.f64(); c.friction = r.f64(); c.generation_porosity = r.f64();
     const std::int64_t nt = r.i64();
     if (nt < 0 || nt > 1000) throw UserError("cell packing file corrupt (trials)", exit_code::kIo);
     for (std::int64_t k = 0; k < nt; ++k) {
       PorosityTrial t;
-      t.friction = r.f64(); t.porosity = r.f64(); t.steps = r.i64(); t.converged = r.i64() != 0;
+      t.parameter = r.f64(); t.friction = r.f64(); t.generation_porosity = r.f64(); t.porosity = r.f64();
+      t.steps = r.i64(); t.converged = r.i64() != 0;
       c.trials.push_back(t);
     }
     c.message = r.str();

@@ -81,36 +81,54 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
   Gradation g{spec.gravel.d_min, spec.gravel.d_max, spec.distribution, spec.grain_multiplier};
   const bool automatic = spec.packing.friction < 0;
   const PorosityControl& pc = spec.packing.control;
-  const Box gbox = automatic ? enlarged_region(b, Exclusion{}, spec.porosity, pc.generation_offset) : b;
-  auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.local_damping,
-                            0.2 * dmin, spec.threads, true);
-  e->add_box_walls(gbox, 0.0);
-  PackingControl grow = spec.packing;
-  if (automatic) grow.friction = spec.gravel.friction;
-  StepReport r = grow_grains(*e, b, gbox, Exclusion{}, g, spec.porosity, grow, seed);
-  if (!r.ok()) throw UserError("triaxial packing failed: " + r.cause, exit_code::kNumericalFault);
-  e->zero_velocities();
+  PackingControl grow_ctrl = spec.packing;
+  if (automatic) grow_ctrl.friction = spec.gravel.friction;
   TriaxialPacking p;
-  p.x = e->particles().x;
-  p.r = e->particles().r;
-  p.box = e->domain();
-  p.steps = e->counters().steps;
-  p.porosity = e->porosity(p.box);
-  if (automatic) {
+  auto grow = [&](const Box& box) {
+    auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.local_damping,
+                              0.2 * dmin, spec.threads, true);
+    e->add_box_walls(box, 0.0);
+    StepReport r = grow_grains(*e, b, box, Exclusion{}, g, spec.porosity, grow_ctrl, seed);
+    if (!r.ok()) throw UserError("triaxial packing failed: " + r.cause, exit_code::kNumericalFault);
+    e->zero_velocities();
+    p.steps += e->counters().steps;
+    return e;
+  };
+  if (!automatic) {
+    auto e = grow(b);
+    p.x = e->particles().x;
+    p.r = e->particles().r;
+    p.box = e->domain();
+    p.porosity = e->porosity(p.box);
+  } else {
     // trials: compaction at the first σ3 with friction f, then the test friction restored
-    const Eigen::Matrix3Xd x0 = p.x;
-    const Eigen::VectorXd r0 = p.r;
     const double s3 = spec.confining_Pa.front();
     const double f_test = spec.friction >= 0 ? spec.friction : spec.gravel.friction;
+    Eigen::Matrix3Xd gas_x;
+    Eigen::VectorXd gas_r;
     double best_err = 1e300;
-    auto trial = [&](double f) {
+    auto trial = [&](double x) {
+      const double f = pc.friction_at(x, f_test);
+      const double ng = pc.generation_porosity_at(x, spec.porosity);
+      const Box box = enlarged_region(b, Exclusion{}, spec.porosity, ng - spec.porosity);
+      Eigen::Matrix3Xd gx;
+      Eigen::VectorXd gr;
+      if (x > 0 || gas_r.size() == 0) {
+        auto ge = grow(box);
+        gx = ge->particles().x;
+        gr = ge->particles().r;
+        if (x <= 0) { gas_x = gx; gas_r = gr; }
+      } else {
+        gx = gas_x;
+        gr = gas_r;
+      }
       GravelSpec gs = spec.gravel;
       gs.friction = f;
       gs.table_p = {s3};
       gs.table_k = {spec.kn_at(0)};
       auto te = make_cell_engine(gs, s3, spec.local_damping, 0.2 * dmin, spec.threads, true);
-      te->add_box_walls(gbox, 0.0);
-      te->particles().add(x0, r0, gs.density);
+      te->add_box_walls(box, 0.0);
+      te->particles().add(gx, gr, gs.density);
       StepReport sr = set_stable_dt(*te, spec.dt_factor);
       if (sr.ok()) sr = te->initialize();
       if (!sr.ok()) throw UserError("triaxial packing trial: " + sr.cause, exit_code::kNumericalFault);
@@ -122,6 +140,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       }
       PorosityTrial t;
       t.friction = f;
+      t.generation_porosity = ng;
       ConsolidationReport c1 = consolidate(*te, spec.consolidation, &box_areas, nullptr);
       if (!c1.step.ok()) throw UserError("triaxial packing trial: " + c1.step.cause, exit_code::kNumericalFault);
       ContactSpec law = te->contact();
@@ -144,7 +163,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       }
       return t;
     };
-    p.control = search_compaction_friction(spec.porosity, f_test, pc, trial);
+    p.control = search_compaction(spec.porosity, pc, trial);
   }
   p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;

@@ -132,37 +132,40 @@ TEST_CASE("small cell: a resumed push equals an uninterrupted one", "[cells][pil
   CHECK_THROWS(b.restore(std::string("garbage")));
 }
 
-TEST_CASE("porosity control: the search brackets and meets a monotone n(f)", "[cells][packing]") {
-  // synthetic n(f) = 0.36 + 0.08 f (denser with less friction, as a compaction)
+TEST_CASE("porosity control: the search brackets and meets a monotone n(x)", "[cells][packing]") {
+  // synthetic n(x) = 0.40 + 0.04 x on x ∈ [−1, 1] (x < 0: less friction, denser)
   PorosityControl c;
-  auto trial = [](double f) {
+  auto trial = [](double x) {
     PorosityTrial t;
-    t.friction = f;
-    t.porosity = 0.36 + 0.08 * f;
+    t.porosity = 0.40 + 0.04 * x;
     return t;
   };
-  // reachable, on either side of the natural friction
-  for (double target : {0.37, 0.40, 0.43}) {
-    const PorosityControlReport r = search_compaction_friction(target, 0.25, c, trial);
+  for (double target : {0.37, 0.39, 0.40, 0.415, 0.435}) {
+    const PorosityControlReport r = search_compaction(target, c, trial);
     INFO(r.message);
     CHECK(r.reached);
     CHECK(std::fabs(r.porosity - target) <= c.tolerance);
-    CHECK(std::fabs(r.friction - (target - 0.36) / 0.08) <= c.tolerance / 0.08);
+    CHECK(std::fabs(r.parameter - (target - 0.40) / 0.04) <= c.tolerance / 0.04);
     CHECK(static_cast<int>(r.trials.size()) <= c.max_trials);
   }
   // too dense and too loose: not reached, the closest is the bound, the message says so
-  const PorosityControlReport d = search_compaction_friction(0.30, 0.25, c, trial);
+  const PorosityControlReport d = search_compaction(0.30, c, trial);
   INFO(d.message);
   CHECK_FALSE(d.reached);
   CHECK(d.porosity == Approx(0.36));
-  CHECK(d.friction == 0.0);
+  CHECK(d.parameter == -1.0);
   CHECK(d.message.find("NOT reached") != std::string::npos);
   CHECK(d.message.find("below the densest") != std::string::npos);
-  const PorosityControlReport l = search_compaction_friction(0.50, 0.25, c, trial);
+  const PorosityControlReport l = search_compaction(0.50, c, trial);
   INFO(l.message);
   CHECK_FALSE(l.reached);
   CHECK(l.porosity == Approx(0.44));
   CHECK(l.message.find("above the loosest") != std::string::npos);
+  // the knob's mapping: friction only below 0, growth porosity only above
+  CHECK(c.friction_at(-0.5, 0.25) == Approx(0.125));
+  CHECK(c.friction_at(0.7, 0.25) == 0.25);
+  CHECK(c.generation_porosity_at(-0.3, 0.43) == Approx(0.43 + c.generation_offset));
+  CHECK(c.generation_porosity_at(1.0, 0.43) == Approx(0.43 - c.prestress_offset));
 }
 
 TEST_CASE("porosity control: a small cell reaches its target porosity; one out of reach is reported",
@@ -182,7 +185,7 @@ TEST_CASE("porosity control: a small cell reaches its target porosity; one out o
   INFO(b.control.message);
   CHECK(b.control.reached);
   CHECK(std::fabs(b.porosity - 0.41) <= tol);
-  CHECK(b.control.friction < a.control.friction);
+  CHECK(b.control.parameter < a.control.parameter);
   // the measured porosity of the kept packing is the one reported (not the target)
   PileSegmentCell cell = PileSegmentCell::from_packing(small_spec_depth(1.0), a);
   // re-consolidation at 1 m (σ_v ≈ 14 kPa, packing at 10 kPa) moves it by overlaps only
