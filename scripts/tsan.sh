@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# ThreadSanitizer on the multi-threaded DEM tests.
+# Usage: scripts/tsan.sh [BUILD_DIR=build-tsan] [Catch2 test spec, default: all of test_dem]
+#
+# GCC's libgomp is not built with TSan, so its barriers look like races (false positives). This
+# script therefore builds with clang and LLVM's OpenMP runtime (libomp, Debian libomp-14-dev),
+# whose OMPT tool Archer (libarcher.so, same package; loaded by libomp when the program runs
+# under TSan) tells TSan about every OpenMP barrier, fork/join and reduction. No suppression
+# file is used. TSAN_OPTIONS ignore_noninstrumented_modules=1 (what Archer asks for) skips
+# accesses made inside uninstrumented libraries (libomp itself, libstdc++); every access made by
+# our code is checked.
+#
+# Before the real run two 15-line control programs built with the same flags check the tooling:
+# a real data race inside an OpenMP region must be reported, and a race-free region with a
+# barrier must not be (the same program IS reported with Archer disabled, OMP_TOOL=disabled:
+# the false positive of an unannotated runtime). Then dembeam_dem and test_dem are built with
+# -fsanitize=thread and test_dem runs with OMP_NUM_THREADS=2 (the thread-count invariance case
+# runs 1000 grains on 2 threads through every parallel phase of a step).
+# Exit status 0 only when both controls behave and test_dem passes without a TSan report.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+dir="${1:-$here/build-tsan}"
+spec="${2:-}"
+jobs="$(nproc)"; [ "$jobs" -gt 2 ] && jobs=2
+mkdir -p "$dir"
+archer="$(clang++ -print-file-name=libarcher.so)"
+[ -f "$archer" ] || archer="$(ls /usr/lib/llvm-*/lib/libarcher.so 2>/dev/null | head -1)"
+if [ ! -f "$archer" ]; then
+  echo "tsan.sh: libarcher.so not found: install libomp-dev (Debian: libomp-14-dev for clang 14)" >&2
+  exit 1
+fi
+export OMP_TOOL_LIBRARIES="$archer"
+export TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1 ignore_noninstrumented_modules=1"
+export ARCHER_OPTIONS="verbose=0"
+export OMP_NUM_THREADS=2
+flags=(-fsanitize=thread -fopenmp=libomp -g -O1)
+
+# --- controls ----------------------------------------------------------------------------------
+cat > "$dir/control_race.cpp" <<'EOF'
+#include <cstdio>
+int main() {
+  int x = 0;
+#pragma omp parallel num_threads(2)
+  { x += 1; }  // unsynchronised read-modify-write: a data race
+  std::printf("%d\n", x);
+}
+EOF
+cat > "$dir/control_barrier.cpp" <<'EOF'
+#include <cstdio>
+int main() {
+  double a[2] = {0, 0}, b[2] = {0, 0};
+#pragma omp parallel num_threads(2)
+  {
+    int t = 0;
+#pragma omp for
+    for (int i = 0; i < 2; ++i) { a[i] = i + 1; t = i; }
+    // implicit barrier: the reads below are ordered after the writes above
+    b[t] = a[0] + a[1];
+  }
+  std::printf("%g %g\n", b[0], b[1]);
+}
+EOF
+for c in race barrier; do clang++ "${flags[@]}" "$dir/control_$c.cpp" -o "$dir/control_$c"; done
+set +e
+"$dir/control_race" > "$dir/control_race.log" 2>&1; rc_race=$?
+"$dir/control_barrier" > "$dir/control_barrier.log" 2>&1; rc_barrier=$?
+OMP_TOOL=disabled "$dir/control_barrier" > "$dir/control_barrier_no_archer.log" 2>&1
+set -e
+if ! grep -q "WARNING: ThreadSanitizer: data race" "$dir/control_race.log"; then
+  echo "tsan.sh: control FAILED: the deliberate race was not reported (rc $rc_race):" >&2
+  cat "$dir/control_race.log" >&2; exit 1
+fi
+if [ "$rc_barrier" -ne 0 ] || grep -q "ThreadSanitizer" "$dir/control_barrier.log"; then
+  echo "tsan.sh: control FAILED: a race-free barrier was reported (Archer not active?):" >&2
+  cat "$dir/control_barrier.log" >&2; exit 1
+fi
+# without Archer the race-free barrier is reported: the false positive Archer removes
+if grep -q "WARNING: ThreadSanitizer" "$dir/control_barrier_no_archer.log"; then
+  without="reported without Archer, as expected"
+else
+  without="also clean without Archer"
+fi
+echo "tsan.sh: controls ok: deliberate race reported; race-free barrier clean with Archer" \
+  "($without); archer: $archer"
+
+# --- the DEM tests -----------------------------------------------------------------------------
+CC=clang CXX=clang++ cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEMBEAM_TSAN=ON \
+  -DDEMBEAM_BUILD_BENCH=OFF > "$dir/configure.log" 2>&1 || { cat "$dir/configure.log"; exit 1; }
+cmake --build "$dir" -j"$jobs" --target test_dem
+log="$dir/tsan_test_dem.log"
+start=$(date +%s)
+set +e
+"$dir/tests/dem/test_dem" ${spec:+"$spec"} > "$log" 2>&1
+rc=$?
+set -e
+secs=$(( $(date +%s) - start ))
+reports=$(grep -c "WARNING: ThreadSanitizer" "$log" || true)
+summary=$(grep -E "^(All tests passed|test cases:)" "$log" | tail -1)
+echo "tsan test_dem: OMP_NUM_THREADS=2, ${secs} s, TSan reports=${reports}, exit=${rc}: ${summary} (log: $log)"
+[ "$rc" -eq 0 ] && [ "$reports" -eq 0 ]
