@@ -20,7 +20,7 @@ target_sources(dembeam_coupling PRIVATE
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_dem dembeam_dem_cells OpenMP::OpenMP_CXX)
 # The pile run driver (issue 3): beam analysis -> CSV/JSON outputs -> scripts/plot_pile.py.
-target_sources(dembeam_coupling PRIVATE pile_job.cpp)
+target_sources(dembeam_coupling PRIVATE pile_job.cpp pile_tables.cpp)
 target_compile_definitions(dembeam_coupling PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Optional MPI cell executor (issue 6): -DDEMBEAM_MPI=ON (Open MPI).
 option(DEMBEAM_MPI "Build the MPI cell executor of the hybrid (Open MPI)" OFF)
