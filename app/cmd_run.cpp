@@ -79,7 +79,7 @@ std::string timestamp() {
 void register_run(CLI::App& root) {
   auto* cmd = root.add_subcommand("run", "Run a case: pile analysis, writes tables, summary, plots");
   struct Opts {
-    std::string case_file, out_dir;
+    std::string case_file, out_dir, resume;
     bool quiet = false, no_plots = false, force = false;
   };
   auto o = std::make_shared<Opts>();
@@ -88,15 +88,31 @@ void register_run(CLI::App& root) {
   cmd->add_flag("-q,--quiet", o->quiet, "No progress display");
   cmd->add_flag("--no-plots", o->no_plots, "Do not draw PNG plots");
   cmd->add_flag("--force", o->force, "Write into an output folder that holds another run");
+  cmd->add_option("--resume", o->resume,
+                  "Continue a killed run of the same case in this folder (hybrid: from its "
+                  "hybrid_checkpoint.bin; the result equals an uninterrupted run)");
   cmd->callback([o]() {
     coupling::CaseSpec spec = load_or_fail(o->case_file);
     const std::string resolved = coupling::resolved_case_toml(spec);
-    fs::path dir = o->out_dir.empty() ? fs::path("results") / spec.name : fs::path(o->out_dir);
-    check_output_folder(dir, resolved, o->force);
+    const bool resume = !o->resume.empty();
+    fs::path dir = resume ? fs::path(o->resume)
+                          : (o->out_dir.empty() ? fs::path("results") / spec.name : fs::path(o->out_dir));
+    if (resume) {
+      std::error_code ec;
+      if (!fs::exists(dir / "resolved_case.toml", ec))
+        throw UserError("--resume " + dir.string() + ": no resolved_case.toml there (not a run folder)",
+                        exit_code::kIo);
+      if (read_text(dir / "resolved_case.toml") != resolved)
+        throw UserError("--resume " + dir.string() +
+                            ": the folder holds a run of a different case (its resolved_case.toml differs)",
+                        exit_code::kBadInput);
+    } else {
+      check_output_folder(dir, resolved, o->force);
+    }
     OutputDir out(dir);
 
     // Log: everything to run.log, warnings and errors also to the terminal.
-    std::ofstream logf(dir / "run.log", std::ios::trunc);
+    std::ofstream logf(dir / "run.log", resume ? std::ios::app : std::ios::trunc);
     if (!logf) throw UserError("cannot write '" + (dir / "run.log").string() + "'", exit_code::kIo);
     auto start = std::chrono::steady_clock::now();
     log::set_level(log::Level::kInfo);
@@ -135,6 +151,9 @@ void register_run(CLI::App& root) {
     if (spec.kind == coupling::CaseKind::kHybrid) {
       coupling::HybridSpec h = spec.hybrid;
       h.analysis = spec.analysis;
+      h.checkpoint_file = (dir / "hybrid_checkpoint.bin").string();
+      h.resume = resume;
+      if (resume) DB_INFO("--resume: continuing from " << h.checkpoint_file);
       if (!spec.cell_case_file.empty()) {
         coupling::CellCaseLoad cl = coupling::load_cell_case_file(spec.cell_case_file);
         if (cl.spec) out.write("resolved_cell_case.toml", coupling::resolved_cell_case_toml(*cl.spec));

@@ -40,6 +40,8 @@ class CellExecutor {
   virtual std::string checkpoint(int c) = 0;
   /// Step-start blob of cell c.
   virtual std::string step_start(int c) = 0;
+  /// Restore cell c to a checkpoint blob of it (resume of a checkpointed run).
+  virtual void set_state(int c, const std::string& blob) = 0;
   virtual std::vector<CellMonitors> monitors() = 0;
   /// Wall time of the last evaluate() (max over workers) [s].
   virtual double last_wall_s() const = 0;
@@ -57,6 +59,7 @@ class LocalCellExecutor final : public CellExecutor {
   void restore_step() override;
   std::string checkpoint(int c) override { return cells_[c]->checkpoint(); }
   std::string step_start(int c) override { return start_[c]; }
+  void set_state(int c, const std::string& blob) override { cells_[c]->restore(blob); }
   std::vector<CellMonitors> monitors() override;
   double last_wall_s() const override { return wall_s_; }
   LateralCell& cell(int c) { return *cells_[c]; }

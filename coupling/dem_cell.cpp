@@ -1,9 +1,12 @@
 #include "coupling/dem_cell.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 
 #include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "dem/cells/cell_common.hpp"
 
 namespace dembeam::coupling {
 
@@ -48,6 +51,28 @@ CellResponse DemCell::move_to(double y) {
   out.status = q.status, out.message = q.message;
   out.y_m = last_.y_m, out.p_N_m = last_.p_N_m;
   return out;
+}
+
+std::string DemCell::checkpoint() const {
+  dem::BlobWriter w;
+  w.str("dembeam-dem-cell-1");
+  w.f64(last_.inertial_number), w.f64(last_.ufr), w.i64(last_.relaxed ? 1 : 0);
+  w.str(cell_.checkpoint());
+  return w.out;
+}
+
+void DemCell::restore(const std::string& blob) {
+  dem::BlobReader r{blob};
+  if (r.str() != "dembeam-dem-cell-1") throw UserError("not a DEM-cell checkpoint", exit_code::kIo);
+  last_.inertial_number = r.f64(), last_.ufr = r.f64(), last_.relaxed = r.i64() != 0;
+  cell_.restore(r.str());
+}
+
+void DemCell::set_threads(int threads) {
+  // PileSegmentCell exposes its engine read-only; the engine object itself is not const (the
+  // cell owns it through a unique_ptr), and the thread count is not part of the physical state
+  // (not in checkpoints; trajectories are bit-identical for any count, dem/engine.hpp).
+  const_cast<dem::Engine&>(cell_.engine()).set_threads(std::max(threads, 1));
 }
 
 CellMonitors DemCell::monitors() const {

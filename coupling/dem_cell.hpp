@@ -36,13 +36,15 @@ class DemCell final : public LateralCell {
   CellResponse move_to(double y_m) override;
   double y_m() const override { return cell_.y_m(); }
   double p_N_m() const override { return cell_.p_N_m(); }
-  std::string checkpoint() const override { return cell_.checkpoint(); }
-  void restore(const std::string& blob) override { cell_.restore(blob); }
+  /// The DEM cell's checkpoint plus the last push's monitors (inertial number, ufr, relaxed).
+  std::string checkpoint() const override;
+  void restore(const std::string& blob) override;
   double depth_m() const override { return cell_.depth_m(); }
   double diameter_m() const override { return cell_.spec().pile_diameter_m; }
   double vertical_stress_Pa() const override { return cell_.spec().vertical_stress_Pa(); }
   double initial_stiffness_estimate() const override { return k0_; }
   CellMonitors monitors() const override;
+  void set_threads(int threads) override;
   std::string name() const override { return "dem_pile_segment"; }
   const dem::PileSegmentCell& cell() const { return cell_; }
   const dem::PushReport& last_push() const { return last_; }

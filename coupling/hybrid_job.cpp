@@ -15,6 +15,7 @@
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
 #include "core/log.hpp"
+#include "coupling/pile_tables.hpp"
 
 namespace dembeam::coupling {
 namespace {
@@ -22,48 +23,16 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// The pile-answer tables use the columns of coupling/pile_job.cpp (profiles.csv, head.csv,
-// py_visited.csv). TODO(lead): pile_job.cpp keeps its writers file-local; once they are in a
-// shared header these three functions go.
-std::string profiles_csv(const beam::PileAnalysisResult& r) {
-  CsvTable t({"step", "z_m", "y_m", "theta_rad", "M_Nm", "V_N", "p_N_m"});
-  for (const beam::StepResult& s : r.steps)
-    for (std::size_t i = 0; i < s.profile.z_m.size(); ++i) {
-      const beam::NodeProfile& p = s.profile;
-      t.add_row({double(s.step), p.z_m[i], p.y_m[i], p.theta_rad[i], p.M_Nm[i], p.V_N[i], p.p_N_m[i]});
-    }
-  return t.str();
-}
-
-std::string head_csv(const beam::PileAnalysisResult& r) {
-  CsvTable t({"step", "load_factor", "head_shear_N", "head_moment_Nm", "y_head_m", "theta_head_rad",
-              "y_ground_m", "max_abs_M_Nm", "z_max_M_m"});
-  t.add_row({0, 0, 0, 0, 0, 0, 0, 0, 0});
-  for (const beam::StepResult& s : r.steps) {
-    double m = 0.0, zm = 0.0;
-    for (std::size_t i = 0; i < s.profile.M_Nm.size(); ++i)
-      if (std::abs(s.profile.M_Nm[i]) > m) m = std::abs(s.profile.M_Nm[i]), zm = s.profile.z_m[i];
-    const int g = r.mesh.ground_node;
-    const double yg = g < static_cast<int>(s.profile.y_m.size()) ? s.profile.y_m[g] : 0.0;
-    t.add_row({double(s.step), s.load.load_factor, s.head_shear_N, s.head_moment_Nm, s.head_deflection_m,
-               s.head_rotation_rad, yg, m, zm});
-  }
-  return t.str();
-}
-
-std::string py_visited_csv(const beam::PileAnalysisResult& r) {
-  CsvTable t({"station", "z_m", "step", "y_m", "p_N_m"});
-  for (std::size_t s = 0; s < r.springs.size(); ++s) {
-    const beam::SpringHistory& h = r.springs[s];
-    for (std::size_t k = 0; k < h.y_m.size(); ++k) t.add_row({double(s), h.z_m, double(h.step[k]), h.y_m[k], h.p_N_m[k]});
-  }
-  return t.str();
-}
-
 /// Fitted p at depth z, diameter D and deflection y (virgin backbone) [N/m].
 double fitted_p(const beam::py::SoilProfile& soil, double z, double D, double y) {
   if (beam::py::find_layer(soil, z) < 0) return 0.0;
   return beam::py::backbone(beam::py::make_curve(soil, z, D), y).p;
+}
+
+std::string read_all(const std::string& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw UserError("cannot read '" + file + "'", exit_code::kIo);
+  return std::string((std::istreambuf_iterator<char>(f)), {});
 }
 
 double k0_estimate(const beam::py::SoilProfile& soil, double z, double D) {
@@ -74,6 +43,29 @@ double k0_estimate(const beam::py::SoilProfile& soil, double z, double D) {
     k = s1 ? s1->initial_stiffness() : 0.0;
   }
   return k > 0.0 ? k : 1e5;
+}
+
+/// Scheme A's extra pile-run tables: py_curves.csv (every station's interpolated cell curve,
+/// sampled as a pile run samples its springs) and head_stiffness.csv (zero load), both read
+/// from the cached curves in dry mode (no cell moves: beyond a cell's last point the curve is
+/// its linear extension).
+void scheme_a_tables(const beam::PileAnalysisSpec& as, CurveSet& set, const SchemeAResult& ra, const OutputDir& out,
+                     Json& S) {
+  set.begin_dry();
+  out.write("py_curves.csv", py_curves_csv(ra.analysis));
+  std::shared_ptr<CurveSet> alias(&set, [](CurveSet*) {});
+  const beam::HeadStiffness hs = beam::head_stiffness_at_zero_load(as, [&](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
+    if (beam::py::find_layer(as.soil, z) < 0) return nullptr;
+    return std::make_unique<CachedCurveSpring>(alias, z, Normalisation{station_vertical_stress(as.soil, z), D});
+  });
+  set.end_dry();
+  CsvTable t({"K_yy_N_m", "K_yphi_N_rad", "K_phiy_N", "K_phiphi_Nm_rad", "f_yH_m_N", "f_yM_1_N", "f_thetaH_1_N",
+              "f_thetaM_1_Nm"});
+  t.add_row({hs.stiffness(0, 0), hs.stiffness(0, 1), hs.stiffness(1, 0), hs.stiffness(1, 1), hs.flexibility(0, 0),
+             hs.flexibility(0, 1), hs.flexibility(1, 0), hs.flexibility(1, 1)});
+  out.write("head_stiffness.csv", t.str());
+  S["head_stiffness_zero_load"]["ok"] = hs.ok;
+  S["head_stiffness_zero_load"]["K_yy_N_m"] = hs.stiffness(0, 0);
 }
 
 }  // namespace
@@ -168,22 +160,30 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     } else {
       set = std::make_shared<CurveSet>(std::move(cells), spec.grid);
       if (!spec.cell_cache_file.empty() && std::filesystem::exists(spec.cell_cache_file)) {
-        std::ifstream f(spec.cell_cache_file, std::ios::binary);
-        set->load(std::string((std::istreambuf_iterator<char>(f)), {}));
+        set->load(read_all(spec.cell_cache_file));
         S["cell_cache"] = "resumed from " + spec.cell_cache_file;
       }
+      if (spec.resume && !spec.checkpoint_file.empty() && std::filesystem::exists(spec.checkpoint_file)) {
+        set->load(read_all(spec.checkpoint_file));
+        S["resumed_from"] = spec.checkpoint_file;
+        DB_INFO("resumed the cells' curves and states from " << spec.checkpoint_file);
+      }
     }
-    long moves_before = set->total_moves();
-    ao.analysis.on_step = [&](const beam::SolveReport& r, int) {
-      const long mv = set->total_moves();
-      steps_t.add_row({double(r.step), r.converged ? 1.0 : 0.0, double(r.iterations), double(r.substeps),
-                       double(r.cutbacks), 0.0, r.residual_final, double(r.iterations), 0, 0,
-                       double(mv - moves_before), 0.0, 0.0, r.wall_s});
-      moves_before = mv;
-    };
+    if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
+      ao.on_extend = [&] { write_file_atomic(spec.checkpoint_file, set->save()); };
+    std::vector<beam::SolveReport> reps;
+    ao.analysis.on_step = [&](const beam::SolveReport& r, int) { reps.push_back(r); };
     const SchemeAResult ra = run_scheme_a(as, set, ao);
+    for (const beam::SolveReport& r : reps) {
+      const std::size_t k = static_cast<std::size_t>(r.step - 1);
+      const long mv = k < ra.step_moves.size() ? ra.step_moves[k] : 0;
+      const double wp = k < ra.step_wall_prefetch_s.size() ? ra.step_wall_prefetch_s[k] : 0.0;
+      steps_t.add_row({double(r.step), r.converged ? 1.0 : 0.0, double(r.iterations), double(r.substeps),
+                       double(r.cutbacks), 0.0, r.residual_final, double(r.iterations), 0, 0, double(mv), wp,
+                       r.wall_s, r.wall_s + wp});
+    }
     hybrid = ra.analysis;
-    wall_cells = ra.wall_cells_s;
+    scheme_a_tables(as, *set, ra, out, S);
     iterations_total = static_cast<int>(ra.analysis.total_iterations);
     message = ra.analysis.message;
     fatal = !ra.analysis.reports.empty() && ra.analysis.reports.back().status == Status::kFatal;
@@ -197,16 +197,43 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     }
     if (!spec.cell_cache_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
       write_file_atomic(spec.cell_cache_file, set->save());
+    if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
+      write_file_atomic(spec.checkpoint_file, set->save());
     S["scheme"] = "monotonic";
     S["cell_moves"] = ra.cell_moves;
     S["prefetches"] = ra.prefetches;
+    S["lazy_cell_moves"] = ra.lazy_moves;
+    S["dry_solves"] = ra.dry_solves;
+    // Cells' wall time = the concurrent extensions (lazy extensions inside the real solve, if
+    // any, count as beam time: lazy_cell_moves says how many). The sum over cells of their own
+    // move time is larger than that wall time when cells ran at the same time.
+    phases.push_back({"coupled_run_prefetch_extensions", ra.wall_prefetch_s});
+    phases.push_back({"coupled_run_dry_solves", ra.wall_dry_s});
+    phases.push_back({"cells_work_sum_over_cells", ra.wall_cells_s});
+    wall_cells = ra.wall_prefetch_s;
   } else {
     for (const auto& c : cells) cell_z.push_back(c->depth_m());
     LocalCellExecutor ex(std::move(cells), spec.threads);
+    SchemeBCheckpoint ck;
+    if (!spec.checkpoint_file.empty()) {
+      const std::string file = spec.checkpoint_file;
+      ck.save = [file](const std::string& blob) { write_file_atomic(file, blob); };
+      if (spec.resume && std::filesystem::exists(file)) {
+        ck.resume = read_all(file);
+        S["resumed_from"] = file;
+        DB_INFO("resuming the coupling from " << file);
+      }
+    }
     const SchemeBResult rb = run_scheme_b(as, ex, [soil](double z, double d) { return beam::py::make_spring(soil, z, d); },
-                                          spec.partitioned);
+                                          spec.partitioned, &ck);
     hybrid.complete = rb.complete, hybrid.failed_step = rb.failed_step, hybrid.message = rb.message;
     hybrid.steps = rb.steps, hybrid.mesh = rb.mesh, hybrid.springs = rb.springs;
+    {
+      std::vector<bool> bound(rb.springs.size(), false);
+      for (int st : rb.cell_station) bound[st] = true;
+      // The bound stations' springs are the Robin interfaces; their curves are in cell_curves.csv.
+      out.write("py_curves.csv", py_curves_csv(hybrid, [bound](std::size_t s) { return !bound[s]; }));
+    }
     wall_cells = rb.wall_cells_s;
     iterations_total = rb.total_iterations;
     message = rb.message;
@@ -243,6 +270,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     cmp.add_row({double(hybrid.steps[i].step), hybrid.steps[i].head_shear_N, hybrid.steps[i].head_deflection_m,
                  fitted.steps[i].head_deflection_m});
   out.write("head.csv", head_csv(hybrid));
+  if (spec.scheme == HybridSpec::Scheme::kMonotonic) out.write("solver_steps.csv", solver_csv(hybrid, as.loading.control));
   out.write("profiles.csv", profiles_csv(hybrid));
   out.write("py_visited.csv", py_visited_csv(hybrid));
   out.write("cell_curves.csv", curves_t.str());

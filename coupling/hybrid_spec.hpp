@@ -54,6 +54,12 @@ struct HybridSpec {
   /// Scheme A, explicit/every-station placement: file of the cells' curves and states. Loaded
   /// when it exists (resume: no DEM work is redone), written after the run. Empty = none.
   std::string cell_cache_file;
+  /// Run checkpoint (set by `dembeam run`: OUT/hybrid_checkpoint.bin; empty = none). Scheme A:
+  /// the cells' curves and states, rewritten after every concurrent extension; Scheme B: the
+  /// whole coupling state, rewritten after every converged load step (SchemeBCheckpoint).
+  std::string checkpoint_file;
+  /// Continue from checkpoint_file when it exists (`dembeam run --resume DIR`).
+  bool resume = false;
 };
 
 }  // namespace dembeam::coupling

@@ -1,7 +1,12 @@
 #include "coupling/interface_acceleration.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
+
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "dem/cells/cell_common.hpp"
 
 namespace dembeam::coupling {
 
@@ -94,6 +99,47 @@ Eigen::VectorXd InterfaceAccelerator::next(const Eigen::VectorXd& x, const Eigen
   }
   r_prev_ = r, hx_prev_ = hx, have_prev_ = true;
   return out;
+}
+
+namespace {
+void put_vec(dem::BlobWriter& w, const Eigen::VectorXd& v) {
+  w.i64(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) w.f64(v[i]);
+}
+Eigen::VectorXd get_vec(dem::BlobReader& r) {
+  const std::int64_t n = r.i64();
+  if (n < 0 || n > 100000000) throw UserError("interface accelerator: corrupt checkpoint", exit_code::kIo);
+  Eigen::VectorXd v(n);
+  for (std::int64_t i = 0; i < n; ++i) v[i] = r.f64();
+  return v;
+}
+}  // namespace
+
+std::string InterfaceAccelerator::save() const {
+  dem::BlobWriter w;
+  w.str("dembeam-accelerator-1");
+  w.i64(have_prev_), put_vec(w, r_prev_), put_vec(w, hx_prev_), w.f64(omega_);
+  w.i64(static_cast<std::int64_t>(v_.size()));
+  for (std::size_t k = 0; k < v_.size(); ++k) put_vec(w, v_[k]), put_vec(w, w_[k]), w.i64(tag_[k]);
+  w.i64(step_), w.i64(used_), w.i64(dropped_);
+  return w.out;
+}
+
+void InterfaceAccelerator::load(const std::string& blob) {
+  dem::BlobReader r{blob};
+  if (r.str() != "dembeam-accelerator-1") throw UserError("not an interface-accelerator checkpoint", exit_code::kIo);
+  have_prev_ = r.i64() != 0;
+  r_prev_ = get_vec(r), hx_prev_ = get_vec(r);
+  omega_ = r.f64();
+  const std::int64_t n = r.i64();
+  if (n < 0 || n > 100000) throw UserError("interface accelerator: corrupt checkpoint", exit_code::kIo);
+  v_.clear(), w_.clear(), tag_.clear();
+  for (std::int64_t k = 0; k < n; ++k) {
+    v_.push_back(get_vec(r));
+    w_.push_back(get_vec(r));
+    tag_.push_back(static_cast<int>(r.i64()));
+  }
+  step_ = static_cast<int>(r.i64()), used_ = static_cast<int>(r.i64()), dropped_ = static_cast<int>(r.i64());
 }
 
 }  // namespace dembeam::coupling

@@ -39,6 +39,9 @@ class InterfaceAccelerator {
   int columns_used() const { return used_; }
   int columns_dropped() const { return dropped_; }
   double omega() const { return omega_; }
+  /// Complete state as a blob (resume of a checkpointed coupling), and back.
+  std::string save() const;
+  void load(const std::string& blob);
 
  private:
   AccelerationSpec spec_;

@@ -65,6 +65,9 @@ class LateralCell {
   virtual double initial_stiffness_estimate() const = 0;
   /// Monitors after the last move.
   virtual CellMonitors monitors() const { return {}; }
+  /// Threads the cell may use inside one move (DEM: the engine's OpenMP threads; results do not
+  /// depend on it). Default: ignored (a stand-in has nothing to parallelise).
+  virtual void set_threads(int /*threads*/) {}
   /// Short name for outputs ("stand_in_tanh", "dem_pile_segment", ...).
   virtual std::string name() const = 0;
 };

@@ -55,6 +55,7 @@ void MpiCellExecutor::serve() {
       case kCheckpoint: do_blob(buf[1], false); break;
       case kStepStart: do_blob(buf[1], true); break;
       case kMonitors: do_monitors(); break;
+      case kSetState: do_set_state(buf[1], std::string()); break;
       default: DB_CHECK(false, "unknown MPI cell command " << buf[0]);
     }
   }
@@ -121,6 +122,25 @@ std::string MpiCellExecutor::do_blob(int c, bool start) {
   return blob;
 }
 
+void MpiCellExecutor::do_set_state(int c, const std::string& blob_in) {
+  const int owner = c % size_;
+  if (owner == 0) {
+    if (rank_ == 0) cells_[c]->restore(blob_in);
+    return;
+  }
+  if (rank_ == 0) {
+    const long n = static_cast<long>(blob_in.size());
+    MPI_Send(&n, 1, MPI_LONG, owner, 9, comm_);
+    MPI_Send(blob_in.data(), static_cast<int>(n), MPI_CHAR, owner, 10, comm_);
+  } else if (rank_ == owner) {
+    long n = 0;
+    MPI_Recv(&n, 1, MPI_LONG, 0, 9, comm_, MPI_STATUS_IGNORE);
+    std::string blob(n, '\0');
+    MPI_Recv(blob.data(), static_cast<int>(n), MPI_CHAR, 0, 10, comm_, MPI_STATUS_IGNORE);
+    cells_[c]->restore(blob);
+  }
+}
+
 std::vector<CellMonitors> MpiCellExecutor::do_monitors() {
   std::vector<double> loc(7 * m_, 0.0), all(7 * m_, 0.0);
   for (int c = 0; c < m_; ++c)
@@ -160,6 +180,10 @@ std::string MpiCellExecutor::checkpoint(int c) {
 std::string MpiCellExecutor::step_start(int c) {
   command(kStepStart, c);
   return do_blob(c, true);
+}
+void MpiCellExecutor::set_state(int c, const std::string& blob) {
+  command(kSetState, c);
+  do_set_state(c, blob);
 }
 std::vector<CellMonitors> MpiCellExecutor::monitors() {
   command(kMonitors);

@@ -36,16 +36,18 @@ class MpiCellExecutor final : public CellExecutor {
   void restore_step() override;
   std::string checkpoint(int c) override;
   std::string step_start(int c) override;
+  void set_state(int c, const std::string& blob) override;
   std::vector<CellMonitors> monitors() override;
   double last_wall_s() const override { return wall_s_; }
 
  private:
-  enum Command : int { kStop = 0, kBegin, kEvaluate, kRestore, kCheckpoint, kStepStart, kMonitors };
+  enum Command : int { kStop = 0, kBegin, kEvaluate, kRestore, kCheckpoint, kStepStart, kMonitors, kSetState };
   void command(int cmd, int arg = 0);
   void do_begin();
   Status do_evaluate(const std::vector<double>& y, std::vector<double>* p, std::string* msg);
   void do_restore();
   std::string do_blob(int c, bool start);
+  void do_set_state(int c, const std::string& blob);
   std::vector<CellMonitors> do_monitors();
 
   MPI_Comm comm_;

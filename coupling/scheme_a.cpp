@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "beam/py/factory.hpp"
 #include "core/check.hpp"
@@ -60,13 +61,18 @@ Status CellCurveCache::extend_to(double y_m) {
   return st;
 }
 
-Status CellCurveCache::ensure(double y_m, bool is_request) {
-  if (is_request) note_request(y_m);
+double CellCurveCache::final_target(double y_m) const {
   const double D = cell_->diameter_m();
-  if (y_m > grid_.limit_D * D * (1.0 + 1e-12)) return Status::kRecoverable;
+  if (y_m > grid_.limit_D * D * (1.0 + 1e-12)) return std::numeric_limits<double>::infinity();
   int k = 0;
   while (grid_.point(k) * D < y_m) ++k;
-  const double target = std::min(grid_.point(k + 1) * D, grid_.limit_D * D);
+  return std::min(grid_.point(k + 1) * D, grid_.limit_D * D);
+}
+
+Status CellCurveCache::ensure(double y_m, bool is_request) {
+  if (is_request) note_request(y_m);
+  const double target = final_target(y_m);
+  if (!std::isfinite(target)) return Status::kRecoverable;
   if (target <= known_y()) return Status::kOk;
   return extend_to(target);
 }
@@ -105,8 +111,24 @@ Status CurveSet::evaluate(double z_m, const Normalisation& st, double y_m, Curve
     const double y_cell = yh * cc.cell().diameter_m();
     {
       std::lock_guard<std::mutex> lock(cc.mutex());
-      const Status s = cc.ensure(y_cell);
-      if (s != Status::kOk) return s;
+      if (dry_ && cc.normalised().empty()) {
+        // No curve yet (a cache made outside a CurveSet constructor): its first points are
+        // needed whatever the look-ahead says.
+        const long m0 = cc.moves();
+        const Status s = cc.ensure(std::min(y_cell, cc.final_target(0.0)), false);
+        lazy_moves_ += cc.moves() - m0;
+        if (s != Status::kOk) return s;
+      }
+      if (dry_) {
+        const double target = cc.final_target(y_cell);
+        if (!std::isfinite(target)) return Status::kRecoverable;  // as the real evaluation
+        if (target > cc.known_y()) demand_[c] = std::max(demand_[c], target);
+      } else {
+        const long m0 = cc.moves();
+        const Status s = cc.ensure(y_cell);
+        lazy_moves_ += cc.moves() - m0;
+        if (s != Status::kOk) return s;
+      }
     }
     const CurvePoint cp = cc.normalised().eval(yh);
     f += wt * cp.f, df += wt * cp.df;
@@ -119,20 +141,39 @@ Status CurveSet::evaluate(double z_m, const Normalisation& st, double y_m, Curve
 
 Status CurveSet::extend_all(const std::vector<double>& targets, int threads) {
   DB_CHECK(targets.size() == caches_.size(), "one target per cell");
-  const int n = cells();
+  std::vector<int> todo;
+  for (int c = 0; c < cells(); ++c)
+    if (targets[c] > caches_[c]->known_y()) todo.push_back(c);
+  if (todo.empty()) return Status::kOk;
+  const int n = static_cast<int>(todo.size());
+  const int nt = std::max(threads > 0 ? threads : omp_get_max_threads(), 1);
+  const int across = std::min(nt, n);
+  const int inside = std::max(nt / across, 1);
+  if (inside > 1 && omp_get_max_active_levels() < 2) omp_set_max_active_levels(2);
   std::vector<Status> st(n, Status::kOk);
-  const int nt = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(static) num_threads(nt)
-  for (int c = 0; c < n; ++c) {
-    std::lock_guard<std::mutex> lock(caches_[c]->mutex());
-    const double lim = targets[c];
-    if (lim > caches_[c]->known_y()) {
-      st[c] = caches_[c]->ensure(lim, false);
-    }
+  // Dynamic schedule: a thread that finishes a cheap cell takes the next one. Which thread runs
+  // which cell, and with how many inner threads, does not change any cell's result.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(across)
+  for (int k = 0; k < n; ++k) {
+    CellCurveCache& cc = *caches_[todo[k]];
+    std::lock_guard<std::mutex> lock(cc.mutex());
+    cc.cell().set_threads(inside);
+    st[k] = cc.ensure(targets[todo[k]], false);
+    cc.cell().set_threads(1);
   }
   for (Status s : st)
     if (s != Status::kOk) return s;
   return Status::kOk;
+}
+
+void CurveSet::begin_dry() {
+  dry_ = true;
+  demand_.assign(caches_.size(), 0.0);
+}
+
+std::vector<double> CurveSet::end_dry() {
+  dry_ = false;
+  return demand_;
 }
 
 long CurveSet::total_moves() const {
@@ -223,29 +264,60 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
     return std::make_unique<CachedCurveSpring>(set, z, Normalisation{station_vertical_stress(spec.soil, z), D});
   };
   beam::AnalysisOptions aopt = options.analysis;
-  std::vector<double> prev(set->cells(), 0.0);
-  for (int c = 0; c < set->cells(); ++c) prev[c] = set->cache(c).requested_y();
+  const long lazy0 = set->lazy_moves();
+  const int n_all = spec.loading.steps();
+  out.step_moves.assign(n_all, 0), out.step_dry_solves.assign(n_all, 0), out.step_wall_prefetch_s.assign(n_all, 0.0);
+  if (options.prefetch) {
+    // Look-ahead: before load step k, dry solves of steps 1..k find what the step will ask of
+    // every cell; the cells concerned are extended together, until a dry solve asks nothing new.
+    beam::AnalysisOptions dry_opt;
+    dry_opt.backend = aopt.backend;
+    dry_opt.record_profiles = false, dry_opt.record_springs = false;
+    const int n_steps = spec.loading.steps();
+    beam::PileAnalysisSpec partial = spec;
+    for (int k = 1; k <= n_steps; ++k) {
+      auto cut = [k](std::vector<double>& v) { if (static_cast<int>(v.size()) > k) v.resize(k); };
+      partial.loading = spec.loading;
+      cut(partial.loading.head_shear_N), cut(partial.loading.head_moment_Nm), cut(partial.loading.head_deflection_m);
+      bool dry_complete = false;
+      const long mv0 = set->total_moves();
+      for (int round = 0; round < options.max_prefetch_rounds; ++round) {
+        const auto td = std::chrono::steady_clock::now();
+        set->begin_dry();
+        const beam::PileAnalysisResult dry = beam::run_pile_analysis(partial, factory, dry_opt);
+        const std::vector<double> demand = set->end_dry();
+        out.wall_dry_s += seconds_since(td);
+        ++out.dry_solves, ++out.step_dry_solves[k - 1];
+        dry_complete = dry.complete;
+        bool any = false;
+        for (int c = 0; c < set->cells(); ++c) any = any || demand[c] > set->cache(c).known_y();
+        if (!any) break;
+        const auto te = std::chrono::steady_clock::now();
+        const Status es = set->extend_all(demand, options.threads);
+        out.wall_prefetch_s += seconds_since(te);
+        out.step_wall_prefetch_s[k - 1] += seconds_since(te);
+        ++out.prefetches;
+        if (options.on_extend) options.on_extend();
+        if (es != Status::kOk) {
+          dry_complete = false;  // a cell failed or hit its limit: the real solve reports it
+          break;
+        }
+      }
+      out.step_moves[k - 1] += set->total_moves() - mv0;
+      if (!dry_complete) break;  // the real solve stops here too (or extends lazily)
+    }
+  }
+  long lazy_before = set->total_moves();
   const auto user_cb = aopt.on_step;
   aopt.on_step = [&](const beam::SolveReport& rep, int steps) {
+    const long mv = set->total_moves();
+    if (rep.step >= 1 && rep.step <= n_all) out.step_moves[rep.step - 1] += mv - lazy_before;
+    lazy_before = mv;
     if (user_cb) user_cb(rep, steps);
-    if (!options.prefetch || !rep.converged || rep.step >= steps) return;
-    // Ahead of the next step: extend each cell by the growth of its demand over this step.
-    std::vector<double> target(set->cells());
-    bool any = false;
-    for (int c = 0; c < set->cells(); ++c) {
-      const double r = set->cache(c).requested_y();
-      const double limit = options.grid.limit_D * set->cache(c).cell().diameter_m();
-      target[c] = std::min(r + std::max(r - prev[c], 0.0), limit);
-      prev[c] = r;
-      any = any || target[c] > set->cache(c).known_y();
-    }
-    if (any) {
-      ++out.prefetches;
-      set->extend_all(target, options.threads);
-    }
   };
   out.analysis = beam::run_pile_analysis(spec, factory, aopt);
   out.cell_moves = set->total_moves() - moves0;
+  out.lazy_moves = set->lazy_moves() - lazy0;
   for (int c = 0; c < set->cells(); ++c) out.wall_cells_s += set->cache(c).cell_wall_s();
   out.wall_cells_s -= cells0;
   out.wall_total_s = seconds_since(t0);

@@ -2,9 +2,18 @@
 // deflection the beam has asked of it, and caches its (y, p) points; the beam reads the cached
 // curves (PCHIP, interpolated between cell depths in normalised form, see
 // curve_interpolation.hpp) as history-free springs. A cell extends its curve only when a trial
-// deflection goes past what it knows — lazily inside the beam's residual, and ahead of time
-// (in parallel across cells) from the trend of the last load steps. No DEM work is repeated:
-// every move of a cell goes to a new point beyond its last one.
+// deflection goes past what it knows. No DEM work is repeated: every move of a cell goes to a
+// new point beyond its last one.
+//
+// Prefetch (ahead of each load step, concurrent across cells): before load step k the beam
+// solves steps 1..k on a "dry" curve set — each cached curve is used as it is, extended
+// linearly with its end slope beyond its last point, and no cell moves; every deflection the
+// dry solve asks beyond a cell's final range is recorded as that cell's demand. All cells with
+// a demand are then extended together (CurveSet::extend_all: threads across cells, and threads
+// inside a cell when fewer cells than threads need work), and the dry solve is repeated until
+// it asks nothing new. The real solve that follows then finds every point it needs cached, so
+// cells are extended in parallel batches instead of one at a time inside the beam's residual
+// (lazy extension stays as the safety net and is counted: SchemeAResult::lazy_moves).
 //
 // Points lie on a fixed geometric grid in y (first step dy0, growth g, capped at dy_max), so a
 // cell's curve is the same whatever the order and size of the requests: the result does not
@@ -12,6 +21,7 @@
 // Loading is taken as monotone and symmetric: p(−y) = −p(y) (cells are pushed towards +y only).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -40,6 +50,9 @@ class CellCurveCache {
   /// Make the curve known up to y [m] without look-ahead (pushes the cell over the next grid points). kRecoverable
   /// beyond the grid limit or when a move fails (the points obtained so far are kept).
   Status extend_to(double y_m);
+  /// The y [m] up to which the curve must be known for an evaluation at y [m] to be final
+  /// (the grid point after the one at or above y, capped at the limit); +inf beyond the limit.
+  double final_target(double y_m) const;
   /// Make the curve final on the interval containing y [m]: known up to the grid point after
   /// the one at or above y (PCHIP slopes there depend on one neighbour further), so that an
   /// evaluation never changes after a later extension. kRecoverable beyond the limit.
@@ -91,8 +104,18 @@ class CurveSet {
   /// p [N/m] and dp/dy at deflection y of a station at depth z with width D and stress σ'v,
   /// extending the cells concerned when needed (kRecoverable beyond their limit).
   Status evaluate(double z_m, const Normalisation& station, double y_m, CurvePoint* out);
-  /// Extend every cell (threads across cells, static partition) to its own target [m].
+  /// Extend every cell to its own target [m], concurrently: the cells that need work are spread
+  /// over min(threads, cells needing work) threads (dynamic schedule), each cell's DEM running
+  /// on threads / that many threads (LateralCell::set_threads). Results do not depend on it.
   Status extend_all(const std::vector<double>& targets_m, int threads);
+  /// Dry mode (prefetch prediction): evaluate() never moves a cell; it uses the cached curves
+  /// as they are (linear beyond the last point) and records, per cell, the largest
+  /// final_target() beyond the known range that was asked. end_dry() returns those demands
+  /// (0 where none) and leaves dry mode.
+  void begin_dry();
+  std::vector<double> end_dry();
+  /// Cell moves made inside evaluate() (the beam's residual: one cell at a time).
+  long lazy_moves() const { return lazy_moves_; }
   long total_moves() const;
   /// Checkpoint of every cell's curve and state (resume of long runs: the DEM work is kept).
   std::string save() const;
@@ -102,6 +125,9 @@ class CurveSet {
  private:
   std::vector<std::shared_ptr<CellCurveCache>> caches_;
   std::vector<double> depths_;
+  bool dry_ = false;
+  std::vector<double> demand_;
+  long lazy_moves_ = 0;
 };
 
 /// A history-free station spring on a CurveSet.
@@ -123,15 +149,27 @@ class CachedCurveSpring final : public beam::SoilReaction {
 
 struct SchemeAOptions {
   CurveGrid grid;
-  bool prefetch = true;  ///< extend cells ahead of each load step from the trend (in parallel)
-  int threads = 0;       ///< threads across cells (0 = OpenMP default)
+  bool prefetch = true;  ///< extend cells ahead of each load step from a dry solve (in parallel)
+  int threads = 0;       ///< threads for the cells (0 = OpenMP default)
+  int max_prefetch_rounds = 50;  ///< dry solves per load step at most
+  /// Called after every prefetch extension (e.g. to checkpoint the cells).
+  std::function<void()> on_extend;
   beam::AnalysisOptions analysis;
 };
 
 struct SchemeAResult {
   beam::PileAnalysisResult analysis;
   long cell_moves = 0;       ///< all cells
-  int prefetches = 0;        ///< ahead-of-time extensions
+  long lazy_moves = 0;       ///< of which made one at a time inside the beam's residual
+  int prefetches = 0;        ///< ahead-of-time (concurrent) extensions
+  int dry_solves = 0;        ///< prefetch prediction solves
+  double wall_prefetch_s = 0;  ///< wall time of the concurrent extensions
+  double wall_dry_s = 0;     ///< wall time of the dry solves (beam)
+  /// Per load step (index step − 1): cell moves made for it (prefetch before it + lazy during
+  /// it), dry solves before it, wall time of its prefetch extensions [s].
+  std::vector<long> step_moves;
+  std::vector<int> step_dry_solves;
+  std::vector<double> step_wall_prefetch_s;
   double wall_cells_s = 0;   ///< time in cell moves (sum over cells)
   double wall_total_s = 0;
 };

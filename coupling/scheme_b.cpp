@@ -11,6 +11,7 @@
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
 #include "core/log.hpp"
+#include "dem/cells/cell_common.hpp"
 
 namespace dembeam::coupling {
 namespace {
@@ -69,6 +70,58 @@ beam::LoadState lerp(const beam::LoadState& a, const beam::LoadState& b, double 
   return r;
 }
 
+/// One converged sub-step, as needed to replay the beam's springs on resume.
+struct SubstepRecord {
+  int step = 0;  ///< 1-based load step
+  beam::LoadState load;
+  Eigen::VectorXd u;
+  std::vector<double> x, p;
+};
+
+void put_load(dem::BlobWriter& w, const beam::LoadState& l) {
+  w.f64(l.head_shear_N), w.f64(l.head_moment_Nm), w.f64(l.load_factor), w.f64(l.head_deflection_m);
+}
+beam::LoadState get_load(dem::BlobReader& r) {
+  beam::LoadState l;
+  l.head_shear_N = r.f64(), l.head_moment_Nm = r.f64(), l.load_factor = r.f64(), l.head_deflection_m = r.f64();
+  return l;
+}
+void put_doubles(dem::BlobWriter& w, const double* v, std::size_t n) {
+  w.i64(static_cast<std::int64_t>(n));
+  for (std::size_t i = 0; i < n; ++i) w.f64(v[i]);
+}
+std::vector<double> get_doubles(dem::BlobReader& r) {
+  const std::int64_t n = r.i64();
+  if (n < 0 || n > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
+  std::vector<double> v(n);
+  for (auto& x : v) x = r.f64();
+  return v;
+}
+void put_report(dem::BlobWriter& w, const CouplingStepReport& c) {
+  for (long v : {long(c.step), long(c.substeps), long(c.cutbacks), long(c.iterations), c.beam_iterations,
+                 long(c.columns_used), long(c.columns_dropped), long(c.converged)})
+    w.i64(v);
+  for (double v : {c.displacement_residual, c.force_residual, c.wall_cells_s, c.wall_beam_s, c.wall_s}) w.f64(v);
+  w.i64(static_cast<std::int64_t>(c.iterations_per_substep.size()));
+  for (int k : c.iterations_per_substep) w.i64(k);
+  put_doubles(w, c.residual_history.data(), c.residual_history.size());
+  w.str(c.message);
+}
+CouplingStepReport get_report(dem::BlobReader& r) {
+  CouplingStepReport c;
+  c.step = int(r.i64()), c.substeps = int(r.i64()), c.cutbacks = int(r.i64()), c.iterations = int(r.i64());
+  c.beam_iterations = r.i64(), c.columns_used = int(r.i64()), c.columns_dropped = int(r.i64());
+  c.converged = r.i64() != 0;
+  c.displacement_residual = r.f64(), c.force_residual = r.f64(), c.wall_cells_s = r.f64(), c.wall_beam_s = r.f64();
+  c.wall_s = r.f64();
+  const std::int64_t n = r.i64();
+  if (n < 0 || n > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
+  for (std::int64_t k = 0; k < n; ++k) c.iterations_per_substep.push_back(int(r.i64()));
+  c.residual_history = get_doubles(r);
+  c.message = r.str();
+  return c;
+}
+
 }  // namespace
 
 std::vector<int> bind_to_stations(const beam::PileMesh& mesh, const std::vector<double>& depths) {
@@ -89,7 +142,8 @@ std::vector<int> bind_to_stations(const beam::PileMesh& mesh, const std::vector<
 }
 
 SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cells,
-                           const beam::SpringFactory& between, const SchemeBSpec& opt) {
+                           const beam::SpringFactory& between, const SchemeBSpec& opt,
+                           const SchemeBCheckpoint* ckpt) {
   const auto t_start = std::chrono::steady_clock::now();
   SchemeBResult res;
   const beam::LoadingSpec& ld = spec.loading;
@@ -183,8 +237,84 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
   double x_hist = 0.0, p_hist = 0.0;  // largest converged |x_c| [m], |p_c| [N/m]
   InterfaceAccelerator acc(opt.acceleration);
   res.complete = true;
+  std::vector<SubstepRecord> records;  // every converged sub-step (checkpoints)
 
-  for (int i = 0; i < static_cast<int>(targets.size()) && res.complete; ++i) {
+  // The state after one converged sub-step, from its record (used live and on resume).
+  auto accept_substep = [&](const SubstepRecord& rec) {
+    for (int s = 0; s < model.stations(); ++s) {
+      res.springs[s].step.push_back(rec.step);
+      res.springs[s].y_m.push_back(model.station_y()[s]);
+      res.springs[s].p_N_m.push_back(model.station_p()[s]);
+    }
+    model.commit();
+    for (int c = 0; c < m; ++c) {
+      x_c[c] = rec.x[c], p_c[c] = rec.p[c];
+      x_hist = std::max(x_hist, std::abs(rec.x[c])), p_hist = std::max(p_hist, std::abs(rec.p[c]));
+      res.cell_y[c].push_back(rec.x[c]), res.cell_p[c].push_back(rec.p[c]);
+    }
+    res.cell_point_step.push_back(rec.step);
+    double shear = 0.0, moment = 0.0;
+    model.head_actions(rec.u, &shear, &moment);
+    model.set_load(rec.load);
+    last_shear = shear;
+    converged_load = rec.load;
+  };
+  // The step result at the end of a converged load step.
+  auto finish_step = [&](int step) {
+    beam::StepResult sr;
+    sr.step = step;
+    sr.load = converged_load;
+    sr.head_deflection_m = u[0], sr.head_rotation_rad = u[1];
+    model.set_load(converged_load);
+    model.head_actions(u, &sr.head_shear_N, &sr.head_moment_Nm);
+    for (int c = 0; c < m; ++c) iface[c]->set(p_c[c], x_c[c]);
+    model.profile(u, &sr.profile);
+    model.revert();
+    res.steps.push_back(std::move(sr));
+  };
+  int first_step = 0;
+  if (ckpt && !ckpt->resume.empty()) {
+    dem::BlobReader rd{ckpt->resume};
+    if (rd.str() != "dembeam-scheme-b-1") throw UserError("not a Scheme B checkpoint", exit_code::kIo);
+    first_step = static_cast<int>(rd.i64());
+    if (rd.i64() != m || rd.i64() != n || first_step < 0 || first_step > static_cast<int>(targets.size()))
+      throw UserError("Scheme B checkpoint: written for a different case (cells, DOFs or steps)", exit_code::kBadInput);
+    const std::int64_t nrec = rd.i64();
+    if (nrec < 0 || nrec > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
+    for (std::int64_t k = 0; k < nrec; ++k) {
+      SubstepRecord rec;
+      rec.step = static_cast<int>(rd.i64());
+      rec.load = get_load(rd);
+      const std::vector<double> uu = get_doubles(rd);
+      rec.u = Eigen::Map<const Eigen::VectorXd>(uu.data(), static_cast<Eigen::Index>(uu.size()));
+      rec.x = get_doubles(rd), rec.p = get_doubles(rd);
+      if (rec.u.size() != n || static_cast<int>(rec.x.size()) != m || static_cast<int>(rec.p.size()) != m)
+        throw UserError("Scheme B checkpoint: corrupt sub-step record", exit_code::kIo);
+      records.push_back(std::move(rec));
+    }
+    // Replay: every spring's trial at the recorded deflections, then commit, in the order of
+    // the run; the step result at the last sub-step of every load step.
+    Eigen::VectorXd rbuf(n);
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      const SubstepRecord& rec = records[k];
+      model.set_load(rec.load);
+      for (int c = 0; c < m; ++c) iface[c]->set(rec.p[c], rec.x[c]);
+      model.revert();
+      if (model.residual(rec.u.data(), rbuf.data()) != Status::kOk)
+        throw UserError("Scheme B checkpoint: a spring refused a recorded deflection on replay", exit_code::kIo);
+      u = rec.u;
+      accept_substep(rec);
+      if (k + 1 == records.size() || records[k + 1].step != rec.step) finish_step(rec.step);
+    }
+    const int nreports = static_cast<int>(rd.i64());
+    for (int k = 0; k < nreports; ++k) res.reports.push_back(get_report(rd));
+    acc.load(rd.str());
+    for (int c = 0; c < m; ++c) cells.set_state(c, rd.str());
+    res.total_iterations = static_cast<int>(rd.i64());
+    res.wall_cells_s = rd.f64(), res.wall_beam_s = rd.f64();
+  }
+
+  for (int i = first_step; i < static_cast<int>(targets.size()) && res.complete; ++i) {
     const auto ts = std::chrono::steady_clock::now();
     CouplingStepReport rep;
     rep.step = i + 1;
@@ -257,23 +387,11 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
       if (ok) {
         // Accept: cells stay at the last evaluation (x), the beam at u_it.
         u = u_it;
-        for (int s = 0; s < model.stations(); ++s) {
-          res.springs[s].step.push_back(i + 1);
-          res.springs[s].y_m.push_back(model.station_y()[s]);
-          res.springs[s].p_N_m.push_back(model.station_p()[s]);
-        }
-        model.commit();
-        for (int c = 0; c < m; ++c) {
-          x_c[c] = x[c], p_c[c] = p[c];
-          x_hist = std::max(x_hist, std::abs(x[c])), p_hist = std::max(p_hist, std::abs(p[c]));
-          res.cell_y[c].push_back(x[c]), res.cell_p[c].push_back(p[c]);
-        }
-        res.cell_point_step.push_back(i + 1);
-        double shear = 0.0, moment = 0.0;
-        model.head_actions(u, &shear, &moment);
-        model.set_load(load);
-        last_shear = shear;
-        converged_load = load;
+        SubstepRecord rec;
+        rec.step = i + 1, rec.load = load, rec.u = u;
+        rec.x.assign(x.data(), x.data() + m), rec.p = p;
+        accept_substep(rec);
+        records.push_back(std::move(rec));
         done = s_try;
         ++rep.substeps;
         rep.iterations_per_substep.push_back(it);
@@ -293,18 +411,28 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
     rep.wall_s = seconds_since(ts);
     res.total_iterations += rep.iterations;
     res.wall_cells_s += rep.wall_cells_s, res.wall_beam_s += rep.wall_beam_s;
-    if (rep.converged) {
-      beam::StepResult sr;
-      sr.step = i + 1;
-      sr.load = converged_load;
-      sr.head_deflection_m = u[0], sr.head_rotation_rad = u[1];
-      model.set_load(converged_load);
-      model.head_actions(u, &sr.head_shear_N, &sr.head_moment_Nm);
-      for (int c = 0; c < m; ++c) iface[c]->set(p_c[c], x_c[c]);
-      model.profile(u, &sr.profile);
-      model.revert();
-      res.steps.push_back(std::move(sr));
-    } else {
+    if (rep.converged) finish_step(i + 1);
+    if (rep.converged && ckpt && ckpt->save) {
+      dem::BlobWriter w;
+      w.str("dembeam-scheme-b-1");
+      w.i64(i + 1), w.i64(m), w.i64(n);
+      w.i64(static_cast<std::int64_t>(records.size()));
+      for (const SubstepRecord& r : records) {
+        w.i64(r.step);
+        put_load(w, r.load);
+        put_doubles(w, r.u.data(), static_cast<std::size_t>(r.u.size()));
+        put_doubles(w, r.x.data(), r.x.size()), put_doubles(w, r.p.data(), r.p.size());
+      }
+      w.i64(static_cast<std::int64_t>(res.reports.size()) + 1);
+      for (const CouplingStepReport& r : res.reports) put_report(w, r);
+      put_report(w, rep);
+      w.str(acc.save());
+      for (int c = 0; c < m; ++c) w.str(cells.checkpoint(c));
+      w.i64(res.total_iterations);
+      w.f64(res.wall_cells_s), w.f64(res.wall_beam_s);
+      ckpt->save(w.out);
+    }
+    if (!rep.converged) {
       res.complete = false;
       res.failed_step = i + 1;
       std::ostringstream os;

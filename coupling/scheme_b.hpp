@@ -23,6 +23,7 @@
 // validation/stability/) and Aitken / IQN-ILS are needed.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -75,10 +76,23 @@ struct SchemeBResult {
   double wall_cells_s = 0, wall_beam_s = 0, wall_s = 0;
 };
 
+/// Checkpointing of a long run. `save` is called after every converged load step with a blob
+/// holding everything needed to continue: the cells' states, the interface accelerator, the
+/// coupling reports and, per converged sub-step, the load, the beam's DOFs and the interface
+/// (x, p). Resuming rebuilds the beam's path-dependent springs by replaying those sub-steps
+/// (each spring's trial at the recorded u, then commit: the state after a commit depends only
+/// on the state before and the deflection), restores the cells, and continues: the result is
+/// bit-identical to the uninterrupted run (timings excepted).
+struct SchemeBCheckpoint {
+  std::function<void(const std::string& blob)> save;  ///< may be empty
+  std::string resume;  ///< a blob of an earlier `save` of the same case: continue from there
+};
+
 /// Run the load path of `spec` with `cells` bound to their nearest stations and the springs of
 /// `between` elsewhere (nullptr = no soil there).
 SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cells,
-                           const beam::SpringFactory& between, const SchemeBSpec& options = {});
+                           const beam::SpringFactory& between, const SchemeBSpec& options = {},
+                           const SchemeBCheckpoint* checkpoint = nullptr);
 
 /// Station index nearest to each depth (distinct; throws UserError when two cells share one).
 std::vector<int> bind_to_stations(const beam::PileMesh& mesh, const std::vector<double>& depths_m);

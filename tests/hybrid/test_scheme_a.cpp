@@ -1,7 +1,10 @@
 // Scheme A (monotonic, cached cell curves) and DemSoilReaction with stand-in cells.
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "coupling/dem_soil_reaction.hpp"
 #include "core/check.hpp"
@@ -34,6 +37,37 @@ class RecordingCell final : public LateralCell {
 };
 
 double head(const beam::PileAnalysisResult& r) { return r.steps.back().head_deflection_m; }
+
+/// Wraps a cell; every move takes `ms` of wall time and the number of moves running at the same
+/// time is tracked (the largest in *peak).
+class SlowCell final : public LateralCell {
+ public:
+  SlowCell(std::unique_ptr<LateralCell> c, int ms, std::atomic<int>* running, std::atomic<int>* peak)
+      : c_(std::move(c)), ms_(ms), running_(running), peak_(peak) {}
+  CellResponse move_to(double y) override {
+    const int now = ++*running_;
+    int p = peak_->load();
+    while (now > p && !peak_->compare_exchange_weak(p, now)) {}
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms_));
+    const CellResponse r = c_->move_to(y);
+    --*running_;
+    return r;
+  }
+  double y_m() const override { return c_->y_m(); }
+  double p_N_m() const override { return c_->p_N_m(); }
+  std::string checkpoint() const override { return c_->checkpoint(); }
+  void restore(const std::string& b) override { c_->restore(b); }
+  double depth_m() const override { return c_->depth_m(); }
+  double diameter_m() const override { return c_->diameter_m(); }
+  double vertical_stress_Pa() const override { return c_->vertical_stress_Pa(); }
+  double initial_stiffness_estimate() const override { return c_->initial_stiffness_estimate(); }
+  std::string name() const override { return c_->name(); }
+
+ private:
+  std::unique_ptr<LateralCell> c_;
+  int ms_;
+  std::atomic<int>*running_, *peak_;
+};
 }  // namespace
 
 TEST_CASE("Scheme A with linear stand-in cells at every station equals the linear springs", "[hybrid][scheme_a]") {
@@ -114,6 +148,50 @@ TEST_CASE("Scheme A results do not depend on prefetching or threads", "[hybrid][
   const double lazy = run(false, 1);
   CHECK(run(true, 1) == lazy);
   CHECK(run(true, 2) == lazy);
+  CHECK(run(true, 3) == lazy);
+}
+
+TEST_CASE("Scheme A prefetch extends the cells concurrently, ahead of each load step", "[hybrid][scheme_a]") {
+  const auto spec = seed_pile(20, 5, 8e3);
+  const std::vector<double> depths{0.4, 1.0, 2.0, 3.5};
+  auto make = [&](std::atomic<int>* running, std::atomic<int>* peak) {
+    std::vector<std::unique_ptr<LateralCell>> cells;
+    for (auto& c : make_cells(spec.soil, depths, StandInCell::Path::kElastic))
+      cells.push_back(std::make_unique<SlowCell>(std::move(c), 2, running, peak));
+    return std::make_shared<CurveSet>(std::move(cells));
+  };
+  std::atomic<int> running{0}, peak{0};
+  auto lazy_set = make(&running, &peak);
+  peak = 0;
+  SchemeAOptions lazy_o;
+  lazy_o.prefetch = false;
+  const SchemeAResult lazy = run_scheme_a(spec, lazy_set, lazy_o);
+  REQUIRE(lazy.analysis.complete);
+  CHECK(peak.load() == 1);  // lazily, inside the beam's residual: one cell at a time
+  CHECK(lazy.lazy_moves == lazy.cell_moves);
+
+  auto set = make(&running, &peak);
+  peak = 0;
+  SchemeAOptions o;
+  o.threads = 2;
+  const SchemeAResult a = run_scheme_a(spec, set, o);
+  REQUIRE(a.analysis.complete);
+  INFO("moves " << a.cell_moves << ", lazy " << a.lazy_moves << ", prefetches " << a.prefetches << ", dry solves "
+                << a.dry_solves);
+  CHECK(peak.load() == 2);          // two cells moving at the same time on 2 threads
+  CHECK(a.lazy_moves == 0);         // the real solve found every point it needed cached
+  CHECK(a.prefetches >= spec.loading.steps());
+  CHECK(head(a.analysis) == head(lazy.analysis));  // same grid points: same answer, bit for bit
+  long per_step = 0;
+  for (long m : a.step_moves) per_step += m;
+  CHECK(per_step == a.cell_moves);
+  // No extra DEM work for the look-ahead: a cell is extended at most to the grid point the lazy
+  // run reached, plus one grid step where the dry solve's extrapolated trial went further.
+  for (int c = 0; c < set->cells(); ++c) {
+    INFO("cell " << c);
+    CHECK(set->cache(c).y_points().size() <= lazy_set->cache(c).y_points().size() + 1);
+    CHECK(set->cache(c).known_y() >= set->cache(c).requested_y());
+  }
 }
 
 TEST_CASE("DemSoilReaction: chord tangent, commit/revert on checkpoints, direct Newton use", "[hybrid][dsr]") {

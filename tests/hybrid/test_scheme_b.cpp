@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "core/check.hpp"
 #include "coupling/dem_soil_reaction.hpp"
 #include "coupling/interface_acceleration.hpp"
 #include "coupling/scheme_b.hpp"
@@ -177,4 +178,50 @@ TEST_CASE("Without relaxation a soft interface diverges where Aitken and IQN-ILS
     CHECK(b.complete);
     for (const auto& r : b.reports) CHECK(r.cutbacks == 0);
   }
+}
+
+TEST_CASE("Scheme B resumed from a checkpoint ends bit-identical to the uninterrupted run", "[hybrid][scheme_b][resume]") {
+  // Masing cells at three depths and the fitted (path-dependent) springs between them, on a
+  // load–unload–reload path: the resume must rebuild the between-springs' history exactly.
+  const int n = 3;
+  const auto spec = cycle_spec(16, 6e3, n);
+  const std::vector<double> depths{0.5, 1.5, 3.0};
+  const beam::py::SoilProfile soil = spec.soil;
+  const beam::SpringFactory between = [soil](double z, double D) { return beam::py::make_spring(soil, z, D); };
+  SchemeBSpec o;
+  o.acceleration.method = Acceleration::kIqnIls;
+  o.acceleration.reuse_steps = 1;  // columns carried across steps: the accelerator state matters
+  std::vector<std::string> blobs;
+  SchemeBCheckpoint save;
+  save.save = [&](const std::string& b) { blobs.push_back(b); };
+  LocalCellExecutor ex(make_cells(soil, depths, StandInCell::Path::kMasing), 1);
+  const SchemeBResult full = run_scheme_b(spec, ex, between, o, &save);
+  REQUIRE(full.complete);
+  REQUIRE(blobs.size() == full.steps.size());
+  for (std::size_t k : {std::size_t(0), std::size_t(n), std::size_t(2 * n + 1)}) {
+    INFO("resumed after step " << k + 1);
+    SchemeBCheckpoint res;
+    res.resume = blobs[k];
+    LocalCellExecutor fresh(make_cells(soil, depths, StandInCell::Path::kMasing), 2);
+    const SchemeBResult r = run_scheme_b(spec, fresh, between, o, &res);
+    REQUIRE(r.complete);
+    REQUIRE(r.steps.size() == full.steps.size());
+    for (std::size_t i = 0; i < full.steps.size(); ++i) {
+      CHECK(r.steps[i].head_deflection_m == full.steps[i].head_deflection_m);
+      CHECK(r.steps[i].profile.M_Nm == full.steps[i].profile.M_Nm);
+      CHECK(r.reports[i].iterations == full.reports[i].iterations);
+    }
+    CHECK(r.cell_p == full.cell_p);
+    CHECK(r.cell_y == full.cell_y);
+    for (std::size_t s = 0; s < full.springs.size(); ++s) {
+      CHECK(r.springs[s].y_m == full.springs[s].y_m);
+      CHECK(r.springs[s].p_N_m == full.springs[s].p_N_m);
+    }
+    for (int c = 0; c < 3; ++c) CHECK(fresh.checkpoint(c) == ex.checkpoint(c));
+  }
+  // A checkpoint of another case is refused.
+  SchemeBCheckpoint bad;
+  bad.resume = blobs[0];
+  LocalCellExecutor two(make_cells(soil, {0.5, 1.5}, StandInCell::Path::kMasing), 1);
+  CHECK_THROWS_AS(run_scheme_b(spec, two, between, o, &bad), UserError);
 }

@@ -52,12 +52,18 @@ TEST_CASE("run_hybrid_job with stand-in cells writes the pile outputs plus the c
   ro.quiet = true, ro.plots = false, ro.critical_length = false;
   for (HybridSpec::Scheme s : {HybridSpec::Scheme::kMonotonic, HybridSpec::Scheme::kPartitioned}) {
     h.scheme = s;
+    std::filesystem::remove_all(dir);  // each scheme's files on their own
     Json summary;
     REQUIRE(run_hybrid_job(h, OutputDir(dir), ro, &summary) == 0);
     for (const char* f : {"head.csv", "profiles.csv", "py_visited.csv", "cell_curves.csv", "cell_monitors.csv",
                           "coupling_steps.csv", "phases.csv", "comparison.csv", "hybrid_summary.json",
                           "fitted/head.csv", "fitted/profiles.csv", "fitted/py_curves.csv"})
       CHECK(std::filesystem::exists(dir / f));
+    // Everything a fitted-spring pile run writes (Scheme B: its coupling_steps.csv stands for
+    // solver_steps.csv, and its cells' curves for the bound stations' py_curves rows).
+    CHECK(std::filesystem::exists(dir / "py_curves.csv"));
+    if (s == HybridSpec::Scheme::kMonotonic)
+      for (const char* f : {"solver_steps.csv", "head_stiffness.csv"}) CHECK(std::filesystem::exists(dir / f));
     // Same law in the cells as in the fitted springs, a cell at every station: the ratio is 1
     // up to the cached-curve error (Scheme A, < 1e-2 of p, see test_scheme_a) or the coupling
     // tolerance (Scheme B); the fitted springs' unloading rule near the rotation point adds less.

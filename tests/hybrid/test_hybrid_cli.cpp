@@ -1,0 +1,127 @@
+// `dembeam run --resume`: a hybrid run (small DEM cells, cases/hybrid_small) killed with SIGKILL
+// part-way and continued with --resume ends with the outputs of an uninterrupted run, number for
+// number — Scheme A (cells' curves and DEM states) and Scheme B (the whole coupling state, the
+// beam's path-dependent springs replayed). Columns that count work or time are left out of the
+// comparison (wall_s, work_s, moves, steps, cell_moves, wall_*: a resumed run did part of the
+// work before the kill).
+#include <catch2/catch.hpp>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+    (void)f;
+    ::dup2(STDOUT_FILENO, STDERR_FILENO);
+    std::vector<char*> argv;
+    std::string exe = DEMBEAM_EXE;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+/// CSV text without the work and timing columns.
+std::string physics_only(const fs::path& csv) {
+  static const std::set<std::string> drop{"wall_s", "work_s", "moves", "steps", "cell_moves", "wall_cells_s",
+                                          "wall_beam_s"};
+  std::ifstream in(csv);
+  REQUIRE(in);
+  std::string line, out;
+  std::vector<bool> keep;
+  bool header = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (header) {
+      for (const auto& h : cells) keep.push_back(!drop.count(h));
+      header = false;
+    }
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+void kill_and_resume(const std::string& case_name) {
+  const fs::path kase = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_small" / (case_name + ".toml");
+  const fs::path root = fs::temp_directory_path() / ("dembeam_test_hybrid_resume_" + case_name);
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const fs::path full = root / "full", killed = root / "killed";
+  REQUIRE(wait_exit(spawn({"run", kase.string(), "-o", full.string(), "-q", "--no-plots"}, root / "full.log")) == 0);
+
+  pid_t pid = spawn({"run", kase.string(), "-o", killed.string(), "-q", "--no-plots"}, root / "killed.log");
+  const fs::path ckpt = killed / "hybrid_checkpoint.bin";
+  bool seen = false;
+  for (int i = 0; i < 30000 && !seen; ++i) {  // up to 10 min on a loaded machine
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    seen = fs::exists(ckpt);
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) FAIL("the run ended before it could be killed");
+  }
+  REQUIRE(seen);
+  ::kill(pid, SIGKILL);
+  CHECK(wait_exit(pid) == 128 + SIGKILL);
+  CHECK_FALSE(fs::exists(killed / "head.csv"));  // killed before its outputs: really part-way
+  {
+    std::ifstream s(killed / "summary.json");
+    std::stringstream ss;
+    ss << s.rdbuf();
+    CHECK(ss.str().find("\"complete\"") == std::string::npos);
+  }
+  REQUIRE(wait_exit(spawn({"run", kase.string(), "--resume", killed.string(), "-q", "--no-plots"},
+                          root / "resume.log")) == 0);
+  for (const char* f : {"head.csv", "profiles.csv", "py_visited.csv", "py_curves.csv", "cell_curves.csv",
+                        "cell_monitors.csv", "coupling_steps.csv", "comparison.csv", "fitted/head.csv"}) {
+    INFO(case_name << ": " << f);
+    CHECK(physics_only(killed / f) == physics_only(full / f));
+  }
+  {
+    std::ifstream s(killed / "hybrid_summary.json");
+    std::stringstream ss;
+    ss << s.rdbuf();
+    CHECK(ss.str().find("resumed_from") != std::string::npos);
+  }
+  fs::remove_all(root);
+}
+
+}  // namespace
+
+TEST_CASE("a Scheme A hybrid run killed with SIGKILL resumes to the uninterrupted result", "[cli][resume][hybrid]") {
+  kill_and_resume("monotonic");
+}
+
+TEST_CASE("a Scheme B hybrid run killed with SIGKILL resumes to the uninterrupted result", "[cli][resume][hybrid]") {
+  kill_and_resume("partitioned");
+}
