@@ -1,13 +1,21 @@
 #!/usr/bin/env python3
 """Writes the case files of the seed-claims validation (run.sh calls it).
 
-usage: make_cases.py quick|full OUTDIR
+usage: make_cases.py quick|full|fine OUTDIR
+
+fine: only the fidelity/cost set at grains x2 (fine_<variant>, reference fine_ref: the finest
+full cell affordable on the shared 2-core machine; about 25 min in all).
 
 Every case is a plain dembeam cell case (cases/README_cells.md); the names encode the role:
   tri_<soil>              triaxial porosity / modulus / peak (Table 1, claim "porosity constant")
   sweep_<soil>_n<NN>      porosity sweep at the sweep depth (K, p_u linear in n; 126 vs 532)
   depth_<soil>_n<NN>      base porosities (126 at 0.43, 532 at 0.40) at several depths
   fid_<variant>           soil 126 at 1 m: reference and the approximations (fidelity/cost)
+
+Porosities are targets met by the packing's porosity control (dem/cells/packing.hpp; an
+unreachable target is reported in the case's summary.json, packing.porosity_control). Soil 532
+uses diameters uniform by number (PFC's `generate` default): uniform by volume cannot be
+packed looser than ≈ 0.38 with f = 0.24 (Table 1: 0.408), see RESULTS.md.
 """
 import os
 import sys
@@ -23,6 +31,9 @@ SWEEP_H = 3.0
 DEPTHS = [1.0, 3.0, 5.0] if quick else [1.0, 2.0, 3.0, 4.0, 5.0]
 
 
+DIST = {"126": "uniform_by_volume", "532": "uniform_by_number"}
+
+
 def py_case(name, soil, n, depths, mult=M, half=HALF, inertial=I, height=0.2, y_max=0.1,
             every=0.002, seed=1):
     win = max(3 * every, 0.005)
@@ -33,6 +44,7 @@ kind = "py_cell"
 seed = {seed}
 [gravel]
 name = "{soil}"
+distribution = "{DIST[soil]}"
 grain_multiplier = {mult}
 [cell]
 porosity = {n}
@@ -59,6 +71,7 @@ kind = "triaxial"
 seed = 1
 [gravel]
 name = "{soil}"
+distribution = "{DIST[soil]}"
 [triaxial]
 size_m = {size}
 porosity = {porosity}
@@ -71,12 +84,31 @@ plots = false
 
 
 cases = {}
+if mode == "fine":
+    # target 0.41: the seed's 0.43 is out of reach for these f = 0.25 spheres (the loosest
+    # packing reached is 0.41; quick report), so the reachable porosity nearest to it is asked
+    fine = {
+        "fine_ref": dict(mult=2.0, half=False, inertial=1e-3),
+        "fine_half": dict(mult=2.0, half=True, inertial=1e-3),
+        "fine_mult_x1.5": dict(mult=3.0, half=False, inertial=1e-3),
+        "fine_mult_x2": dict(mult=4.0, half=False, inertial=1e-3),
+        "fine_thin": dict(mult=2.0, half=False, inertial=1e-3, height=0.1),
+        "fine_fast_I2.5e-3": dict(mult=2.0, half=False, inertial=2.5e-3),
+    }
+    for name, kw in fine.items():
+        cases[name] = py_case(name, "126", 0.41, [1.0], every=0.002, **kw)
+    for name, text in cases.items():
+        with open(os.path.join(out, name + ".toml"), "w") as f:
+            f.write(text)
+    print(f"{len(cases)} cases in {out}")
+    sys.exit(0)
 if quick:
-    cases["tri_126"] = tri_case("tri_126", "126", 0.15, [50e3, 100e3], 0.44, 0.05)
-    cases["tri_532"] = tri_case("tri_532", "532", 0.13, [50e3, 100e3, 200e3], 0.41, 0.05)
+    # targets: Table 1 at the first stress (0.436, 0.408); the others are predictions
+    cases["tri_126"] = tri_case("tri_126", "126", 0.15, [50e3, 100e3], 0.436, 0.05)
+    cases["tri_532"] = tri_case("tri_532", "532", 0.20, [50e3, 100e3, 200e3], 0.408, 0.03)
 else:
-    cases["tri_126"] = tri_case("tri_126", "126", 0.25, [50e3, 100e3], 0.44, 0.10)
-    cases["tri_532"] = tri_case("tri_532", "532", 0.16, [50e3, 100e3, 200e3], 0.41, 0.10)
+    cases["tri_126"] = tri_case("tri_126", "126", 0.25, [50e3, 100e3], 0.436, 0.10)
+    cases["tri_532"] = tri_case("tri_532", "532", 0.30, [50e3, 100e3, 200e3], 0.408, 0.10)
 base = {"126": 0.43, "532": 0.40}
 for soil in ("126", "532"):
     for n in (0.43, 0.40, 0.37):

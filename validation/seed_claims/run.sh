@@ -7,6 +7,8 @@
 #                      push): every claim checked for its trend, < 15 min on one free core.
 #   --full             paper fidelity (true grain sizes, full cells, I = 1e-3, depths 1–5 m):
 #                      hours to days on 2 cores; run in the background with nice.
+#   --fine             the fidelity/cost set only, at grains x2 (reference: full cell, I = 1e-3;
+#                      half symmetry, grains x3 and x4, 0.1 m segment, I = 2.5e-3): ~25 min.
 #
 # Needs a built `dembeam` (DEMBEAM=path, else build*/app/dembeam). Writes
 # validation/seed_claims/results/<mode>/ (not committed): the case files, one dembeam output
@@ -19,7 +21,8 @@ for a in "$@"; do
   case "$a" in
     --quick) mode=quick ;;
     --full) mode=full ;;
-    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
+    --fine) mode=fine ;;
+    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
     *) echo "unknown argument $a" >&2; exit 2 ;;
   esac
 done
