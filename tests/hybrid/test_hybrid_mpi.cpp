@@ -30,8 +30,28 @@ int main(int argc, char** argv) {
     if (rank != 0) {
       ex.serve();
     } else {
-      const SchemeBResult par = run_scheme_b(spec, ex, nullptr, o);
+      std::vector<std::string> blobs;
+      SchemeBCheckpoint save;
+      save.save = [&](const std::string& b) { blobs.push_back(b); };
+      const SchemeBResult par = run_scheme_b(spec, ex, nullptr, o, &save);
       const std::vector<CellMonitors> mon = ex.monitors();
+      std::vector<std::string> final_cells;
+      for (int c = 0; c < static_cast<int>(depths.size()); ++c) final_cells.push_back(ex.checkpoint(c));
+      // Resume from the checkpoint after step 4 (the cells' states sent to their owner ranks).
+      if (blobs.size() > 4) {
+        SchemeBCheckpoint res;
+        res.resume = blobs[3];
+        const SchemeBResult r = run_scheme_b(spec, ex, nullptr, o, &res);
+        if (!r.complete || r.steps.size() != par.steps.size()) ++failures;
+        for (std::size_t i = 0; i < std::min(r.steps.size(), par.steps.size()); ++i)
+          if (r.steps[i].head_deflection_m != par.steps[i].head_deflection_m) ++failures;
+        if (r.cell_p != par.cell_p) ++failures;
+        for (int c = 0; c < static_cast<int>(depths.size()); ++c)
+          if (ex.checkpoint(c) != final_cells[c]) ++failures;
+        std::printf("resume from step 4 over %d ranks: %s\n", size, failures ? "DIFFERS" : "identical");
+      } else {
+        ++failures;
+      }
       LocalCellExecutor loc(testing::make_cells(spec.soil, depths, StandInCell::Path::kMasing), 1);
       const SchemeBResult ser = run_scheme_b(spec, loc, nullptr, o);
       if (!par.complete || !ser.complete) ++failures, std::printf("incomplete: %s | %s\n", par.message.c_str(), ser.message.c_str());
