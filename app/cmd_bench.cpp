@@ -22,6 +22,7 @@
 
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/reference_scene.hpp"
 
 namespace dembeam::app {
@@ -37,6 +38,7 @@ struct BenchOptions {
   int repeats = 1;
   bool peers = false;
   bool peer_stress = true;
+  bool compare_kernels = false;
   std::string peers_dir;
 };
 
@@ -189,6 +191,14 @@ void bench_dem(const BenchOptions& o) {
         rates.push_back(last.particle_steps_per_s);
       }
       const double rate = median(rates);
+      if (o.compare_kernels) {  // the same scene with the scalar kernel, right after
+        std::vector<double> srates;
+        for (int k = 0; k < o.repeats; ++k)
+          srates.push_back(dem::run_reference_scene(pack, t, o.warm, o.steps, false).particle_steps_per_s);
+        std::cout << "kernel threads=" << t << " N=" << n << " pair kernel "
+                  << (dem::avx512_available() ? "avx512" : "scalar (no AVX-512 here)")
+                  << " / scalar = " << rate / median(srates) << std::endl;
+      }
       std::cout << "ours threads=" << t << " N=" << n << " steps=" << o.steps
                 << " particle_steps_per_s=" << rate << " ns_per_particle_step=" << 1e9 / rate
                 << " cpu_s=" << last.cpu_s << " wall_s=" << last.wall_s << " phases_s=" << last.phase_s[0] << "/" << last.phase_s[1] << "/" << last.phase_s[2] << "/" << last.phase_s[3] << "/" << last.phase_s[4] << " rebuilds=" << last.rebuilds << " pairs_per_particle=" << last.pairs_per_particle
@@ -257,6 +267,8 @@ void register_bench(CLI::App& root) {
   dem->add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
   dem->add_option("--warm", o->warm, "untimed warm-up steps")->check(CLI::NonNegativeNumber);
   dem->add_option("--repeats", o->repeats, "repetitions (median reported), ours and LAMMPS")->check(CLI::PositiveNumber);
+  dem->add_flag("--compare-kernels", o->compare_kernels,
+                "also run each case with the scalar pair kernel and print the speed ratio");
   dem->add_flag("--peers", o->peers, "also run run_peers.sh (LAMMPS) in this invocation and print ours/LAMMPS");
   dem->add_flag("!--no-peer-stress", o->peer_stress, "skip the extra serial LAMMPS run that prints the pressure");
   dem->add_option("--peers-dir", o->peers_dir, "folder of run_peers.sh (default ../shared/bench/peers)");

@@ -3,6 +3,7 @@ add_library(dembeam_dem STATIC
   spec.cpp
   particles.cpp
   engine.cpp
+  pair_kernel.cpp
   checkpoint.cpp
   reference_scene.cpp
   vtk_output.cpp

@@ -1,7 +1,7 @@
 // Full-state checkpoint/restore of the Engine: binary, versioned, FNV-1a-64 checksummed.
 // Layout: magic "DBDEMCKP" (8 bytes) | u32 version | u64 payload bytes | payload | u64 FNV-1a
 // of the payload. Everything that the next step reads is stored (particles in slot order,
-// half list with history and pair reactions, wall candidates, servo state, counters), so a
+// full neighbour list with planar history and pair forces, wall candidates, servo state, counters), so a
 // restored run continues bit-identically.
 #include <cstring>
 #include <fstream>
@@ -17,7 +17,7 @@ namespace dembeam::dem {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'B', 'D', 'E', 'M', 'C', 'K', 'P'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: full neighbour list, planar history, specs field by field
 
 std::uint64_t fnv1a(const char* d, std::size_t n) {
   std::uint64_t h = 1469598103934665603ull;
@@ -55,8 +55,15 @@ struct Reader {
   const std::string& b;
   std::size_t pos, end;
   void need(std::size_t n) {
-    if (pos + n > end)
+    if (n > end - pos)
       throw UserError("checkpoint payload ends early (inconsistent content)", exit_code::kIo);
+  }
+  /// `count` items of `size` bytes must fit in what is left (no overflow of count * size).
+  void need_items(std::uint64_t count, std::size_t size) {
+    if (count > (end - pos) / size)
+      throw UserError("checkpoint payload ends early (an array length of " +
+                          std::to_string(count) + " items does not fit: inconsistent content)",
+                      exit_code::kIo);
   }
   template <class T>
   T get() {
@@ -69,7 +76,7 @@ struct Reader {
   template <class T>
   void vec(std::vector<T>& v) {
     const auto n = get<std::uint64_t>();
-    need(n * sizeof(T));
+    need_items(n, sizeof(T));
     v.resize(n);
     if (n > 0)  // an empty vector's data() may be null: memcpy(null, ..., 0) is undefined
       std::memcpy(static_cast<void*>(v.data()), b.data() + pos, n * sizeof(T));
@@ -78,7 +85,12 @@ struct Reader {
   template <class M>
   void mat(M& m) {
     const auto r = get<std::int64_t>(), c = get<std::int64_t>();
-    need(static_cast<std::size_t>(r * c) * sizeof(double));
+    if (r < 0 || c < 0 || (M::RowsAtCompileTime != Eigen::Dynamic && r != M::RowsAtCompileTime) ||
+        (M::ColsAtCompileTime != Eigen::Dynamic && c != M::ColsAtCompileTime) ||
+        (r > 0 && static_cast<std::uint64_t>(c) > (end - pos) / sizeof(double) / static_cast<std::uint64_t>(r)))
+      throw UserError("checkpoint matrix of " + std::to_string(r) + " x " + std::to_string(c) +
+                          " does not fit (inconsistent content)", exit_code::kIo);
+    need_items(static_cast<std::uint64_t>(r * c), sizeof(double));
     m.resize(r, c);
     if (r * c > 0)
       std::memcpy(m.data(), b.data() + pos, static_cast<std::size_t>(r * c) * sizeof(double));
@@ -99,6 +111,39 @@ void put_wc(Writer& w, const WallContacts& c) {
 void get_wc(Reader& r, WallContacts& c) {
   r.vec(c.particle); r.vec(c.hist); r.vec(c.force); r.vec(c.arm);
 }
+// The specs and counters field by field (a struct written whole would carry its padding
+// bytes, so equal states could give different files).
+void put_specs(Writer& w, const ContactSpec& c, const EngineSpec& e, const EngineCounters& k) {
+  w.put(c.stiffness_mode); w.put(c.kn); w.put(c.kt); w.put(c.youngs_modulus); w.put(c.kt_over_kn);
+  w.put(c.friction); w.put(c.damping_mode); w.put(c.gamma_n); w.put(c.gamma_t); w.put(c.zeta_n);
+  w.put(c.zeta_t); w.put(c.projection); w.put<std::uint8_t>(c.no_tension);
+  w.put(c.rolling_friction); w.put(c.density);
+  w.put(e.dt); w.put(e.dt_safety); w.put(e.skin);
+  for (double g : e.gravity) w.put(g);
+  w.put(e.local_damping); w.put<std::int32_t>(e.threads); w.put(e.blowup_step_fraction);
+  w.put(e.ke_limit); w.put<std::uint8_t>(e.spatial_sort); w.put<std::int64_t>(e.parallel_min);
+  w.put<std::uint8_t>(e.vector_kernel); w.put(e.initial_overlap_tolerance);
+  w.put(k.steps); w.put(k.rebuilds); w.put(k.listed_pairs);
+  for (double t : k.phase_s) w.put(t);
+}
+void get_specs(Reader& r, ContactSpec& c, EngineSpec& e, EngineCounters& k) {
+  c.stiffness_mode = r.get<StiffnessMode>(); c.kn = r.get<double>(); c.kt = r.get<double>();
+  c.youngs_modulus = r.get<double>(); c.kt_over_kn = r.get<double>();
+  c.friction = r.get<double>(); c.damping_mode = r.get<DampingMode>();
+  c.gamma_n = r.get<double>(); c.gamma_t = r.get<double>(); c.zeta_n = r.get<double>();
+  c.zeta_t = r.get<double>(); c.projection = r.get<ShearProjection>();
+  c.no_tension = r.get<std::uint8_t>() != 0;
+  c.rolling_friction = r.get<double>(); c.density = r.get<double>();
+  e.dt = r.get<double>(); e.dt_safety = r.get<double>(); e.skin = r.get<double>();
+  for (double& g : e.gravity) g = r.get<double>();
+  e.local_damping = r.get<double>(); e.threads = r.get<std::int32_t>();
+  e.blowup_step_fraction = r.get<double>(); e.ke_limit = r.get<double>();
+  e.spatial_sort = r.get<std::uint8_t>() != 0; e.parallel_min = static_cast<long>(r.get<std::int64_t>());
+  e.vector_kernel = r.get<std::uint8_t>() != 0; e.initial_overlap_tolerance = r.get<double>();
+  k.steps = r.get<std::int64_t>(); k.rebuilds = r.get<std::int64_t>();
+  k.listed_pairs = r.get<std::int64_t>();
+  for (double& t : k.phase_s) t = r.get<double>();
+}
 void put_v3(Writer& w, const Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) w.put(v[k]); }
 void get_v3(Reader& r, Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) v[k] = r.get<double>(); }
 
@@ -106,10 +151,8 @@ void get_v3(Reader& r, Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) v[k] = 
 
 std::string Engine::checkpoint() const {
   Writer w;
-  w.put(contact_);
-  w.put(spec_);
+  put_specs(w, contact_, spec_, counters_);
   w.put<double>(time_);
-  w.put(counters_);
   w.put<std::uint8_t>(initialized_);
   w.put<std::uint8_t>(rebuild_pending_);
   w.put<double>(r_min_);
@@ -117,7 +160,7 @@ std::string Engine::checkpoint() const {
   w.mat(p_.r); w.mat(p_.m); w.mat(p_.inv_m); w.mat(p_.inv_i);
   w.vec(p_.id);
   w.mat(x_build_);
-  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(react_); w.vec(tslot_); w.vec(trow_); w.vec(tpair_);
+  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(pf_);
   w.vec(wrow_); w.vec(went_);
   w.put<std::uint64_t>(planes_.size());
   for (const PlaneWall& pw : planes_) {
@@ -173,10 +216,8 @@ void Engine::restore(const std::string& blob) {
     throw UserError("checkpoint checksum mismatch (FNV-1a): the file is corrupted", exit_code::kIo);
 
   Reader r{blob, head, head + len};
-  contact_ = r.get<ContactSpec>();
-  spec_ = r.get<EngineSpec>();
+  get_specs(r, contact_, spec_, counters_);
   time_ = r.get<double>();
-  counters_ = r.get<EngineCounters>();
   initialized_ = r.get<std::uint8_t>();
   rebuild_pending_ = r.get<std::uint8_t>();
   r_min_ = r.get<double>();
@@ -184,9 +225,13 @@ void Engine::restore(const std::string& blob) {
   r.mat(p_.r); r.mat(p_.m); r.mat(p_.inv_m); r.mat(p_.inv_i);
   r.vec(p_.id);
   r.mat(x_build_);
-  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(react_); r.vec(tslot_); r.vec(trow_); r.vec(tpair_);
+  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(pf_);
   r.vec(wrow_); r.vec(went_);
-  planes_.resize(r.get<std::uint64_t>());
+  {
+    const auto np = r.get<std::uint64_t>();
+    r.need_items(np, 200);  // a stored plane takes more than 200 bytes
+    planes_.resize(np);
+  }
   for (PlaneWall& pw : planes_) {
     pw.name = r.str();
     get_v3(r, pw.point); get_v3(r, pw.normal);
@@ -206,6 +251,7 @@ void Engine::restore(const std::string& blob) {
   get_wc(r, pile_.contacts);
   get_v3(r, pile_.centre_at_build);
   if (r.pos != r.end) throw UserError("checkpoint has trailing data (inconsistent content)", exit_code::kIo);
+  check_consistent();
   resolve();
 }
 
@@ -222,6 +268,46 @@ void Engine::load_checkpoint(const std::filesystem::path& file) {
   } catch (const UserError& e) {
     throw UserError(file.string() + ": " + e.what(), exit_code::kIo);
   }
+}
+
+void Engine::check_consistent() const {
+  const auto bad = [](const std::string& what) {
+    throw UserError("checkpoint content is inconsistent: " + what, exit_code::kIo);
+  };
+  const std::size_t n = static_cast<std::size_t>(p_.size());
+  if (p_.x.cols() != p_.size() || p_.v.cols() != p_.size() || p_.w.cols() != p_.size() ||
+      p_.f.cols() != p_.size() || p_.t.cols() != p_.size() || p_.m.size() != p_.size() ||
+      p_.inv_m.size() != p_.size() || p_.inv_i.size() != p_.size() || p_.id.size() != n)
+    bad("particle arrays of different lengths");
+  if (row_.empty() && nbr_.empty() && hist_.empty() && pf_.empty()) return;  // never built
+  if (row_.size() != n + 1 || row_.front() != 0 ||
+      row_.back() != static_cast<std::int64_t>(nbr_.size()))
+    bad("neighbour rows do not match the particle count");
+  for (std::size_t i = 0; i < n; ++i)
+    if (row_[i + 1] < row_[i]) bad("neighbour rows not increasing");
+  for (std::int32_t j : nbr_)
+    if (j < 0 || static_cast<std::size_t>(j) >= n) bad("neighbour index out of range");
+  if (hist_.size() != 3 * nbr_.size() || pf_.size() != 3 * nbr_.size())
+    bad("history arrays do not match the neighbour list");
+  if (x_build_.cols() != p_.size()) bad("build positions of a different length");
+  if (wrow_.size() != n + 1 || wrow_.back() != static_cast<std::int64_t>(went_.size()))
+    bad("wall rows do not match the particle count");
+  const std::size_t nw = planes_.size() + (pile_.active ? 1 : 0);
+  for (const auto& [w, c] : went_) {
+    if (w < 0 || static_cast<std::size_t>(w) >= nw) bad("wall index out of range");
+    const WallContacts& wc = static_cast<std::size_t>(w) < planes_.size()
+                                 ? planes_[static_cast<std::size_t>(w)].contacts : pile_.contacts;
+    if (c < 0 || static_cast<std::size_t>(c) >= wc.particle.size()) bad("wall contact out of range");
+  }
+  auto wcs = [&](const WallContacts& wc) {
+    if (wc.hist.size() != 3 * wc.particle.size() || wc.force.size() != wc.hist.size() ||
+        wc.arm.size() != wc.hist.size())
+      bad("wall contact arrays of different lengths");
+    for (std::int32_t i : wc.particle)
+      if (i < 0 || static_cast<std::size_t>(i) >= n) bad("wall contact particle out of range");
+  };
+  for (const PlaneWall& pw : planes_) wcs(pw.contacts);
+  wcs(pile_.contacts);
 }
 
 }  // namespace dembeam::dem

@@ -53,7 +53,7 @@ template <bool kFull>
   const double rsqinv = rinv * rinv;
   double kn = P.kn, kt = P.kt;
   if (kFull && P.per_pair) {  // seed Eq 1: k_i = 4 Ē R_i, the two balls in series
-    kn = P.e4 * radi * rstiff_j / (radi + rstiff_j);
+    kn = P.e4 * (radi * rstiff_j) / (radi + rstiff_j);  // symmetric in (i, j), bit for bit
     kt = kn * P.kt_ratio;
   }
   double cn, ct;
@@ -164,7 +164,7 @@ inline double contact_energy(const LawParams& P, double delta, double radi, doub
                              const double* hist) {
   double kn = P.kn, kt = P.kt;
   if (P.per_pair) {
-    kn = P.e4 * radi * rstiff_j / (radi + rstiff_j);
+    kn = P.e4 * (radi * rstiff_j) / (radi + rstiff_j);
     kt = kn * P.kt_ratio;
   }
   return 0.5 * kn * delta * delta +

@@ -1,4 +1,5 @@
 #include "dem/engine.hpp"
+#include "dem/pair_kernel.hpp"
 
 #include <omp.h>
 
@@ -140,6 +141,9 @@ StepReport Engine::initialize() {
   spec_.dt = 0.0;  // forces of the initial state: no history increment, no motion, no kick
   move_walls();    // (dt = 0: nothing moves; arms the first build)
   update_neighbors();
+  spec_.dt = dt;
+  if (StepReport ov = check_initial_overlaps(); !ov.ok()) return ov;
+  spec_.dt = 0.0;
   const int nt = effective_threads(spec_.threads);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   {
@@ -151,6 +155,33 @@ StepReport Engine::initialize() {
   spec_.dt = dt;
   initialized_ = true;
   StepReport r = check_guards();
+  return r;
+}
+
+StepReport Engine::check_initial_overlaps() const {
+  // the deepest overlap relative to the smaller radius (first pair in slot order on ties)
+  double worst = 0.0;
+  std::int64_t wi = -1, wj = -1;
+  for (Eigen::Index i = 0; i < p_.size(); ++i) {
+    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
+      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      if (j < i) continue;
+      const double d = (p_.x.col(i) - p_.x.col(j)).norm();
+      const double ratio = (p_.r[i] + p_.r[j] - d) / std::min(p_.r[i], p_.r[j]);
+      if (ratio > worst) { worst = ratio; wi = i; wj = j; }
+    }
+  }
+  StepReport r;
+  r.step = counters_.steps;
+  if (!(worst > spec_.initial_overlap_tolerance)) return r;
+  r.status = Status::kFatal;
+  r.value = worst;
+  r.particle = p_.id[static_cast<std::size_t>(wi)];
+  r.cause = "initial overlap at step " + std::to_string(counters_.steps) + ": particles " +
+            std::to_string(p_.id[static_cast<std::size_t>(wi)]) + " and " +
+            std::to_string(p_.id[static_cast<std::size_t>(wj)]) + " overlap by " + fmt(worst) +
+            " x the smaller radius (tolerance " + fmt(spec_.initial_overlap_tolerance) +
+            "); the initial state would start with a huge elastic energy — fix the packing";
   return r;
 }
 
@@ -343,7 +374,7 @@ void Engine::build_lists() {
     const Eigen::Index b = n * tid / T, e = n * (tid + 1) / T;
     std::vector<std::int32_t>& out = local[static_cast<std::size_t>(tid)];
     out.clear();
-    out.reserve(static_cast<std::size_t>((e - b) * 8));
+    out.reserve(static_cast<std::size_t>((e - b) * 16));
     for (Eigen::Index i = b; i < e; ++i) {
       const std::size_t start = out.size();
       const double* xi = X + 3 * i;
@@ -361,7 +392,7 @@ void Engine::build_lists() {
             const int cc = (z * g.ny + y) * g.nx + x;
             for (std::int32_t q = cstart[static_cast<std::size_t>(cc)]; q < cstart[static_cast<std::size_t>(cc) + 1]; ++q) {
               const std::int32_t j = clist[static_cast<std::size_t>(q)];
-              if (j <= i) continue;
+              if (j == i) continue;
               const double* xj = X + 3 * j;
               const double d0 = xi[0] - xj[0], d1 = xi[1] - xj[1], d2 = xi[2] - xj[2];
               const double cut = R[i] + R[j] + skin;
@@ -378,7 +409,7 @@ void Engine::build_lists() {
     {
       for (Eigen::Index i = 0; i < n; ++i) row[static_cast<std::size_t>(i) + 1] += row[static_cast<std::size_t>(i)];
       nbr.resize(static_cast<std::size_t>(row[static_cast<std::size_t>(n)]));
-      hist.assign(3 * nbr.size(), 0.0);
+      hist.assign(3 * nbr.size(), 0.0);  // planar: x, y, z blocks
     }
     std::copy(out.begin(), out.end(), nbr.begin() + row[static_cast<std::size_t>(b)]);
     // carry the tangential history over by matching (i, j) (both rows sorted by j)
@@ -390,7 +421,8 @@ void Engine::build_lists() {
           const std::int32_t j = nbr[static_cast<std::size_t>(pn)];
           while (po < pe && nbr_[static_cast<std::size_t>(po)] < j) ++po;
           if (po < pe && nbr_[static_cast<std::size_t>(po)] == j) {
-            for (int k = 0; k < 3; ++k) hist[static_cast<std::size_t>(3 * pn + k)] = hist_[static_cast<std::size_t>(3 * po + k)];
+            for (int k = 0; k < 3; ++k)
+              hist[k * nbr.size() + static_cast<std::size_t>(pn)] = hist_[k * nbr_.size() + static_cast<std::size_t>(po)];
           }
         }
       }
@@ -399,20 +431,9 @@ void Engine::build_lists() {
   row_.swap(row);
   nbr_.swap(nbr);
   hist_.swap(hist);
-  react_.assign(6 * nbr_.size(), 0.0);
-  // transposed list: for each j, the pairs (i < j) in increasing i
-  trow_.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::int32_t j : nbr_) ++trow_[static_cast<std::size_t>(j) + 1];
-  for (Eigen::Index i = 0; i < n; ++i) trow_[static_cast<std::size_t>(i) + 1] += trow_[static_cast<std::size_t>(i)];
-  tpair_.resize(nbr_.size());
-  {
-    std::vector<std::int64_t> fill(trow_.begin(), trow_.end() - 1);
-    for (std::size_t p = 0; p < nbr_.size(); ++p) tpair_[static_cast<std::size_t>(fill[static_cast<std::size_t>(nbr_[p])]++)] = static_cast<std::int64_t>(p);
-  }
-  tslot_.resize(nbr_.size());
-  for (std::size_t q = 0; q < tpair_.size(); ++q) tslot_[static_cast<std::size_t>(tpair_[q])] = static_cast<std::int32_t>(q);
+  pf_.assign(3 * nbr_.size(), 0.0);
   x_build_ = p_.x;
-  counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size());
+  counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size() / 2);
 }
 
 namespace {
@@ -479,65 +500,26 @@ void Engine::build_wall_candidates() {
 }
 
 // ------------------------------------------------------------------ phase 3: grain–grain
-namespace {
-
-/// The grain–grain loop over rows [0, n) of the half list (see Engine::compute_pairs).
-template <bool kFull>
-void pair_rows(Eigen::Index n, const LawParams& Pin, double dt, const double* __restrict X,
-               const double* __restrict V, const double* __restrict W,
-               const double* __restrict R, const double* __restrict M, double* __restrict F,
-               double* __restrict T, const std::int64_t* __restrict row,
-               const std::int32_t* __restrict nbr, double* __restrict H,
-               const std::int32_t* __restrict TS, double* __restrict RE, int nt, long pmin) {
-  const LawParams P = Pin;  // a local copy: provably not aliased by the stores below
-#pragma omp for schedule(static)
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double* xi = X + 3 * i;
-    const double ri = R[i], mi = M[i];
-    double fi0 = 0, fi1 = 0, fi2 = 0, ti0 = 0, ti1 = 0, ti2 = 0;
-    for (std::int64_t p = row[i]; p < row[i + 1]; ++p) {
-      const std::int32_t j = nbr[p];
-      const double* xj = X + 3 * j;
-      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double rj = R[j];
-      const double radsum = ri + rj;
-      double* h = H + 3 * p;
-      double* pf = RE + 6 * static_cast<std::int64_t>(TS[p]);
-      double* pt = pf + 3;
-      if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
-        h[0] = h[1] = h[2] = 0.0;
-        pf[0] = pf[1] = pf[2] = 0.0;
-        pt[0] = pt[1] = pt[2] = 0.0;
-        continue;
-      }
-      const double mj = M[j];
-      const double meff = mi * mj / (mi + mj);
-      const double vr[3] = {V[3 * i] - V[3 * j], V[3 * i + 1] - V[3 * j + 1], V[3 * i + 2] - V[3 * j + 2]};
-      double f[3], ti[3], tj[3];
-      contact_force_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i, W + 3 * j, h, f, ti, tj);
-      fi0 += f[0]; fi1 += f[1]; fi2 += f[2];
-      ti0 += ti[0]; ti1 += ti[1]; ti2 += ti[2];
-      pf[0] = -f[0]; pf[1] = -f[1]; pf[2] = -f[2];
-      pt[0] = tj[0]; pt[1] = tj[1]; pt[2] = tj[2];
-    }
-    F[3 * i] = fi0; F[3 * i + 1] = fi1; F[3 * i + 2] = fi2;
-    T[3 * i] = ti0; T[3 * i + 1] = ti1; T[3 * i + 2] = ti2;
-  }
-}
-
-}  // namespace
-
 void Engine::compute_pairs() {
-  const int nt = effective_threads(spec_.threads);
-  if (needs_full(law_))
-    pair_rows<true>(p_.size(), law_, spec_.dt, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
-                    p_.m.data(), p_.f.data(), p_.t.data(), row_.data(), nbr_.data(), hist_.data(),
-                    tslot_.data(), react_.data(), nt, spec_.parallel_min);
-  else
-    pair_rows<false>(p_.size(), law_, spec_.dt, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
-                     p_.m.data(), p_.f.data(), p_.t.data(), row_.data(), nbr_.data(), hist_.data(),
-                     tslot_.data(), react_.data(), nt, spec_.parallel_min);
+  const Eigen::Index n = p_.size();
+  const std::size_t np = nbr_.size();
+  PairArrays a;
+  a.X = p_.x.data(); a.V = p_.v.data(); a.W = p_.w.data(); a.R = p_.r.data(); a.M = p_.m.data();
+  a.row = row_.data(); a.nbr = nbr_.data();
+  for (int k = 0; k < 3; ++k) {
+    a.hist[k] = hist_.data() + k * np;
+    a.pf[k] = pf_.data() + k * np;
+  }
+  a.F = p_.f.data(); a.T = p_.t.data();
+  const PairKernel kernel = choose_pair_kernel(law_, spec_.vector_kernel);
+  const LawParams P = law_;
+  const double dt = spec_.dt;
+  // blocks of rows; each row is evaluated by one thread and writes only its own particle
+  constexpr Eigen::Index kBlock = 256;
+  const Eigen::Index nb = (n + kBlock - 1) / kBlock;
+#pragma omp for schedule(static)
+  for (Eigen::Index blk = 0; blk < nb; ++blk)
+    pair_rows(kernel, P, dt, a, blk * kBlock, std::min(n, (blk + 1) * kBlock));
 }
 
 // ------------------------------------------------------------------ phase 4: walls
@@ -634,8 +616,6 @@ void Engine::integrate_final() {
   const double* M = p_.m.data();
   const double* im = p_.inv_m.data();
   const double* ii = p_.inv_i.data();
-  const std::int64_t* trow = trow_.data();
-  const double* RE = react_.data();
   {
     double lbest = -1.0;
     std::int32_t lslot = -1;
@@ -643,11 +623,6 @@ void Engine::integrate_final() {
     for (Eigen::Index i = 0; i < n; ++i) {
       double f0 = F[3 * i], f1 = F[3 * i + 1], f2 = F[3 * i + 2];
       double t0 = T[3 * i], t1 = T[3 * i + 1], t2 = T[3 * i + 2];
-      for (std::int64_t q = trow[i]; q < trow[i + 1]; ++q) {  // reactions, fixed order
-        const double* re = RE + 6 * q;
-        f0 += re[0]; f1 += re[1]; f2 += re[2];
-        t0 += re[3]; t1 += re[4]; t2 += re[5];
-      }
       if (wrow_[static_cast<std::size_t>(i)] != wrow_[static_cast<std::size_t>(i) + 1]) {
         double fw[3] = {f0, f1, f2}, tw[3] = {t0, t1, t2};
         for (std::int64_t q = wrow_[static_cast<std::size_t>(i)]; q < wrow_[static_cast<std::size_t>(i) + 1]; ++q)
@@ -766,6 +741,11 @@ Box Engine::domain() const {
   return b;
 }
 
+Eigen::Vector3d Engine::pair_force(std::int64_t p) const {
+  const std::size_t np = nbr_.size(), q = static_cast<std::size_t>(p);
+  return {pf_[q], pf_[np + q], pf_[2 * np + q]};
+}
+
 Monitors Engine::monitors(double volume) const {
   Monitors m;
   const Eigen::Index n = p_.size();
@@ -776,18 +756,20 @@ Monitors Engine::monitors(double volume) const {
   for (Eigen::Index i = 0; i < n; ++i) {
     for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
       const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      if (j < i) continue;  // each pair once
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const double* re = &react_[6 * static_cast<std::size_t>(tslot_[static_cast<std::size_t>(p)])];
-      const Eigen::Vector3d fi(-re[0], -re[1], -re[2]);
+      const Eigen::Vector3d fi = pair_force(p);
       ++m.contacts;
       ++nc[static_cast<std::size_t>(i)];
       ++nc[static_cast<std::size_t>(j)];
       m.stress_pair += fi * del.transpose();
       sum_fc += fi.norm();
       ++nfc;
-      m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], &hist_[3 * p]);
+      const std::size_t np = nbr_.size(), q = static_cast<std::size_t>(p);
+      const double h[3] = {hist_[q], hist_[np + q], hist_[2 * np + q]};
+      m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], h);
     }
   }
   m.stress_pair /= m.volume;
@@ -891,11 +873,11 @@ void Engine::contacts(std::vector<std::int32_t>* ci, std::vector<std::int32_t>* 
   for (Eigen::Index i = 0; i < p_.size(); ++i) {
     for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
       const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      if (j < i) continue;  // each pair once
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const double* re = &react_[6 * static_cast<std::size_t>(tslot_[static_cast<std::size_t>(p)])];
-      const Eigen::Vector3d fi(-re[0], -re[1], -re[2]);
+      const Eigen::Vector3d fi = pair_force(p);
       ci->push_back(static_cast<std::int32_t>(i));
       cj->push_back(j);
       fn->push_back(fi.dot(del.normalized()));
@@ -909,11 +891,11 @@ std::vector<double> Engine::particle_stress() const {
   for (Eigen::Index i = 0; i < n; ++i) {
     for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
       const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
+      if (j < i) continue;  // each pair once
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const double* re = &react_[6 * static_cast<std::size_t>(tslot_[static_cast<std::size_t>(p)])];
-      const Eigen::Vector3d fi(-re[0], -re[1], -re[2]);
+      const Eigen::Vector3d fi = pair_force(p);
       const Eigen::Vector3d nn = del.normalized();
       s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
       s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();

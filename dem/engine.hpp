@@ -1,20 +1,22 @@
-// The DEM engine: velocity-Verlet time stepping of spheres with rotation, half Verlet list from
+// The DEM engine: velocity-Verlet time stepping of spheres with rotation, full Verlet list from
 // a cell grid, deterministic OpenMP force loop, walls, guards, monitors, checkpoint/restore.
 //
 // One step reads as its phases (MercuryDPM computeOneTimeStep order, STYLE §3.8):
 //   integrate_first()  half kick + drift of grains, walls moved      (velocity Verlet, part 1)
 //   update_neighbors() rebuild the lists if a grain or wall moved > skin/2 since the last build
-//   compute_pairs()    grain–grain forces, one row of the half list per particle
-//   integrate_final()  per particle: gather the pair reactions, its grain–wall/pile contacts,
-//                      gravity, local damping, half kick (velocity Verlet, part 2)
+//   compute_pairs()    grain–grain forces, one row of the full list per particle
+//                      (dem/pair_kernel.hpp: scalar or AVX-512, identical bits)
+//   integrate_final()  per particle: its grain–wall/pile contacts, gravity, local damping,
+//                      half kick (velocity Verlet, part 2)
 //   compute_walls()    wall totals (force, moment, contacts) in a fixed order
 //   check_guards()     non-finite values, blow-up; servo gains for the next step
 //
-// Determinism: each particle's row of the half list is processed by exactly one thread, which
-// writes the force on its own particle and the reaction on j into a per-pair slot; the
-// reactions are then gathered per particle in the fixed order of the transposed list. No
-// atomics, no per-thread partial sums of forces: the trajectory is bit-identical for ANY number
-// of threads (and any schedule), not only for a given one.
+// Determinism: each particle's row of the full list is processed by exactly one thread, which
+// writes only the force and torque of its own particle, summed in a fixed order. No atomics,
+// no per-thread partial sums, no scatter: the trajectory is bit-identical for ANY number of
+// threads (and any schedule), not only for a given one. The pair law is exactly antisymmetric
+// (pair_kernel.hpp), so the two evaluations of a pair are exact negatives (Newton's third law
+// bit for bit).
 #pragma once
 
 #include <Eigen/Core>
@@ -74,7 +76,7 @@ struct Monitors {
 struct EngineCounters {
   std::int64_t steps = 0;        ///< steps taken
   std::int64_t rebuilds = 0;     ///< neighbour-list builds (the first one included)
-  std::int64_t listed_pairs = 0; ///< pairs in the current half list
+  std::int64_t listed_pairs = 0; ///< pairs in the current list (each pair counted once)
   double phase_s[5] = {0, 0, 0, 0, 0};  ///< wall time per phase [s]: integrate_first,
                                         ///< update_neighbors, compute_pairs, integrate_final,
                                         ///< compute_walls + check_guards
@@ -182,6 +184,9 @@ class Engine {
   StepReport check_guards();
   // helpers
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
+  Eigen::Vector3d pair_force(std::int64_t entry) const;  // force on i of an entry with j > i
+  StepReport check_initial_overlaps() const;  // initialize(): overlaps above the tolerance
+  void check_consistent() const;  // restore(): array sizes and indices agree (UserError kIo)
   void build_lists();
   void build_wall_candidates();
   void sort_spatially();
@@ -201,16 +206,13 @@ class Engine {
   double time_ = 0;
   double r_min_ = 0;
   EngineCounters counters_;
-  // neighbour list (half list, CSR by row i, j > i, rows sorted by j)
+  // neighbour list (full list: each pair in both rows; CSR by row i, rows sorted by j)
   Eigen::Matrix3Xd x_build_;              // positions at the last build
   std::vector<std::int64_t> row_;         // N+1 row starts
-  std::vector<std::int32_t> nbr_;         // j of each listed pair
-  std::vector<double> hist_;              // ξ, 3 per listed pair [m]
-  std::vector<double> react_;             // reaction on j (force 3 [N], torque 3 [N m]) per
-                                          // transposed slot: contiguous per j for the gather
-  std::vector<std::int32_t> tslot_;       // transposed slot of each listed pair
-  std::vector<std::int64_t> trow_;        // N+1 starts of the transposed list
-  std::vector<std::int64_t> tpair_;       // pair index of each transposed entry
+  std::vector<std::int32_t> nbr_;         // j of each entry
+  std::vector<double> hist_;              // ξ per entry [m], planar: x block, y block, z block
+                                          // (the entries (i,j) and (j,i) hold exact negatives)
+  std::vector<double> pf_;                // force on i of each entry with j > i [N], planar
   std::vector<std::int64_t> wrow_;        // N+1 starts of each particle's wall candidates
   std::vector<std::pair<std::int32_t, std::int32_t>> went_;  // (wall, candidate) entries
   // guard scratch (per step)

@@ -63,18 +63,20 @@ ContactSpec reference_contact() {
   return c;
 }
 
-EngineSpec reference_engine(int threads) {
+EngineSpec reference_engine(int threads, bool vector_kernel) {
   EngineSpec e;
   e.dt = 1.0e-5;
   e.skin = 1.0e-3;
   e.gravity[2] = -9.81;
   e.local_damping = 0.0;
   e.threads = threads;
+  e.vector_kernel = vector_kernel;
   return e;
 }
 
-std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int threads) {
-  auto eng = std::make_unique<Engine>(reference_contact(), reference_engine(threads));
+std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int threads,
+                                             bool vector_kernel) {
+  auto eng = std::make_unique<Engine>(reference_contact(), reference_engine(threads, vector_kernel));
   eng->particles().add(pack.x, pack.r, 2600.0);
   for (std::size_t k = 0; k < pack.id.size(); ++k) eng->particles().id[k] = pack.id[k];
   eng->add_box_walls(pack.box, 0.0);  // fix wall/gran ... 0.0 (frictionless)
@@ -83,8 +85,9 @@ std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int thread
   return eng;
 }
 
-SceneRun run_reference_scene(const PackingFile& pack, int threads, int warm, int steps) {
-  auto eng = make_reference_scene(pack, threads);
+SceneRun run_reference_scene(const PackingFile& pack, int threads, int warm, int steps,
+                             bool vector_kernel) {
+  auto eng = make_reference_scene(pack, threads, vector_kernel);
   SceneRun out;
   out.n = static_cast<int>(pack.r.size());
   out.threads = effective_threads(threads);

@@ -25,9 +25,10 @@ PackingFile read_packing(const std::filesystem::path& file);
 /// The reference law and numerics of the scene (README "The reference scene").
 ContactSpec reference_contact();
 /// dt 1e-5 s, skin 1e-3 m, gravity −9.81 z, no local damping.
-EngineSpec reference_engine(int threads);
+EngineSpec reference_engine(int threads, bool vector_kernel = true);
 /// An engine holding the scene, initialized (first build done).
-std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int threads);
+std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int threads,
+                                             bool vector_kernel = true);
 
 /// Measured result of one run of the scene.
 struct SceneRun {
@@ -44,12 +45,14 @@ struct SceneRun {
   double kinetic_energy = 0;     ///< [J]
   double phase_s[5] = {0, 0, 0, 0, 0};  ///< timed steps per phase (EngineCounters::phase_s)
   std::int64_t rebuilds = 0;     ///< neighbour builds during warm-up + timed steps
-  double pairs_per_particle = 0; ///< listed half-list pairs / N
+  double pairs_per_particle = 0; ///< listed pairs (each once) / N
   bool ok = true;                ///< no guard fired
   std::string cause;             ///< guard message if !ok
 };
 
 /// Runs `warm` untimed then `steps` timed steps (the peers' protocol).
-SceneRun run_reference_scene(const PackingFile& pack, int threads, int warm, int steps);
+/// `vector_kernel` = false forces the scalar pair kernel (EngineSpec::vector_kernel).
+SceneRun run_reference_scene(const PackingFile& pack, int threads, int warm, int steps,
+                             bool vector_kernel = true);
 
 }  // namespace dembeam::dem

@@ -65,6 +65,8 @@ std::vector<Problem> EngineSpec::validate(const std::string& prefix) const {
   require(out, dt > 0 && std::isfinite(dt), k + "dt", dt, "must be finite and > 0 [s]");
   require(out, dt_safety > 0 && dt_safety <= 1, k + "dt_safety", dt_safety, "must be in (0, 1]");
   require(out, skin > 0 && std::isfinite(skin), k + "skin", skin, "must be finite and > 0 [m]");
+  require(out, initial_overlap_tolerance >= 0 && std::isfinite(initial_overlap_tolerance),
+          k + "initial_overlap_tolerance", initial_overlap_tolerance, "must be finite and >= 0 [-]");
   for (int i = 0; i < 3; ++i)
     require(out, std::isfinite(gravity[i]), k + "gravity[" + std::to_string(i) + "]", gravity[i],
             "must be finite [m/s^2]");

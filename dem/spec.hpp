@@ -100,6 +100,10 @@ struct EngineSpec {
   bool spatial_sort = true;       ///< reorder particles in cell order at initialize()
   long parallel_min = 4096;       ///< fewer particles than this: loops run on one thread
                                   ///< (fork/join costs more; results do not depend on it)
+  double initial_overlap_tolerance = 0.25;  ///< initialize() refuses grain pairs overlapping
+                                  ///< more than this fraction of the smaller radius [-]
+  bool vector_kernel = true;      ///< AVX-512 pair kernel when the CPU has it (same bits as
+                                  ///< the scalar kernel; false forces scalar, for tests)
 
   std::vector<Problem> validate(const std::string& prefix = "engine") const;
 };

@@ -8,6 +8,7 @@
 
 #include "core/check.hpp"
 #include "dem/engine.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/reference_scene.hpp"
 
 using namespace dembeam;
@@ -71,12 +72,14 @@ bool same_state(const Engine& a, const Engine& b) {
 
 TEST_CASE("undamped packing conserves total energy (drift < 1e-4 over 1e5 steps)", "[dem][energy]") {
   // frictionless, no dashpot: kinetic + rotational + elastic energy is the invariant of the
-  // velocity-Verlet scheme up to O(dt²) oscillations; dt = 0.02 sqrt(m_min/k)
+  // velocity-Verlet scheme up to O(dt²) errors at contact events; dt = 0.01 sqrt(m_min/k)
+  // (at 0.02 the worst drift over 20 seeds spread 5e-5 .. 2.2e-4, half and full lists alike;
+  // at 0.01, 2e-5 .. 5e-5 over 5 seeds: the O(dt²) error, 4x smaller)
   ContactSpec c = frictional(0.0);
   auto eng = small_box(c, base(1e-5), 216, 7);
   REQUIRE(eng->initialize().ok());
   const double dtc = eng->critical_dt();
-  REQUIRE(eng->set_dt(0.02 * dtc).ok());
+  REQUIRE(eng->set_dt(0.01 * dtc).ok());
   const double e0 = total_energy(*eng);
   double worst = 0;
   for (int chunk = 0; chunk < 100; ++chunk) {
@@ -117,7 +120,9 @@ TEST_CASE("energy with friction: tangential springs never create energy", "[dem]
   // energy of contacts that open. So E(t) must never exceed E0 (beyond round-off), its loss
   // must be bounded, and the spring energy must be present in the elastic energy.
   ContactSpec c = frictional(1e3);
-  auto eng = small_box(c, base(1e-5), 125, 11, 0.06, 0.001, 0.2);
+  EngineSpec es = base(1e-5);
+  es.initial_overlap_tolerance = 0.5;  // deliberate initial overlaps up to 0.4 of a radius
+  auto eng = small_box(c, es, 125, 11, 0.06, 0.001, 0.2);
   REQUIRE(eng->initialize().ok());
   REQUIRE(eng->set_dt(0.02 * eng->critical_dt()).ok());
   const double e0 = total_energy(*eng);
@@ -153,6 +158,78 @@ TEST_CASE("thread-count invariance: bit-identical for 1 and 2 threads", "[dem][d
   CHECK(same_state(*b, *b2));
   CHECK(same_state(*a, *b));   // across thread counts: bit-identical too (no reduction order)
   CHECK(a->planes()[4].force == b->planes()[4].force);
+}
+
+TEST_CASE("scalar and AVX-512 pair kernels give identical bits on every law option", "[dem][determinism]") {
+  if (!avx512_available()) {
+    WARN("this CPU has no AVX-512: only the scalar kernel runs here");
+    return;
+  }
+  // frictional, sliding, damped; each option of the full law in turn (rolling resistance is
+  // scalar-only, the dispatcher falls back)
+  struct Variant {
+    const char* name;
+    void (*set)(ContactSpec&);
+  };
+  const Variant variants[] = {
+      {"LAMMPS hooke/history", [](ContactSpec& c) { c.gamma_n = 50; c.gamma_t = 20; }},
+      {"ball modulus (per pair)", [](ContactSpec& c) {
+         c.stiffness_mode = StiffnessMode::kBallModulus; c.youngs_modulus = 2e6; c.kt_over_kn = 0.7; }},
+      {"critical damping", [](ContactSpec& c) {
+         c.damping_mode = DampingMode::kCriticalRatio; c.zeta_n = 0.3; c.zeta_t = 0.1; }},
+      {"rotate + no tension", [](ContactSpec& c) {
+         c.projection = ShearProjection::kRotate; c.no_tension = true; c.gamma_n = 80; }},
+      {"frictionless", [](ContactSpec& c) { c.friction = 0.0; }},
+  };
+  for (const Variant& v : variants) {
+    ContactSpec c = frictional(0.3);
+    v.set(c);
+    auto run = [&](bool vec) {
+      EngineSpec es = base(1e-5);
+      es.gravity[2] = -9.81;
+      es.vector_kernel = vec;
+      es.threads = 1;
+      auto eng = small_box(c, es, 343, 5, 0.07, 0.3, 0.1);
+      REQUIRE(eng->initialize().ok());
+      REQUIRE(eng->set_dt(0.2 * eng->critical_dt()).ok());
+      REQUIRE(eng->advance(800).ok());
+      return eng;
+    };
+    auto s = run(false), a = run(true);
+    INFO(v.name);
+    CHECK(s->counters().rebuilds > 1);
+    CHECK(s->monitors().contacts > 300);
+    CHECK(same_state(*s, *a));
+  }
+}
+
+TEST_CASE("the two evaluations of a pair are exact negatives (Newton's third law bit for bit)", "[dem][contact]") {
+  // one frictional, damped, spinning pair: the force on 0 is minus the force on 1 exactly,
+  // for both kernels, over many steps of loading and sliding
+  for (bool vec : {false, true}) {
+    ContactSpec c = frictional(0.2);
+    c.gamma_n = 30;
+    c.gamma_t = 10;
+    EngineSpec e = base(1e-6);
+    e.spatial_sort = false;
+    e.vector_kernel = vec;
+    Engine eng(c, e);
+    Eigen::Matrix3Xd x(3, 2);
+    x.col(0) << 0, 0, 0;
+    x.col(1) << 4e-3 + 5e-3 - 1e-4, 1e-4, -2e-4;
+    eng.particles().add(x, Eigen::Vector2d(4e-3, 5e-3), 2600.0);
+    eng.particles().v.col(1) << -0.01, 0.05, 0.02;
+    eng.particles().w.col(0) << 3.0, -1.0, 2.0;
+    REQUIRE(eng.initialize().ok());
+    int touching = 0;
+    for (int k = 0; k < 300; ++k) {  // contact duration ≈ π sqrt(m*/k) ≈ 210 steps
+      REQUIRE(eng.advance(1).ok());
+      const ParticleStore& p = eng.particles();
+      if (p.f.col(0).squaredNorm() > 0) ++touching;
+      CHECK(p.f.col(0) == -p.f.col(1));
+    }
+    CHECK(touching > 100);
+  }
 }
 
 TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identically", "[dem][checkpoint]") {
