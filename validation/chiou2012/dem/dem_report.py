@@ -46,11 +46,18 @@ for H, r in sorted(summ.items()):
         pu = lam * r["p_u_N_m"] / 1e3            # kN/m
         E0 = r["K_slope_N_m2"] / 1e3             # kN/m2 (invariant)
         fpu, fE0 = FIT[(H, Df)]
+        # p at the field displacement 0.1 m (the scale of the field test), DEM interpolated
+        ym = [lam * q["y_m"] for q in c]
+        pm = [lam * q["p_N_m"] / 1e3 for q in c]
+        p01 = next((pm[i - 1] + (pm[i] - pm[i - 1]) * (0.1 - ym[i - 1]) / (ym[i] - ym[i - 1])
+                    for i in range(1, len(ym)) if ym[i] >= 0.1), float("nan"))
+        f01 = fpu * math.tanh(fE0 * 0.1 / fpu)
         row = dict(depth_m=H, D_field_m=Df, lam=lam, porosity=r["porosity"], particles=int(r["particles"]),
                    p0_field_kN_m=lam * r["p0_N_m"] / 1e3, p0_noise_field_kN_m=lam * r["p0_noise_sigma_N_m"] / 1e3,
                    dem_pu_kN_m=pu, dem_E0_kN_m2=E0, fitted_pu_kN_m=fpu, fitted_E0_kN_m2=fE0,
                    dem_over_fitted_pu=pu / fpu, dem_over_fitted_E0=E0 / fE0,
-                   y_max_field_m=lam * c[-1]["y_m"], K_window_field_m=lam * r["K_window_m"])
+                   y_max_field_m=lam * c[-1]["y_m"], K_window_field_m=lam * r["K_window_m"],
+                   dem_p_at_0p1m_kN_m=p01, fitted_p_at_0p1m_kN_m=f01, dem_over_fitted_p_at_0p1m=p01 / f01)
         if Df == 5.0:
             for phi in ("40", "45"):
                 apu, aE0 = API[(phi, H)]
@@ -64,11 +71,11 @@ with open(os.path.join(rep, "dem_table.csv"), "w", newline="") as f:
     w.writeheader()
     for r in rows:
         w.writerow(r)
-md = ["| H (m) | D field (m) | λ | DEM porosity | grains | DEM p_u (kN/m) | fitted p_u | DEM/fitted p_u | DEM E0 (kN/m²) | fitted E0 | DEM/fitted E0 | DEM/API40 p_u | DEM/API40 E0 | DEM/API45 p_u | DEM/API45 E0 |",
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+md = ["| H (m) | D field (m) | λ | DEM porosity | grains | DEM p_u (kN/m) | fitted p_u | DEM/fitted p_u | DEM p / fitted p at y = 0.1 m | DEM E0 (kN/m²) | fitted E0 | DEM/fitted E0 | DEM/API40 p_u | DEM/API40 E0 | DEM/API45 p_u | DEM/API45 E0 |",
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for r in rows:
     g = lambda k: ("%.3g" % r[k]) if k in r else "–"
-    md.append(f"| {r['depth_m']:g} | {r['D_field_m']:g} | {r['lam']:g} | {r['porosity']:.3f} | {r['particles']} | {r['dem_pu_kN_m']:.0f} | {r['fitted_pu_kN_m']:.0f} | {r['dem_over_fitted_pu']:.3g} | {r['dem_E0_kN_m2']:.3g} | {r['fitted_E0_kN_m2']:.3g} | {r['dem_over_fitted_E0']:.3g} | {g('dem_over_api40_pu')} | {g('dem_over_api40_E0')} | {g('dem_over_api45_pu')} | {g('dem_over_api45_E0')} |")
+    md.append(f"| {r['depth_m']:g} | {r['D_field_m']:g} | {r['lam']:g} | {r['porosity']:.3f} | {r['particles']} | {r['dem_pu_kN_m']:.0f} | {r['fitted_pu_kN_m']:.0f} | {r['dem_over_fitted_pu']:.3g} | {r['dem_p_at_0p1m_kN_m']:.0f} / {r['fitted_p_at_0p1m_kN_m']:.0f} = {r['dem_over_fitted_p_at_0p1m']:.3g} | {r['dem_E0_kN_m2']:.3g} | {r['fitted_E0_kN_m2']:.3g} | {r['dem_over_fitted_E0']:.3g} | {g('dem_over_api40_pu')} | {g('dem_over_api40_E0')} | {g('dem_over_api45_pu')} | {g('dem_over_api45_E0')} |")
 md.append("")
 md.append("p at y = 0 (discreteness noise 1σ), field kN/m: " + "; ".join(
     "H %g m (D %g): %.0f (%.0f)" % (r["depth_m"], r["D_field_m"], r["p0_field_kN_m"], r["p0_noise_field_kN_m"]) for r in rows) + ".")
@@ -85,31 +92,32 @@ try:
     import matplotlib.pyplot as plt
 except Exception:  # noqa: BLE001
     sys.exit(0)
-fig, axs = plt.subplots(1, 3, figsize=(15, 4.6))
-for ax, H in zip(axs, sorted(curves)):
-    lam = 5.0 / D_MODEL
-    c = curves[H]
-    y = [lam * r["y_m"] for r in c]
-    p = [lam * r["p_N_m"] / 1e3 for r in c]
-    ax.plot(y, p, "k-", lw=1.2, label="DEM cell (D = 5 m scaling)")
-    if H == 4.0:
-        lam4 = 4.0 / D_MODEL
-        ax.plot([lam4 * r["y_m"] for r in c], [lam4 * r["p_N_m"] / 1e3 for r in c], "k--", lw=1, label="DEM cell (D = 4 m scaling)")
-    ys = [y[-1] * i / 200 for i in range(201)]
-    for (Df, sty, lab) in ((5.0, "C0-", "fitted Eq 5a–8 (D = 5 m)"), (4.0, "C0--", "fitted (D = 4 m)")):
-        if (H, Df) in FIT:
-            pu, E0 = FIT[(H, Df)]
-            ax.plot(ys, [pu * math.tanh(E0 * v / pu) for v in ys], sty, label=lab)
-    for phi, sty in (("40", "C3-"), ("45", "C3:")):
-        pm, E0 = API[(phi, H)]
-        ax.plot(ys, [pm * math.tanh(E0 * v / pm) for v in ys], sty, label=f"API sand φ = {phi}°")
-    ax.set_title(f"H = {H:g} m")
-    ax.set_xlabel("y (m, field)")
-    ax.set_ylabel("p (kN/m, field)")
-    ax.grid(alpha=0.3)
-    ax.set_xlim(0, y[-1])
-    ax.set_ylim(bottom=min(0.0, min(p)))
-axs[0].legend(fontsize=8, loc="lower right")
+fig, axg = plt.subplots(2, 3, figsize=(15, 8.6))
+for col, H in enumerate(sorted(curves)):
+  for ax, xmax in ((axg[0][col], None), (axg[1][col], 0.2)):
+      lam = 5.0 / D_MODEL
+      c = curves[H]
+      y = [lam * r["y_m"] for r in c]
+      p = [lam * r["p_N_m"] / 1e3 for r in c]
+      ax.plot(y, p, "k-", lw=1.2, label="DEM cell (D = 5 m scaling)")
+      if H == 4.0:
+          lam4 = 4.0 / D_MODEL
+          ax.plot([lam4 * r["y_m"] for r in c], [lam4 * r["p_N_m"] / 1e3 for r in c], "k--", lw=1, label="DEM cell (D = 4 m scaling)")
+      ys = [y[-1] * i / 2000 for i in range(2001)]
+      for (Df, sty, lab) in ((5.0, "C0-", "fitted Eq 5a–8 (D = 5 m)"), (4.0, "C0--", "fitted (D = 4 m)")):
+          if (H, Df) in FIT:
+              pu, E0 = FIT[(H, Df)]
+              ax.plot(ys, [pu * math.tanh(E0 * v / pu) for v in ys], sty, label=lab)
+      for phi, sty in (("40", "C3-"), ("45", "C3:")):
+          pm, E0 = API[(phi, H)]
+          ax.plot(ys, [pm * math.tanh(E0 * v / pm) for v in ys], sty, label=f"API sand φ = {phi}°")
+      ax.set_title(f"H = {H:g} m" + ("" if xmax is None else " (first 0.2 m)"))
+      ax.set_xlabel("y (m, field)")
+      ax.set_ylabel("p (kN/m, field)")
+      ax.grid(alpha=0.3)
+      ax.set_xlim(0, y[-1] if xmax is None else xmax)
+      ax.set_ylim(bottom=min(0.0, min(p)))
+axg[0][0].legend(fontsize=8, loc="lower right")
 fig.suptitle("Chiou (2012) gravel: scaled DEM cell (grains ×3 of 532, quick) vs fitted equations vs API sand")
 fig.tight_layout()
 fig.savefig(os.path.join(rep, "dem_py_curves.png"), dpi=110)
