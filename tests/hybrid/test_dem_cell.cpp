@@ -105,4 +105,23 @@ TEST_CASE("Scheme A with DEM cells: no DEM work is repeated on a second pass", "
   CHECK(b.cell_moves == 0);
   CHECK(steps2 == steps1);  // not one DEM time step more
   CHECK(b.analysis.steps.back().head_deflection_m == a.analysis.steps.back().head_deflection_m);
+
+  // The same cells extended lazily one at a time on one thread (no prefetch), and with 4
+  // threads (2 across the cells, 2 inside each): the same DEM points, bit for bit.
+  for (int threads : {1, 4}) {
+    INFO("threads " << threads);
+    std::vector<std::unique_ptr<LateralCell>> again;
+    for (double z : {0.6, 1.5}) again.push_back(std::make_unique<DemCell>(small_cell(z)));
+    auto set2 = std::make_shared<CurveSet>(std::move(again), g);
+    SchemeAOptions o2 = o;
+    o2.prefetch = threads > 1, o2.threads = threads;
+    const SchemeAResult c = run_scheme_a(spec, set2, o2);
+    REQUIRE(c.analysis.complete);
+    CHECK(c.analysis.steps.back().head_deflection_m == a.analysis.steps.back().head_deflection_m);
+    for (int k = 0; k < set->cells(); ++k) {
+      const std::size_t n = std::min(set->cache(k).p_points().size(), set2->cache(k).p_points().size());
+      CHECK(n >= 2);
+      for (std::size_t i = 0; i < n; ++i) CHECK(set2->cache(k).p_points()[i] == set->cache(k).p_points()[i]);
+    }
+  }
 }
