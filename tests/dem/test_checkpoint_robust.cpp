@@ -1,0 +1,162 @@
+// The DEM checkpoint reader against damaged content behind a VALID checksum (what the fuzz
+// target tests/fuzz/fuzz_checkpoint.cpp does at random, here systematically and in every CI
+// run, under ASan + UBSan there): every byte of the payload of a real checkpoint is overwritten
+// with 0x02 and 0xFF (invalid bool and enum bytes, negative sizes), and every 8-byte window that
+// holds a count-like value with absurd counts (2^31, 2^61, 2^63 + 1, 2^64 − 1: sizes whose byte count overflows), then the
+// length and FNV-1a checksum are recomputed ("re-sealed"). restore() must either accept the blob
+// (and then write a blob that restores again) or throw UserError — never another exception, a
+// huge allocation, an out-of-bounds read or undefined behaviour. Only the outer header layout
+// is assumed (magic | u32 version | u64 payload bytes | payload | u64 FNV-1a), not the payload
+// layout, so the test follows format changes by itself.
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/check.hpp"
+#include "dem/engine.hpp"
+
+using namespace dembeam;
+using namespace dembeam::dem;
+
+namespace {
+
+constexpr std::size_t kHead = 8 + 4 + 8;
+
+std::uint64_t fnv1a(const char* d, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(d[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void reseal(std::string& b) {
+  const std::uint64_t len = b.size() - kHead - 8;
+  std::memcpy(b.data() + 12, &len, 8);
+  const std::uint64_t h = fnv1a(b.data() + kHead, len);
+  std::memcpy(b.data() + kHead + len, &h, 8);
+}
+
+/// A small engine with every part of the state in use: two grains in contact (pair history),
+/// a servo and a kinematic plane wall, the pile, after a few steps.
+std::string sample_checkpoint() {
+  ContactSpec c;
+  c.kn = c.kt = 1e5;
+  c.friction = 0.3;
+  c.no_tension = true;
+  c.rolling_friction = 0.05;
+  EngineSpec s;
+  s.dt = 1e-6;
+  s.skin = 5e-4;
+  s.gravity[2] = -9.81;
+  Engine e(c, s);
+  Eigen::Matrix3Xd x(3, 2);
+  x.col(0) << 0.01, 0.01, 0.005;
+  x.col(1) << 0.0199, 0.01, 0.005;
+  e.particles().add(x, Eigen::VectorXd::Constant(2, 0.005), c.density);
+  PlaneWall floor;
+  floor.name = "floor";
+  floor.motion = WallMotion::kKinematic;
+  floor.velocity = {0, 0, 1e-3};
+  e.add_plane(floor);
+  PlaneWall top;
+  top.name = "top";
+  top.point = {0, 0, 0.0101};
+  top.normal = {0, 0, -1};
+  top.motion = WallMotion::kServo;
+  top.target_stress = 100.0;
+  top.area = 4e-4;
+  e.add_plane(top);
+  e.pile().active = true;
+  e.pile().centre = {0.0150, 0.0153, 0.005};
+  e.pile().radius = 0.0005;
+  e.pile().z_min = 0.0;
+  e.pile().z_max = 0.01;
+  REQUIRE(e.initialize().ok());
+  REQUIRE(e.advance(10).ok());
+  return e.checkpoint();
+}
+
+enum class Outcome { kAccepted, kRefused, kOther };
+
+Outcome try_restore(const std::string& blob, std::string* what) {
+  const ContactSpec c;
+  const EngineSpec s;
+  Engine e(c, s);
+  try {
+    e.restore(blob);
+  } catch (const UserError&) {
+    return Outcome::kRefused;
+  } catch (const std::exception& ex) {
+    *what = ex.what();
+    return Outcome::kOther;
+  }
+  Engine again(c, s);
+  try {
+    again.restore(e.checkpoint());
+  } catch (const std::exception& ex) {
+    *what = std::string("accepted blob does not round-trip: ") + ex.what();
+    return Outcome::kOther;
+  }
+  return Outcome::kAccepted;
+}
+
+}  // namespace
+
+TEST_CASE("checkpoint reader: damaged payload behind a valid checksum is refused or accepted, never a crash",
+          "[dem][checkpoint]") {
+  const std::string good = sample_checkpoint();
+  REQUIRE(good.size() > kHead + 8 + 64);
+  {
+    std::string what;
+    REQUIRE(try_restore(good, &what) == Outcome::kAccepted);
+  }
+  const std::size_t len = good.size() - kHead - 8;
+  std::vector<std::string> failures;
+  long refused = 0, accepted = 0;
+  auto probe = [&](std::string b, const std::string& label) {
+    reseal(b);
+    std::string what;
+    switch (try_restore(b, &what)) {
+      case Outcome::kAccepted: ++accepted; break;
+      case Outcome::kRefused: ++refused; break;
+      case Outcome::kOther:
+        if (failures.size() < 10) failures.push_back(label + ": " + what);
+        break;
+    }
+  };
+  for (std::size_t i = 0; i < len; ++i) {
+    for (unsigned char v : {0x02, 0xFF}) {
+      std::string b = good;
+      b[kHead + i] = static_cast<char>(v);
+      probe(b, "byte " + std::to_string(i) + " = " + std::to_string(v));
+    }
+  }
+  // absurd values in every 8-byte window that holds a count-like value (a small non-negative
+  // integer: sizes, rows, columns; also zero doubles)
+  const std::uint64_t counts[] = {1ull << 31, 1ull << 61, (1ull << 63) + 1, ~0ull};
+  long windows = 0;
+  for (std::size_t i = 0; i + 8 <= len; ++i) {
+    std::uint64_t was = 0;
+    std::memcpy(&was, good.data() + kHead + i, 8);
+    if (was >= (1ull << 32)) continue;
+    ++windows;
+    for (std::uint64_t v : counts) {
+      std::string b = good;
+      std::memcpy(b.data() + kHead + i, &v, 8);
+      probe(b, "u64 at " + std::to_string(i) + " = " + std::to_string(v));
+    }
+  }
+  std::string list;
+  for (const std::string& f : failures) list += "\n  " + f;
+  INFO("payload " << len << " bytes, " << windows << " count-like windows; refused " << refused
+                  << ", accepted " << accepted
+                  << "; first failures:" << list);
+  CHECK(failures.empty());
+  // the damage is seen: most of it is refused (a count, size or trailing-data check fires)
+  CHECK(refused > 0);
+}
