@@ -4,6 +4,7 @@
 // (the last good state), and that summary.json never says "complete".
 //   bad input (nothing runs): non-finite numbers, zero / negative stiffness, a DEM time step
 //     above critical                                                               -> exit 2
+//   overlapping initial particles beyond the tolerance (py-cell from a damaged packing) -> exit 5
 //   beam Newton divergence; coupling divergence (Scheme B, no relaxation)            -> exit 4
 //   DEM checkpoint on --resume truncated / corrupted / of another format version;
 //   output folder holding another run; full disk (RLIMIT_FSIZE); unwritable folder  -> exit 3
@@ -37,6 +38,7 @@ struct Run {
 /// Runs dembeam with `args`; `in_child` runs in the child before exec (limits, user).
 Run dembeam(const std::vector<std::string>& args, const std::function<void()>& in_child = {}) {
   const fs::path log = fs::temp_directory_path() / ("dembeam_test_faults_" + std::to_string(::getpid()) + ".log");
+  std::fflush(nullptr);  // or the child would write our buffered output a second time
   pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
@@ -178,6 +180,43 @@ TEST_CASE("a DEM time step above critical is refused at load; exit 2", "[cli][fa
   CHECK(r.code == 2);
   CHECK(contains(r.out, "key 'numerics.dt_factor' = 1.5"));
   CHECK_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+// ---- numerical faults of a run (exit 5) ------------------------------------------------------
+
+TEST_CASE("overlapping initial particles beyond the tolerance: particles, overlap and step named, exit 5",
+          "[cli][faults]") {
+  // A real packing (from a tiny py-cell run) with grain 1 moved to half a radius from grain 0:
+  // their overlap is ~1.5 radii. Before the engine's check (EngineSpec::initial_overlap_tolerance)
+  // such a cell ran to "complete" with exit 0.
+  fs::path d = scratch("overlap");
+  spit(d / "cell.toml", tiny_cell());
+  Run first = dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "good").string(), "-q"});
+  INFO(first.out);
+  REQUIRE(first.code == 0);
+  std::string pk = slurp(d / "good" / "packing.bin");
+  const std::size_t x0 = 11 + 8;  // "DBCELLPACK1" | i64 n | n x (x, y, z, r) ...
+  REQUIRE(pk.compare(0, 11, "DBCELLPACK1") == 0);
+  double g0[4], g1[4];
+  std::memcpy(g0, pk.data() + x0, 32);
+  std::memcpy(g1, pk.data() + x0 + 32, 32);
+  g1[0] = g0[0] + 0.5 * g0[3], g1[1] = g0[1], g1[2] = g0[2];
+  std::memcpy(pk.data() + x0 + 32, g1, 24);
+  const fs::path out = d / "bad";
+  fs::create_directories(out);
+  fs::copy_file(d / "good" / "resolved_case.toml", out / "resolved_case.toml");
+  spit(out / "packing.bin", pk);  // the run reads the packing it finds in its folder
+  Run r = dembeam({"py-cell", (d / "cell.toml").string(), "-o", out.string(), "-q"});
+  INFO(r.out);
+  CHECK(r.code == 5);
+  CHECK(contains(r.out, "initial overlap"));
+  CHECK((contains(r.out, "particles 0 and 1") || contains(r.out, "particles 1 and 0")));  // ids
+  CHECK(contains(r.out, "step 0"));
+  CHECK(contains(r.out, "smaller radius"));
+  CHECK(json_value(slurp(out / "summary.json"), "status") == "incomplete");
+  CHECK(slurp(out / "packing.bin") == pk);  // the input state is kept as it was
+  CHECK_FALSE(fs::exists(out / "depth_1m" / "curve.csv"));
   fs::remove_all(d);
 }
 
