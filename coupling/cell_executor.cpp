@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <numeric>
 
@@ -36,10 +37,15 @@ Status LocalCellExecutor::evaluate_subset(const std::vector<int>& owned, const s
   const auto t0 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(owned.size());
   std::vector<CellResponse> r(n);
-  const int nt = threads_ > 0 ? threads_ : omp_get_max_threads();
-#pragma omp parallel for schedule(static) num_threads(nt)
+  // Threads across the cells (dynamic: a thread done with a cheap cell takes the next), and
+  // inside each cell's DEM when there are fewer cells than threads. No result depends on it.
+  const int nt = std::max(threads_ > 0 ? threads_ : omp_get_max_threads(), 1);
+  const int across = std::max(std::min(nt, n), 1), inside = std::max(nt / across, 1);
+  if (inside > 1 && omp_get_max_active_levels() < 2) omp_set_max_active_levels(2);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(across)
   for (int k = 0; k < n; ++k) {
     const int c = owned[k];
+    cells_[c]->set_threads(inside);
     cells_[c]->restore(start_[c]);
     r[k] = cells_[c]->move_to(y[c]);
   }

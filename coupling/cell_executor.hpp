@@ -1,7 +1,8 @@
 // Where the cells of a partitioned coupling live and run. The coupling (Scheme B) sees the cells
 // only through this interface: checkpoint all at a step start, evaluate all at given offsets
 // (each from its step-start checkpoint), accept the last evaluation. LocalCellExecutor runs
-// them in this process, threads across cells with a static partition (each cell's result is
+// them in this process, threads across cells (dynamic schedule) and inside a cell's DEM when there
+// are fewer cells than threads (each cell's result is
 // independent of which thread runs it, so results do not depend on the thread count);
 // MpiCellExecutor (coupling/mpi_cell_executor.hpp, DEMBEAM_MPI) spreads them over ranks.
 #pragma once
