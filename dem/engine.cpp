@@ -285,9 +285,9 @@ void Engine::integrate_first() {
 void Engine::update_neighbors() {
   const double half = 0.5 * spec_.skin;
   if (!(md2_ > half * half)) return;  // same decision on every thread (md2_ is shared)
+  build_lists();  // by the whole team (orphaned worksharing; serial outside a region)
 #pragma omp single
   {
-    build_lists();  // its own parallel region runs on one thread when nested
     build_wall_candidates();
     rebuild_pending_ = false;
     ++counters_.rebuilds;
@@ -296,23 +296,10 @@ void Engine::update_neighbors() {
 
 namespace {
 
-struct Grid {
-  Eigen::Vector3d lo;
-  double cs = 1, inv = 1;
-  int nx = 1, ny = 1, nz = 1;
-  int cell(const double* x) const {
-    int ix = static_cast<int>((x[0] - lo[0]) * inv);
-    int iy = static_cast<int>((x[1] - lo[1]) * inv);
-    int iz = static_cast<int>((x[2] - lo[2]) * inv);
-    ix = std::clamp(ix, 0, nx - 1);
-    iy = std::clamp(iy, 0, ny - 1);
-    iz = std::clamp(iz, 0, nz - 1);
-    return (iz * ny + iy) * nx + ix;
-  }
-};
+using detail::CellGrid;
 
-Grid make_grid(const ParticleStore& p, double skin) {
-  Grid g;
+CellGrid make_grid(const ParticleStore& p, double skin) {
+  CellGrid g;
   const Eigen::Vector3d lo = p.x.rowwise().minCoeff(), hi = p.x.rowwise().maxCoeff();
   g.lo = lo;
   g.cs = 2.0 * p.r.maxCoeff() + skin;
@@ -333,7 +320,7 @@ Grid make_grid(const ParticleStore& p, double skin) {
 
 void Engine::sort_spatially() {
   const Eigen::Index n = p_.size();
-  const Grid g = make_grid(p_, spec_.skin);
+  const CellGrid g = make_grid(p_, spec_.skin);
   std::vector<std::pair<int, std::int32_t>> key(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i)
     key[static_cast<std::size_t>(i)] = {g.cell(p_.x.col(i).data()), static_cast<std::int32_t>(i)};
@@ -345,95 +332,110 @@ void Engine::sort_spatially() {
 }
 
 void Engine::build_lists() {
+  // Called by every thread of the team (or by one thread outside a parallel region). Scratch
+  // lives in build_ and is reused across builds (no page faults from fresh allocations).
   const Eigen::Index n = p_.size();
-  const Grid g = make_grid(p_, spec_.skin);
-  const int ncell = g.nx * g.ny * g.nz;
-  // counting sort of the grains into cells (slot order inside a cell: deterministic)
-  std::vector<int> pc(static_cast<std::size_t>(n));
-  std::vector<std::int32_t> cstart(static_cast<std::size_t>(ncell) + 1, 0), clist(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    pc[static_cast<std::size_t>(i)] = g.cell(p_.x.col(i).data());
-    ++cstart[static_cast<std::size_t>(pc[static_cast<std::size_t>(i)]) + 1];
-  }
-  for (int c = 0; c < ncell; ++c) cstart[static_cast<std::size_t>(c) + 1] += cstart[static_cast<std::size_t>(c)];
+  BuildScratch& S = build_;
+#pragma omp single
   {
-    std::vector<std::int32_t> fill(cstart.begin(), cstart.end() - 1);
-    for (Eigen::Index i = 0; i < n; ++i) clist[static_cast<std::size_t>(fill[static_cast<std::size_t>(pc[static_cast<std::size_t>(i)])]++)] = static_cast<std::int32_t>(i);
-  }
+    S.grid = make_grid(p_, spec_.skin);
+    const CellGrid& g = S.grid;
+    const std::size_t ncell = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+    // counting sort of the grains into cells (slot order inside a cell: deterministic)
+    S.pc.resize(static_cast<std::size_t>(n));
+    S.clist.resize(static_cast<std::size_t>(n));
+    S.cstart.assign(ncell + 1, 0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      S.pc[static_cast<std::size_t>(i)] = g.cell(p_.x.col(i).data());
+      ++S.cstart[static_cast<std::size_t>(S.pc[static_cast<std::size_t>(i)]) + 1];
+    }
+    for (std::size_t c = 0; c < ncell; ++c) S.cstart[c + 1] += S.cstart[c];
+    S.fill.assign(S.cstart.begin(), S.cstart.end() - 1);
+    for (Eigen::Index i = 0; i < n; ++i)
+      S.clist[static_cast<std::size_t>(S.fill[static_cast<std::size_t>(S.pc[static_cast<std::size_t>(i)])]++)] =
+          static_cast<std::int32_t>(i);
+    S.local.resize(static_cast<std::size_t>(omp_get_num_threads()));
+    S.row.resize(static_cast<std::size_t>(n) + 1);
+    S.row[0] = 0;
+  }  // implicit barrier
+  const CellGrid& g = S.grid;
   const double* X = p_.x.data();
   const double* R = p_.r.data();
   const double skin = spec_.skin;
-  const int nt = effective_threads(spec_.threads);
-  std::vector<std::int64_t> row(static_cast<std::size_t>(n) + 1, 0);
-  std::vector<std::vector<std::int32_t>> local(static_cast<std::size_t>(nt));
-  std::vector<std::int32_t> nbr;
-  std::vector<double> hist;
-#pragma omp parallel num_threads(nt) if (n >= spec_.parallel_min)
-  {
-    const int tid = omp_get_thread_num(), T = omp_get_num_threads();
-    const Eigen::Index b = n * tid / T, e = n * (tid + 1) / T;
-    std::vector<std::int32_t>& out = local[static_cast<std::size_t>(tid)];
-    out.clear();
-    out.reserve(static_cast<std::size_t>((e - b) * 16));
-    for (Eigen::Index i = b; i < e; ++i) {
-      const std::size_t start = out.size();
-      const double* xi = X + 3 * i;
-      const int c = pc[static_cast<std::size_t>(i)];
-      const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = iz + dz;
-        if (z < 0 || z >= g.nz) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = iy + dy;
-          if (y < 0 || y >= g.ny) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = ix + dx;
-            if (x < 0 || x >= g.nx) continue;
-            const int cc = (z * g.ny + y) * g.nx + x;
-            for (std::int32_t q = cstart[static_cast<std::size_t>(cc)]; q < cstart[static_cast<std::size_t>(cc) + 1]; ++q) {
-              const std::int32_t j = clist[static_cast<std::size_t>(q)];
-              if (j == i) continue;
-              const double* xj = X + 3 * j;
-              const double d0 = xi[0] - xj[0], d1 = xi[1] - xj[1], d2 = xi[2] - xj[2];
-              const double cut = R[i] + R[j] + skin;
-              if (d0 * d0 + d1 * d1 + d2 * d2 < cut * cut) out.push_back(j);
-            }
+  const int tid = omp_get_thread_num(), T = omp_get_num_threads();
+  const Eigen::Index b = n * tid / T, e = n * (tid + 1) / T;
+  std::vector<std::int32_t>& out = S.local[static_cast<std::size_t>(tid)];
+  out.clear();
+  for (Eigen::Index i = b; i < e; ++i) {
+    const std::size_t start = out.size();
+    const double* xi = X + 3 * i;
+    const int c = S.pc[static_cast<std::size_t>(i)];
+    const int ix = c % g.nx, iy = (c / g.nx) % g.ny, iz = c / (g.nx * g.ny);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = iz + dz;
+      if (z < 0 || z >= g.nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = iy + dy;
+        if (y < 0 || y >= g.ny) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = ix + dx;
+          if (x < 0 || x >= g.nx) continue;
+          const std::size_t cc = static_cast<std::size_t>((z * g.ny + y) * g.nx + x);
+          for (std::int32_t q = S.cstart[cc]; q < S.cstart[cc + 1]; ++q) {
+            const std::int32_t j = S.clist[static_cast<std::size_t>(q)];
+            if (j == i) continue;
+            const double* xj = X + 3 * j;
+            const double d0 = xi[0] - xj[0], d1 = xi[1] - xj[1], d2 = xi[2] - xj[2];
+            const double cut = R[i] + R[j] + skin;
+            if (d0 * d0 + d1 * d1 + d2 * d2 < cut * cut) out.push_back(j);
           }
         }
       }
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
-      row[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(out.size() - start);
     }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+    S.row[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(out.size() - start);
+  }
 #pragma omp barrier
 #pragma omp single
-    {
-      for (Eigen::Index i = 0; i < n; ++i) row[static_cast<std::size_t>(i) + 1] += row[static_cast<std::size_t>(i)];
-      nbr.resize(static_cast<std::size_t>(row[static_cast<std::size_t>(n)]));
-      hist.assign(3 * nbr.size(), 0.0);  // planar: x, y, z blocks
-    }
-    std::copy(out.begin(), out.end(), nbr.begin() + row[static_cast<std::size_t>(b)]);
-    // carry the tangential history over by matching (i, j) (both rows sorted by j)
-    if (!nbr_.empty()) {
-      for (Eigen::Index i = b; i < e; ++i) {
-        std::int64_t po = row_[static_cast<std::size_t>(i)];
-        const std::int64_t pe = row_[static_cast<std::size_t>(i) + 1];
-        for (std::int64_t pn = row[static_cast<std::size_t>(i)]; pn < row[static_cast<std::size_t>(i) + 1] && po < pe; ++pn) {
-          const std::int32_t j = nbr[static_cast<std::size_t>(pn)];
-          while (po < pe && nbr_[static_cast<std::size_t>(po)] < j) ++po;
-          if (po < pe && nbr_[static_cast<std::size_t>(po)] == j) {
-            for (int k = 0; k < 3; ++k)
-              hist[k * nbr.size() + static_cast<std::size_t>(pn)] = hist_[k * nbr_.size() + static_cast<std::size_t>(po)];
-          }
+  {
+    for (Eigen::Index i = 0; i < n; ++i) S.row[static_cast<std::size_t>(i) + 1] += S.row[static_cast<std::size_t>(i)];
+    const std::size_t np = static_cast<std::size_t>(S.row[static_cast<std::size_t>(n)]);
+    S.nbr.resize(np);
+    S.hist.resize(3 * np);  // every entry is written below (zero or carried over)
+    S.pf.resize(3 * np);
+  }  // implicit barrier
+  const std::size_t np = S.nbr.size(), npo = nbr_.size();
+  const std::int64_t pb = S.row[static_cast<std::size_t>(b)], pe_ = S.row[static_cast<std::size_t>(e)];
+  std::copy(out.begin(), out.end(), S.nbr.begin() + pb);
+  for (int k = 0; k < 3; ++k) {
+    std::fill(S.hist.begin() + static_cast<std::ptrdiff_t>(k * np) + pb, S.hist.begin() + static_cast<std::ptrdiff_t>(k * np) + pe_, 0.0);
+    std::fill(S.pf.begin() + static_cast<std::ptrdiff_t>(k * np) + pb, S.pf.begin() + static_cast<std::ptrdiff_t>(k * np) + pe_, 0.0);
+  }
+  // carry the tangential history over by matching (i, j) (both rows sorted by j)
+  if (npo > 0) {
+    for (Eigen::Index i = b; i < e; ++i) {
+      std::int64_t po = row_[static_cast<std::size_t>(i)];
+      const std::int64_t poe = row_[static_cast<std::size_t>(i) + 1];
+      for (std::int64_t pn = S.row[static_cast<std::size_t>(i)]; pn < S.row[static_cast<std::size_t>(i) + 1] && po < poe; ++pn) {
+        const std::int32_t j = S.nbr[static_cast<std::size_t>(pn)];
+        while (po < poe && nbr_[static_cast<std::size_t>(po)] < j) ++po;
+        if (po < poe && nbr_[static_cast<std::size_t>(po)] == j) {
+          for (std::size_t k = 0; k < 3; ++k)
+            S.hist[k * np + static_cast<std::size_t>(pn)] = hist_[k * npo + static_cast<std::size_t>(po)];
         }
       }
     }
   }
-  row_.swap(row);
-  nbr_.swap(nbr);
-  hist_.swap(hist);
-  pf_.assign(3 * nbr_.size(), 0.0);
-  x_build_ = p_.x;
-  counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size() / 2);
+#pragma omp barrier
+#pragma omp single
+  {
+    row_.swap(S.row);
+    nbr_.swap(S.nbr);
+    hist_.swap(S.hist);
+    pf_.swap(S.pf);
+    x_build_ = p_.x;
+    counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size() / 2);
+  }  // implicit barrier
 }
 
 namespace {

@@ -82,6 +82,24 @@ struct EngineCounters {
                                         ///< compute_walls + check_guards
 };
 
+namespace detail {
+/// The cell grid of a neighbour build (cells of the contact reach).
+struct CellGrid {
+  Eigen::Vector3d lo{0, 0, 0};
+  double cs = 1, inv = 1;
+  int nx = 1, ny = 1, nz = 1;
+  int cell(const double* x) const {
+    int ix = static_cast<int>((x[0] - lo[0]) * inv);
+    int iy = static_cast<int>((x[1] - lo[1]) * inv);
+    int iz = static_cast<int>((x[2] - lo[2]) * inv);
+    ix = ix < 0 ? 0 : (ix >= nx ? nx - 1 : ix);
+    iy = iy < 0 ? 0 : (iy >= ny ? ny - 1 : iy);
+    iz = iz < 0 ? 0 : (iz >= nz ? nz - 1 : iz);
+    return (iz * ny + iy) * nx + ix;
+  }
+};
+}  // namespace detail
+
 /// The DEM engine. Usage: construct with validated specs, fill particles(), add walls,
 /// initialize(), then step()/advance(n). Coupling drives walls/pile between calls.
 class Engine {
@@ -213,6 +231,16 @@ class Engine {
   std::vector<double> hist_;              // ξ per entry [m], planar: x block, y block, z block
                                           // (the entries (i,j) and (j,i) hold exact negatives)
   std::vector<double> pf_;                // force on i of each entry with j > i [N], planar
+  // scratch of build_lists(), reused across builds (not part of the state)
+  struct BuildScratch {
+    detail::CellGrid grid;
+    std::vector<int> pc;
+    std::vector<std::int32_t> cstart, clist, fill;
+    std::vector<std::vector<std::int32_t>> local;
+    std::vector<std::int64_t> row;
+    std::vector<std::int32_t> nbr;
+    std::vector<double> hist, pf;
+  } build_;
   std::vector<std::int64_t> wrow_;        // N+1 starts of each particle's wall candidates
   std::vector<std::pair<std::int32_t, std::int32_t>> went_;  // (wall, candidate) entries
   // guard scratch (per step)
