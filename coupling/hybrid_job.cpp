@@ -146,7 +146,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   if (spec.scheme == HybridSpec::Scheme::kMonotonic) {
     std::shared_ptr<CurveSet> set;
     SchemeAOptions ao;
-    ao.grid = spec.grid, ao.threads = spec.threads;
+    ao.grid = spec.grid, ao.threads = spec.threads, ao.prefetch = spec.prefetch;
     if (spec.placement == HybridSpec::Placement::kAdaptive) {
       const auto tp = Clock::now();
       const AdaptiveResult ar = adaptive_placement(as, factory, spec.adaptive, ao);

@@ -51,6 +51,7 @@ struct HybridSpec {
   CurveGrid grid;                    ///< Scheme A: cached-point grid and push limit (in D)
   SchemeBSpec partitioned;           ///< Scheme B: acceleration, tolerances, interface stiffness
   int threads = 0;                   ///< threads across cells (0 = OpenMP default)
+  bool prefetch = true;              ///< Scheme A look-ahead (false: cells extended lazily, one at a time)
   /// Scheme A, explicit/every-station placement: file of the cells' curves and states. Loaded
   /// when it exists (resume: no DEM work is redone), written after the run. Empty = none.
   std::string cell_cache_file;

@@ -1,6 +1,7 @@
 // The seed's 0.25 m pile in gravel 126 with DEM pile-segment cells at a few depths (Scheme A)
 // against the fitted equations: the "real small hybrid run" of issue 6.
-//   seed_hybrid_run OUTDIR [max_shear_N] [steps] [z1,z2,...] [grain_multiplier] [scheme A|B]
+//   seed_hybrid_run OUTDIR [max_shear_N] [steps] [z1,z2,...] [grain_multiplier] [scheme A|B] [lazy]
+// (lazy: Scheme A without the look-ahead prefetch, cells extended one at a time)
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
   h.partitioned.acceleration.method = Acceleration::kIqnIls;
   h.partitioned.tol_displacement = 1e-4, h.partitioned.tol_force = 1e-3;
   h.threads = 2;
+  h.prefetch = !(argc > 7 && std::string(argv[7]) == "lazy");
   RunOptions ro;
   ro.quiet = true, ro.plots = false, ro.critical_length = false, ro.case_name = "seed_pile_126_hybrid";
   Json summary;
