@@ -144,6 +144,9 @@ StepReport Engine::initialize() {
   spec_.dt = dt;
   if (StepReport ov = check_initial_overlaps(); !ov.ok()) return ov;
   spec_.dt = 0.0;
+  use_aos_ = prepare_aos();
+  if (use_aos_)
+    for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
   const int nt = effective_threads(spec_.threads);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   {
@@ -190,6 +193,7 @@ StepReport Engine::step() {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   move_walls();
+  use_aos_ = prepare_aos();
   // One parallel region per step; the phases below contain orphaned `omp for` loops bound to
   // it (4 synchronisation points per step: fork, 2 barriers, join). Outside a region (tiny
   // systems) the same code runs serially.
@@ -263,6 +267,7 @@ void Engine::integrate_first() {
   const double* im = p_.inv_m.data();
   const double* ii = p_.inv_i.data();
   const double* XB = x_build_.data();
+  const bool pack = use_aos_;
 #pragma omp for schedule(static) reduction(max : md2_)
   for (Eigen::Index i = 0; i < n; ++i) {
     double d2 = 0.0;
@@ -277,8 +282,26 @@ void Engine::integrate_first() {
       d2 += d * d;
     }
     md2_ = std::max(md2_, d2);
+    if (pack) pack_aos(i);
   }
-  // (implicit barrier: md2_ is final and read-only for every thread from here on)
+  // (implicit barrier: md2_ and the packed records are final for every thread from here on)
+}
+
+void Engine::pack_aos(Eigen::Index i) {
+  double* s = aos_.data() + 12 * i;
+  const double* x = p_.x.data() + 3 * i;
+  const double* v = p_.v.data() + 3 * i;
+  const double* w = p_.w.data() + 3 * i;
+  s[0] = x[0]; s[1] = x[1]; s[2] = x[2]; s[3] = p_.r[i];
+  s[4] = v[0]; s[5] = v[1]; s[6] = v[2]; s[7] = p_.m[i];
+  s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = 0.0;
+}
+
+bool Engine::prepare_aos() {
+  const bool use = choose_pair_kernel(law_, spec_.vector_kernel) == PairKernel::kAvx512;
+  if (use && aos_.size() != 12 * static_cast<std::size_t>(p_.size()))
+    aos_.assign(12 * static_cast<std::size_t>(p_.size()), 0.0);
+  return use;
 }
 
 // ------------------------------------------------------------------ phase 2: neighbours
@@ -513,7 +536,8 @@ void Engine::compute_pairs() {
     a.pf[k] = pf_.data() + k * np;
   }
   a.F = p_.f.data(); a.T = p_.t.data();
-  const PairKernel kernel = choose_pair_kernel(law_, spec_.vector_kernel);
+  a.S = aos_.data();
+  const PairKernel kernel = use_aos_ ? PairKernel::kAvx512 : PairKernel::kScalar;
   const LawParams P = law_;
   const double dt = spec_.dt;
   // blocks of rows; each row is evaluated by one thread and writes only its own particle

@@ -231,6 +231,12 @@ class Engine {
   std::vector<double> hist_;              // ξ per entry [m], planar: x block, y block, z block
                                           // (the entries (i,j) and (j,i) hold exact negatives)
   std::vector<double> pf_;                // force on i of each entry with j > i [N], planar
+  // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
+  // in integrate_first (derived data, not part of the state)
+  std::vector<double> aos_;
+  bool use_aos_ = false;
+  void pack_aos(Eigen::Index i);
+  bool prepare_aos();  // kernel choice; sizes aos_
   // scratch of build_lists(), reused across builds (not part of the state)
   struct BuildScratch {
     detail::CellGrid grid;

@@ -84,6 +84,29 @@ DB_AVX512 inline double lane_sum_v(__m512d v) {
   return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_unpackhi_pd(s2, s2)));
 }
 
+/// 8 records of 4 doubles (v[l] = lane l) to 4 vectors over the lanes, in lane order.
+DB_AVX512 inline void transpose8x4(const __m256d* v, __m512d& a, __m512d& b, __m512d& c,
+                                   __m512d& d) {
+  const __m512d a0 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[0]), v[2], 1);
+  const __m512d a1 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[1]), v[3], 1);
+  const __m512d a2 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[4]), v[6], 1);
+  const __m512d a3 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[5]), v[7], 1);
+  const __m512d t0 = _mm512_unpacklo_pd(a0, a1), t1 = _mm512_unpackhi_pd(a0, a1);
+  const __m512d t2 = _mm512_unpacklo_pd(a2, a3), t3 = _mm512_unpackhi_pd(a2, a3);
+  a = _mm512_shuffle_f64x2(t0, t2, 0x88);
+  c = _mm512_shuffle_f64x2(t0, t2, 0xDD);
+  b = _mm512_shuffle_f64x2(t1, t3, 0x88);
+  d = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+}
+
+/// Loads block `blk` (4 doubles) of the records of the 8 lanes and transposes it.
+DB_AVX512 inline void load_block(const double* S, const int* jj, int blk, __m512d& a,
+                                 __m512d& b, __m512d& c, __m512d& d) {
+  __m256d v[8];
+  for (int l = 0; l < 8; ++l) v[l] = _mm256_loadu_pd(S + 12 * static_cast<std::int64_t>(jj[l]) + 4 * blk);
+  transpose8x4(v, a, b, c, d);
+}
+
 template <bool kFull>
 DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, Eigen::Index b,
                            Eigen::Index e) {
@@ -117,15 +140,15 @@ DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, E
       const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
       const __m256i jv = _mm256_maskz_loadu_epi32(live, a.nbr + p);
       const __mmask8 upper = _mm256_mask_cmpgt_epi32_mask(live, jv, vi_idx);  // j > i
-      const __m256i j3 = _mm256_add_epi32(jv, _mm256_add_epi32(jv, jv));
-      const __m512d xj0 = _mm512_mask_i32gather_pd(zero, live, j3, X, 8);
-      const __m512d xj1 = _mm512_mask_i32gather_pd(zero, live, j3, X + 1, 8);
-      const __m512d xj2 = _mm512_mask_i32gather_pd(zero, live, j3, X + 2, 8);
+      // the neighbours' records (dead lanes read particle i itself: valid, and masked off)
+      alignas(32) int jj[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(jj), _mm256_mask_mov_epi32(vi_idx, live, jv));
+      __m512d xj0, xj1, xj2, rj;
+      load_block(a.S, jj, 0, xj0, xj1, xj2, rj);
       const __m512d d0 = _mm512_sub_pd(xi0, xj0), d1 = _mm512_sub_pd(xi1, xj1),
                     d2 = _mm512_sub_pd(xi2, xj2);
       const __m512d rsq = _mm512_add_pd(
           _mm512_add_pd(_mm512_mul_pd(d0, d0), _mm512_mul_pd(d1, d1)), _mm512_mul_pd(d2, d2));
-      const __m512d rj = _mm512_mask_i32gather_pd(zero, live, jv, a.R, 8);
       const __m512d radsum = _mm512_add_pd(ri, rj);
       // touching = !(rsq >= radsum²): NaN counts as touching, as in the scalar kernel
       const __mmask8 touch =
@@ -139,14 +162,14 @@ DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, E
         _mm512_mask_storeu_pd(a.pf[2] + p, upper, zero);
         continue;
       }
-      const __m512d mj = _mm512_mask_i32gather_pd(one, live, jv, a.M, 8);
+      __m512d vj0, vj1, vj2, mj, wj0, wj1, wj2, pad;
+      load_block(a.S, jj, 1, vj0, vj1, vj2, mj);
+      load_block(a.S, jj, 2, wj0, wj1, wj2, pad);
+      (void)pad;
       const __m512d meff = _mm512_div_pd(_mm512_mul_pd(mi, mj), _mm512_add_pd(mi, mj));
-      const __m512d vr0 = _mm512_sub_pd(vi0, _mm512_mask_i32gather_pd(zero, live, j3, V, 8));
-      const __m512d vr1 = _mm512_sub_pd(vi1, _mm512_mask_i32gather_pd(zero, live, j3, V + 1, 8));
-      const __m512d vr2 = _mm512_sub_pd(vi2, _mm512_mask_i32gather_pd(zero, live, j3, V + 2, 8));
-      const __m512d wj0 = _mm512_mask_i32gather_pd(zero, live, j3, W, 8);
-      const __m512d wj1 = _mm512_mask_i32gather_pd(zero, live, j3, W + 1, 8);
-      const __m512d wj2 = _mm512_mask_i32gather_pd(zero, live, j3, W + 2, 8);
+      const __m512d vr0 = _mm512_sub_pd(vi0, vj0);
+      const __m512d vr1 = _mm512_sub_pd(vi1, vj1);
+      const __m512d vr2 = _mm512_sub_pd(vi2, vj2);
       __m512d h0 = _mm512_maskz_loadu_pd(live, a.hist[0] + p);
       __m512d h1 = _mm512_maskz_loadu_pd(live, a.hist[1] + p);
       __m512d h2 = _mm512_maskz_loadu_pd(live, a.hist[2] + p);

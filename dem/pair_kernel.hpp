@@ -29,6 +29,9 @@ struct PairArrays {
   const double* W = nullptr;          ///< angular velocities [rad/s]
   const double* R = nullptr;          ///< radii [m]
   const double* M = nullptr;          ///< masses [kg]
+  const double* S = nullptr;          ///< per-particle records {x,y,z,r, v,m, ω,0} (12 doubles;
+                                      ///< AVX-512 kernel only: 3 loads + a transpose per 8
+                                      ///< neighbours instead of 11 gathers)
   const std::int64_t* row = nullptr;  ///< N+1 row starts of the full list
   const std::int32_t* nbr = nullptr;  ///< j of each entry (rows sorted by j)
   double* hist[3] = {nullptr, nullptr, nullptr};  ///< ξ components per entry [m], in/out
