@@ -274,6 +274,17 @@ void Engine::check_consistent() const {
   const auto bad = [](const std::string& what) {
     throw UserError("checkpoint content is inconsistent: " + what, exit_code::kIo);
   };
+  const auto in = [](auto v, int hi) { return static_cast<int>(v) >= 0 && static_cast<int>(v) <= hi; };
+  if (!in(contact_.stiffness_mode, 2) || !in(contact_.damping_mode, 1) || !in(contact_.projection, 1))
+    bad("contact law option out of range");
+  for (const PlaneWall& pw : planes_)
+    if (!in(pw.motion, 2)) bad("wall motion out of range");
+  {
+    std::vector<Problem> pr = contact_.validate();
+    std::vector<Problem> pe = spec_.validate();
+    pr.insert(pr.end(), pe.begin(), pe.end());
+    if (!pr.empty()) bad("invalid stored configuration:\n" + format_problems(pr));
+  }
   const std::size_t n = static_cast<std::size_t>(p_.size());
   if (p_.x.cols() != p_.size() || p_.v.cols() != p_.size() || p_.w.cols() != p_.size() ||
       p_.f.cols() != p_.size() || p_.t.cols() != p_.size() || p_.m.size() != p_.size() ||
