@@ -254,7 +254,7 @@ fine = [nm for nm in ["fine_ref", "fine_half", "fine_mult_x1.5", "fine_mult_x2",
         if load(nm)]
 fine_start = len(lines)
 if fine:
-    lines += ["", "## Fidelity and cost at grains ×2 (soil 126, target porosity 0.43, H = 1 m; fine_* cases)", "",
+    lines += ["", "## Fidelity and cost at grains ×2 (soil 126, target porosity 0.41, H = 1 m; fine_* cases)", "",
               "| variant | grains | packing porosity | wall time packing + cell (s) | particle-steps (cell) | ns per particle-step | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     fref = py_at("fine_ref", 1.0)
