@@ -17,7 +17,8 @@ namespace dembeam::dem {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'B', 'D', 'E', 'M', 'C', 'K', 'P'};
-constexpr std::uint32_t kVersion = 2;  // 2: full neighbour list, planar history, specs field by field
+constexpr std::uint32_t kVersion = 3;  // 2: full neighbour list, planar history, specs field by
+                                       // field; 3: compact pair forces of the upper entries
 
 std::uint64_t fnv1a(const char* d, std::size_t n) {
   std::uint64_t h = 1469598103934665603ull;
@@ -160,7 +161,7 @@ std::string Engine::checkpoint() const {
   w.mat(p_.r); w.mat(p_.m); w.mat(p_.inv_m); w.mat(p_.inv_i);
   w.vec(p_.id);
   w.mat(x_build_);
-  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(pf_);
+  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(urow_); w.vec(pf_);
   w.vec(wrow_); w.vec(went_);
   w.put<std::uint64_t>(planes_.size());
   for (const PlaneWall& pw : planes_) {
@@ -225,7 +226,7 @@ void Engine::restore(const std::string& blob) {
   r.mat(p_.r); r.mat(p_.m); r.mat(p_.inv_m); r.mat(p_.inv_i);
   r.vec(p_.id);
   r.mat(x_build_);
-  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(pf_);
+  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(urow_); r.vec(pf_);
   r.vec(wrow_); r.vec(went_);
   {
     const auto np = r.get<std::uint64_t>();
@@ -290,7 +291,7 @@ void Engine::check_consistent() const {
       p_.f.cols() != p_.size() || p_.t.cols() != p_.size() || p_.m.size() != p_.size() ||
       p_.inv_m.size() != p_.size() || p_.inv_i.size() != p_.size() || p_.id.size() != n)
     bad("particle arrays of different lengths");
-  if (row_.empty() && nbr_.empty() && hist_.empty() && pf_.empty()) return;  // never built
+  if (row_.empty() && nbr_.empty() && hist_.empty() && urow_.empty() && pf_.empty()) return;  // never built
   if (row_.size() != n + 1 || row_.front() != 0 ||
       row_.back() != static_cast<std::int64_t>(nbr_.size()))
     bad("neighbour rows do not match the particle count");
@@ -298,8 +299,13 @@ void Engine::check_consistent() const {
     if (row_[i + 1] < row_[i]) bad("neighbour rows not increasing");
   for (std::int32_t j : nbr_)
     if (j < 0 || static_cast<std::size_t>(j) >= n) bad("neighbour index out of range");
-  if (hist_.size() != 3 * nbr_.size() || pf_.size() != 3 * nbr_.size())
-    bad("history arrays do not match the neighbour list");
+  if (hist_.size() != 3 * nbr_.size()) bad("history arrays do not match the neighbour list");
+  if (urow_.size() != n + 1 || urow_.front() != 0 || pf_.size() != 3 * static_cast<std::size_t>(urow_.back()))
+    bad("upper-entry rows do not match the pair forces");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t nu = urow_[i + 1] - urow_[i];
+    if (nu < 0 || nu > row_[i + 1] - row_[i]) bad("upper-entry rows not consistent with the rows");
+  }
   if (x_build_.cols() != p_.size()) bad("build positions of a different length");
   if (wrow_.size() != n + 1 || wrow_.back() != static_cast<std::int64_t>(went_.size()))
     bad("wall rows do not match the particle count");

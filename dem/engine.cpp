@@ -380,6 +380,8 @@ void Engine::build_lists() {
     S.local.resize(static_cast<std::size_t>(omp_get_num_threads()));
     S.row.resize(static_cast<std::size_t>(n) + 1);
     S.row[0] = 0;
+    S.urow.resize(static_cast<std::size_t>(n) + 1);
+    S.urow[0] = 0;
   }  // implicit barrier
   const CellGrid& g = S.grid;
   const double* X = p_.x.data();
@@ -417,22 +419,30 @@ void Engine::build_lists() {
     }
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
     S.row[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(out.size() - start);
+    S.urow[static_cast<std::size_t>(i) + 1] = static_cast<std::int64_t>(
+        out.end() - std::upper_bound(out.begin() + static_cast<std::ptrdiff_t>(start), out.end(),
+                                     static_cast<std::int32_t>(i)));
   }
 #pragma omp barrier
 #pragma omp single
   {
-    for (Eigen::Index i = 0; i < n; ++i) S.row[static_cast<std::size_t>(i) + 1] += S.row[static_cast<std::size_t>(i)];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      S.row[static_cast<std::size_t>(i) + 1] += S.row[static_cast<std::size_t>(i)];
+      S.urow[static_cast<std::size_t>(i) + 1] += S.urow[static_cast<std::size_t>(i)];
+    }
     const std::size_t np = static_cast<std::size_t>(S.row[static_cast<std::size_t>(n)]);
     S.nbr.resize(np);
     S.hist.resize(3 * np);  // every entry is written below (zero or carried over)
-    S.pf.resize(3 * np);
+    S.pf.resize(3 * static_cast<std::size_t>(S.urow[static_cast<std::size_t>(n)]));
   }  // implicit barrier
   const std::size_t np = S.nbr.size(), npo = nbr_.size();
   const std::int64_t pb = S.row[static_cast<std::size_t>(b)], pe_ = S.row[static_cast<std::size_t>(e)];
   std::copy(out.begin(), out.end(), S.nbr.begin() + pb);
+  const std::size_t nu = S.pf.size() / 3;
+  const std::int64_t ub = S.urow[static_cast<std::size_t>(b)], ue = S.urow[static_cast<std::size_t>(e)];
   for (int k = 0; k < 3; ++k) {
     std::fill(S.hist.begin() + static_cast<std::ptrdiff_t>(k * np) + pb, S.hist.begin() + static_cast<std::ptrdiff_t>(k * np) + pe_, 0.0);
-    std::fill(S.pf.begin() + static_cast<std::ptrdiff_t>(k * np) + pb, S.pf.begin() + static_cast<std::ptrdiff_t>(k * np) + pe_, 0.0);
+    std::fill(S.pf.begin() + static_cast<std::ptrdiff_t>(k * nu) + ub, S.pf.begin() + static_cast<std::ptrdiff_t>(k * nu) + ue, 0.0);
   }
   // carry the tangential history over by matching (i, j) (both rows sorted by j)
   if (npo > 0) {
@@ -456,6 +466,7 @@ void Engine::build_lists() {
     nbr_.swap(S.nbr);
     hist_.swap(S.hist);
     pf_.swap(S.pf);
+    urow_.swap(S.urow);
     x_build_ = p_.x;
     counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size() / 2);
   }  // implicit barrier
@@ -531,9 +542,10 @@ void Engine::compute_pairs() {
   PairArrays a;
   a.X = p_.x.data(); a.V = p_.v.data(); a.W = p_.w.data(); a.R = p_.r.data(); a.M = p_.m.data();
   a.row = row_.data(); a.nbr = nbr_.data();
+  a.urow = urow_.data();
   for (int k = 0; k < 3; ++k) {
     a.hist[k] = hist_.data() + k * np;
-    a.pf[k] = pf_.data() + k * np;
+    a.pf[k] = pf_.data() + k * (pf_.size() / 3);
   }
   a.F = p_.f.data(); a.T = p_.t.data();
   a.S = aos_.data();
@@ -767,9 +779,11 @@ Box Engine::domain() const {
   return b;
 }
 
-Eigen::Vector3d Engine::pair_force(std::int64_t p) const {
-  const std::size_t np = nbr_.size(), q = static_cast<std::size_t>(p);
-  return {pf_[q], pf_[np + q], pf_[2 * np + q]};
+Eigen::Vector3d Engine::pair_force(Eigen::Index i, std::int64_t p) const {
+  const std::size_t ii = static_cast<std::size_t>(i);
+  const std::int64_t ustart = row_[ii + 1] - (urow_[ii + 1] - urow_[ii]);
+  const std::size_t nu = pf_.size() / 3, q = static_cast<std::size_t>(urow_[ii] + (p - ustart));
+  return {pf_[q], pf_[nu + q], pf_[2 * nu + q]};
 }
 
 Monitors Engine::monitors(double volume) const {
@@ -786,7 +800,7 @@ Monitors Engine::monitors(double volume) const {
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(p);
+      const Eigen::Vector3d fi = pair_force(i, p);
       ++m.contacts;
       ++nc[static_cast<std::size_t>(i)];
       ++nc[static_cast<std::size_t>(j)];
@@ -903,7 +917,7 @@ void Engine::contacts(std::vector<std::int32_t>* ci, std::vector<std::int32_t>* 
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(p);
+      const Eigen::Vector3d fi = pair_force(i, p);
       ci->push_back(static_cast<std::int32_t>(i));
       cj->push_back(j);
       fn->push_back(fi.dot(del.normalized()));
@@ -921,7 +935,7 @@ std::vector<double> Engine::particle_stress() const {
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(p);
+      const Eigen::Vector3d fi = pair_force(i, p);
       const Eigen::Vector3d nn = del.normalized();
       s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
       s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();

@@ -202,7 +202,7 @@ class Engine {
   StepReport check_guards();
   // helpers
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
-  Eigen::Vector3d pair_force(std::int64_t entry) const;  // force on i of an entry with j > i
+  Eigen::Vector3d pair_force(Eigen::Index i, std::int64_t entry) const;  // of an upper entry
   StepReport check_initial_overlaps() const;  // initialize(): overlaps above the tolerance
   void check_consistent() const;  // restore(): array sizes and indices agree (UserError kIo)
   void build_lists();
@@ -230,7 +230,9 @@ class Engine {
   std::vector<std::int32_t> nbr_;         // j of each entry
   std::vector<double> hist_;              // ξ per entry [m], planar: x block, y block, z block
                                           // (the entries (i,j) and (j,i) hold exact negatives)
-  std::vector<double> pf_;                // force on i of each entry with j > i [N], planar
+  std::vector<std::int64_t> urow_;        // N+1 starts of each row's upper entries (j > i)
+  std::vector<double> pf_;                // force on i of each upper entry [N], compact by
+                                          // urow_, planar
   // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
   std::vector<double> aos_;
@@ -243,7 +245,7 @@ class Engine {
     std::vector<int> pc;
     std::vector<std::int32_t> cstart, clist, fill;
     std::vector<std::vector<std::int32_t>> local;
-    std::vector<std::int64_t> row;
+    std::vector<std::int64_t> row, urow;
     std::vector<std::int32_t> nbr;
     std::vector<double> hist, pf;
   } build_;

@@ -38,6 +38,8 @@ void rows_scalar(const LawParams& P, double dt, const PairArrays& a, Eigen::Inde
     const double ri = R[i], mi = M[i];
     double acc[6][8] = {};
     const std::int64_t start = a.row[i], end = a.row[i + 1];
+    // upper entries (j > i) are the tail of the row; their pair forces are stored compactly
+    const std::int64_t off = a.urow[i] - (end - (a.urow[i + 1] - a.urow[i]));
     for (std::int64_t p = start; p < end; ++p) {
       const int lane = static_cast<int>((p - start) & 7);
       const std::int32_t j = a.nbr[p];
@@ -48,7 +50,7 @@ void rows_scalar(const LawParams& P, double dt, const PairArrays& a, Eigen::Inde
       const double radsum = ri + rj;
       if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
         hx[p] = hy[p] = hz[p] = 0.0;
-        if (j > i) px[p] = py[p] = pz[p] = 0.0;
+        if (j > i) px[p + off] = py[p + off] = pz[p + off] = 0.0;
         continue;
       }
       const double mj = M[j];
@@ -60,7 +62,7 @@ void rows_scalar(const LawParams& P, double dt, const PairArrays& a, Eigen::Inde
       contact_force_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i,
                              W + 3 * j, h, f, ti, tj);
       hx[p] = h[0]; hy[p] = h[1]; hz[p] = h[2];
-      if (j > i) { px[p] = f[0]; py[p] = f[1]; pz[p] = f[2]; }
+      if (j > i) { px[p + off] = f[0]; py[p + off] = f[1]; pz[p + off] = f[2]; }
       for (int k = 0; k < 3; ++k) {
         acc[k][lane] += f[k];
         acc[3 + k][lane] += ti[k];
@@ -125,6 +127,10 @@ DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, E
   const double* W = a.W;
   for (Eigen::Index i = b; i < e; ++i) {
     const std::int64_t start = a.row[i], end = a.row[i + 1];
+    const std::int64_t off = a.urow[i] - (end - (a.urow[i + 1] - a.urow[i]));
+    double* const pf0 = a.pf[0] + off;  // + p: the compact slot of an upper entry
+    double* const pf1 = a.pf[1] + off;
+    double* const pf2 = a.pf[2] + off;
     const __m512d xi0 = _mm512_set1_pd(X[3 * i]), xi1 = _mm512_set1_pd(X[3 * i + 1]),
                   xi2 = _mm512_set1_pd(X[3 * i + 2]);
     const __m512d vi0 = _mm512_set1_pd(V[3 * i]), vi1 = _mm512_set1_pd(V[3 * i + 1]),
@@ -157,9 +163,9 @@ DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, E
         _mm512_mask_storeu_pd(a.hist[0] + p, live, zero);
         _mm512_mask_storeu_pd(a.hist[1] + p, live, zero);
         _mm512_mask_storeu_pd(a.hist[2] + p, live, zero);
-        _mm512_mask_storeu_pd(a.pf[0] + p, upper, zero);
-        _mm512_mask_storeu_pd(a.pf[1] + p, upper, zero);
-        _mm512_mask_storeu_pd(a.pf[2] + p, upper, zero);
+        _mm512_mask_storeu_pd(pf0 + p, upper, zero);
+        _mm512_mask_storeu_pd(pf1 + p, upper, zero);
+        _mm512_mask_storeu_pd(pf2 + p, upper, zero);
         continue;
       }
       __m512d vj0, vj1, vj2, mj, wj0, wj1, wj2, pad;
@@ -263,9 +269,9 @@ DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, E
       _mm512_mask_storeu_pd(a.hist[0] + p, live, _mm512_maskz_mov_pd(touch, h0));
       _mm512_mask_storeu_pd(a.hist[1] + p, live, _mm512_maskz_mov_pd(touch, h1));
       _mm512_mask_storeu_pd(a.hist[2] + p, live, _mm512_maskz_mov_pd(touch, h2));
-      _mm512_mask_storeu_pd(a.pf[0] + p, upper, _mm512_maskz_mov_pd(touch, f0));
-      _mm512_mask_storeu_pd(a.pf[1] + p, upper, _mm512_maskz_mov_pd(touch, f1));
-      _mm512_mask_storeu_pd(a.pf[2] + p, upper, _mm512_maskz_mov_pd(touch, f2));
+      _mm512_mask_storeu_pd(pf0 + p, upper, _mm512_maskz_mov_pd(touch, f0));
+      _mm512_mask_storeu_pd(pf1 + p, upper, _mm512_maskz_mov_pd(touch, f1));
+      _mm512_mask_storeu_pd(pf2 + p, upper, _mm512_maskz_mov_pd(touch, f2));
       af0 = _mm512_mask_add_pd(af0, touch, af0, f0);
       af1 = _mm512_mask_add_pd(af1, touch, af1, f1);
       af2 = _mm512_mask_add_pd(af2, touch, af2, f2);

@@ -34,8 +34,10 @@ struct PairArrays {
                                       ///< neighbours instead of 11 gathers)
   const std::int64_t* row = nullptr;  ///< N+1 row starts of the full list
   const std::int32_t* nbr = nullptr;  ///< j of each entry (rows sorted by j)
+  const std::int64_t* urow = nullptr; ///< N+1 starts of each row's upper entries (j > i) in pf
   double* hist[3] = {nullptr, nullptr, nullptr};  ///< ξ components per entry [m], in/out
-  double* pf[3] = {nullptr, nullptr, nullptr};    ///< out: force on i of entries with j > i [N]
+  double* pf[3] = {nullptr, nullptr, nullptr};    ///< out: force on i of the upper entries
+                                                  ///< (j > i), compact by urow [N]
   double* F = nullptr;                ///< out: Σ pair forces per particle [N]
   double* T = nullptr;                ///< out: Σ pair torques per particle [N m]
 };
