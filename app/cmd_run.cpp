@@ -147,8 +147,23 @@ void register_run(CLI::App& root) {
     ro.plots = spec.output.plots && !o->no_plots;
     ro.critical_length = spec.output.critical_length;
     ro.case_name = spec.name;
-    int rc;
-    if (spec.kind == coupling::CaseKind::kHybrid) {
+    int rc = exit_code::kInternal;
+    const bool hybrid = spec.kind == coupling::CaseKind::kHybrid;
+    // A job that throws (an output that cannot be written, a bad checkpoint): the summary says
+    // why, best effort (the disk may be full), then the error goes on to main.
+    const auto record_failure = [&](const std::string& why, int code) {
+      summary["status"] = "incomplete";
+      summary["status_reason"] = why;
+      summary["exit_code"] = code;
+      summary["finished_utc"] = timestamp();
+      try {
+        out.write("summary.json", summary.dump());
+        if (hybrid) out.write("hybrid_summary.json", summary.dump());
+      } catch (const std::exception&) {
+      }
+    };
+    try {
+    if (hybrid) {
       coupling::HybridSpec h = spec.hybrid;
       h.analysis = spec.analysis;
       h.checkpoint_file = (dir / "hybrid_checkpoint.bin").string();
@@ -160,7 +175,7 @@ void register_run(CLI::App& root) {
       }
       summary["analysis"] = "hybrid";
       rc = coupling::run_hybrid_job(h, out, ro, &summary);
-      if (ro.plots) {
+      if (ro.plots && rc != exit_code::kInterrupted) {
         const std::string title = "--title " + shell_quote(spec.name);
         bool drawn = run_plot_script("plot_pile.py", out.path(), title);
         drawn = run_plot_script("plot_hybrid.py", out.path(), title) && drawn;
@@ -169,6 +184,15 @@ void register_run(CLI::App& root) {
     } else {
       rc = coupling::run_pile_job(spec.analysis, out, ro, &summary);
     }
+    } catch (const UserError& e) {
+      record_failure(e.what(), e.exit_code());
+      throw;
+    } catch (const std::exception& e) {
+      record_failure(std::string("internal error: ") + e.what(), exit_code::kInternal);
+      throw;
+    }
+    if (rc == exit_code::kInterrupted)
+      DB_WARN("stopped by a signal; continue with --resume " << dir.string());
 
     // The jobs set status and reason; make sure neither is left at its "running" value.
     if (rc == exit_code::kOk) {

@@ -148,6 +148,16 @@ PileAnalysisResult run_pile_analysis(const PileAnalysisSpec& spec, const SpringF
   res.complete = true;
 
   for (int i = 0; i < n_steps && res.complete; ++i) {
+    if (options.stop_requested && options.stop_requested()) {
+      res.complete = false;
+      res.interrupted = true;
+      std::ostringstream os;
+      os << "stopped before load step " << i + 1 << " of " << n_steps << " (" << i
+         << " converged; last converged: head shear " << last_shear << " N, head deflection " << last_deflection
+         << " m)";
+      res.message = os.str();
+      break;
+    }
     const auto ts = std::chrono::steady_clock::now();
     SolveReport rep;
     rep.step = i + 1;

@@ -72,6 +72,7 @@ struct PileAnalysisResult {
   PileMesh mesh;
   long total_iterations = 0;
   double wall_s = 0;
+  bool interrupted = false;            ///< stopped by AnalysisOptions::stop_requested (not a failure)
 };
 
 /// Options that are not part of the case.
@@ -81,6 +82,9 @@ struct AnalysisOptions {
   bool record_springs = true;
   /// Called after every load step (converged or not) with its report and the step count.
   std::function<void(const SolveReport&, int steps)> on_step;
+  /// Polled before every load step: when it returns true the analysis stops there (complete =
+  /// false, interrupted = true, failed_step = 0; every converged step is returned).
+  std::function<bool()> stop_requested;
 };
 
 /// Run the load path of `spec` with springs from `factory`. Never throws for numerical failure:

@@ -20,6 +20,12 @@ void install_interrupt_handlers() {
 
 bool interrupt_requested() { return g_signal != 0; }
 int interrupt_signal() { return static_cast<int>(g_signal); }
+std::string interrupt_reason() {
+  const int sig = interrupt_signal();
+  return sig == SIGINT    ? "interrupted by SIGINT"
+         : sig == SIGTERM ? "interrupted by SIGTERM"
+                          : "interrupted by signal " + std::to_string(sig);
+}
 void set_interrupt_requested(bool on) { g_signal = on ? SIGINT : 0; }
 
 }  // namespace dembeam

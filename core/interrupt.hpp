@@ -5,6 +5,8 @@
 // clear message instead of killing the process.
 #pragma once
 
+#include <string>
+
 namespace dembeam {
 
 /// Install the handlers (idempotent). Called by main().
@@ -13,6 +15,8 @@ void install_interrupt_handlers();
 bool interrupt_requested();
 /// The signal number received (0 if none).
 int interrupt_signal();
+/// "interrupted by SIGINT" / "interrupted by SIGTERM" (the summary's status_reason).
+std::string interrupt_reason();
 /// For tests: set or clear the flag by hand.
 void set_interrupt_requested(bool on);
 

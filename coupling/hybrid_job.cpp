@@ -14,6 +14,7 @@
 #include "beam/py/py_curve.hpp"
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "core/interrupt.hpp"
 #include "core/log.hpp"
 #include "coupling/pile_tables.hpp"
 
@@ -78,6 +79,17 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   const beam::PileAnalysisSpec& as = spec.analysis;
   const beam::py::SoilProfile soil = as.soil;
   const double D = as.pile.sections.front().diameter_m;
+  // SIGINT / SIGTERM before the coupled run (during the fitted reference or the cell build):
+  // nothing of the hybrid answer exists yet; say so and stop (exit 6).
+  const auto stop_before_coupling = [&](const char* phase) {
+    S["status"] = "incomplete";
+    const std::string why = interrupt_reason() + " during the " + phase + " (before the coupled run)";
+    S["status_reason"] = why;
+    for (const auto& [name, w] : phases) S["wall_s"][name] = w;
+    out.write("hybrid_summary.json", S.dump());
+    DB_WARN(why);
+    return exit_code::kInterrupted;
+  };
 
   // 1. Fitted-equation reference: a complete pile run of its own, in OUT/fitted.
   auto t = Clock::now();
@@ -91,6 +103,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   const beam::PileAnalysisResult fitted =
       beam::run_pile_analysis(as, [soil](double z, double d) { return beam::py::make_spring(soil, z, d); });
   phases.push_back({"fitted_reference", seconds_since(t)});
+  if (interrupt_requested()) return stop_before_coupling("fitted reference");
 
   // 2. Cells.
   t = Clock::now();
@@ -128,6 +141,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     if (cells.empty()) throw UserError("hybrid: no cells placed", exit_code::kBadInput);
   }
   phases.push_back({"cell_build", seconds_since(t)});
+  if (interrupt_requested()) return stop_before_coupling("cell build");
 
   // 3. Coupled run.
   beam::PileAnalysisResult hybrid;
@@ -141,12 +155,13 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   double wall_cells = 0.0;
   int iterations_total = 0;
   std::string message;
-  bool fatal = false;
+  bool fatal = false, interrupted = false;
   t = Clock::now();
   if (spec.scheme == HybridSpec::Scheme::kMonotonic) {
     std::shared_ptr<CurveSet> set;
     SchemeAOptions ao;
     ao.grid = spec.grid, ao.threads = spec.threads, ao.prefetch = spec.prefetch;
+    ao.analysis.stop_requested = [] { return interrupt_requested(); };  // between load steps and cell extensions
     if (spec.placement == HybridSpec::Placement::kAdaptive) {
       const auto tp = Clock::now();
       const AdaptiveResult ar = adaptive_placement(as, factory, spec.adaptive, ao);
@@ -186,6 +201,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     scheme_a_tables(as, *set, ra, out, S);
     iterations_total = static_cast<int>(ra.analysis.total_iterations);
     message = ra.analysis.message;
+    interrupted = ra.analysis.interrupted;
     fatal = !ra.analysis.reports.empty() && ra.analysis.reports.back().status == Status::kFatal;
     for (int c = 0; c < set->cells(); ++c) {
       const CellCurveCache& cc = set->cache(c);
@@ -215,6 +231,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     for (const auto& c : cells) cell_z.push_back(c->depth_m());
     LocalCellExecutor ex(std::move(cells), spec.threads);
     SchemeBCheckpoint ck;
+    ck.stop = [] { return interrupt_requested(); };  // between load steps, after the step's checkpoint
     if (!spec.checkpoint_file.empty()) {
       const std::string file = spec.checkpoint_file;
       ck.save = [file](const std::string& blob) { write_file_atomic(file, blob); };
@@ -237,6 +254,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     wall_cells = rb.wall_cells_s;
     iterations_total = rb.total_iterations;
     message = rb.message;
+    interrupted = rb.interrupted;
     fatal = rb.message.find("guard fired") != std::string::npos;
     for (const CouplingStepReport& r : rb.reports)
       steps_t.add_row({double(r.step), r.converged ? 1.0 : 0.0, double(r.iterations), double(r.substeps),
@@ -284,6 +302,10 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   out.write("phases.csv", ph.str());
 
   S["status"] = hybrid.complete ? "complete" : "incomplete";
+  const std::string reason = hybrid.complete ? std::string("all load steps converged")
+                             : interrupted   ? interrupt_reason() + ": " + message
+                                             : message;
+  S["status_reason"] = reason;
   S["cells"] = static_cast<int>(cell_z.size());
   S["cell_depths_m"] = Json(cell_z);
   S["steps_converged"] = static_cast<int>(hybrid.steps.size());
@@ -297,6 +319,10 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   for (const auto& [name, w] : phases) S["wall_s"][name] = w;
   if (!message.empty()) S["message"] = message;
   out.write("hybrid_summary.json", S.dump());
+  if (interrupted) {
+    DB_WARN(reason);
+    return exit_code::kInterrupted;
+  }
   if (fatal) return exit_code::kNumericalFault;
   return hybrid.complete ? exit_code::kOk : exit_code::kNotConverged;
 }

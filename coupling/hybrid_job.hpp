@@ -23,7 +23,9 @@ namespace dembeam::coupling {
 
 /// Run the hybrid `spec`, write its outputs into `out`, fill `*summary` (may be null).
 /// Returns exit_code::kOk (complete), kNotConverged (results up to the last converged step),
-/// or kNumericalFault (a cell's guard fired). Throws UserError (kBadInput / kIo).
+/// kNumericalFault (a cell's guard fired), or kInterrupted (SIGINT/SIGTERM: stopped before the
+/// next load step or cell extension, outputs and checkpoint written for --resume). Throws
+/// UserError (kBadInput / kIo).
 int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary);
 
 }  // namespace dembeam::coupling

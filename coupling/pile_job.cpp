@@ -13,6 +13,7 @@
 #include "beam/pile_analysis.hpp"
 #include "beam/py/factory.hpp"
 #include "core/exit_codes.hpp"
+#include "core/interrupt.hpp"
 #include "core/log.hpp"
 #include "core/plot_script.hpp"
 #include "core/progress.hpp"
@@ -55,7 +56,10 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
     progress.update(rep.step, d.str());
     DB_INFO("load step " << rep.step << "/" << total << ": " << d.str() << ", residual " << rep.residual_final);
   };
+  // SIGINT / SIGTERM: stop before the next load step, write the converged steps, exit 6.
+  ao.stop_requested = [] { return interrupt_requested(); };
   const beam::PileAnalysisResult res = beam::run_pile_analysis(spec, factory, ao);
+  const bool interrupted = res.interrupted;
   // Progress::finish prints "N/N done": only for a complete run (the warning below explains a stop).
   if (res.complete) progress.finish("all steps converged");
   const double t_analysis = seconds_since(t_start);
@@ -69,7 +73,7 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
   t0 = std::chrono::steady_clock::now();
   std::vector<beam::CriticalLengthPoint> crit;
   double crit_shear = 0.0, crit_moment = 0.0, critical_length = std::numeric_limits<double>::quiet_NaN();
-  if (options.critical_length && !res.steps.empty()) {
+  if (options.critical_length && !res.steps.empty() && !interrupted) {
     for (const beam::StepResult& s : res.steps)
       if (std::abs(s.head_shear_N) > std::abs(crit_shear)) {
         crit_shear = s.head_shear_N;
@@ -118,11 +122,17 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
 
   // 5. Summary.
   const bool fatal = !res.reports.empty() && res.reports.back().status == Status::kFatal;
-  const int rc = res.complete ? exit_code::kOk : fatal ? exit_code::kNumericalFault : exit_code::kNotConverged;
+  const int rc = res.complete    ? exit_code::kOk
+                 : interrupted   ? exit_code::kInterrupted
+                 : fatal         ? exit_code::kNumericalFault
+                                 : exit_code::kNotConverged;
+  const std::string reason = res.complete    ? std::string("all load steps converged")
+                             : interrupted ? interrupt_reason() + ": " + res.message
+                                           : res.message;
   if (summary) {
     Json& s = *summary;
     s["status"] = res.complete ? "complete" : "incomplete";
-    s["status_reason"] = res.complete ? "all load steps converged" : res.message;
+    s["status_reason"] = reason;
     s["analysis"] = "pile";
     s["control"] = force ? "force" : "displacement";
     s["steps_requested"] = n_steps;
@@ -174,7 +184,7 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
   }
 
   // 6. Plots (best effort: a missing python3/matplotlib never fails the run).
-  if (options.plots) {
+  if (options.plots && !interrupted) {
     t0 = std::chrono::steady_clock::now();
     const bool drawn = run_plot_script(
         "plot_pile.py", out.path(),
@@ -184,7 +194,7 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
       (*summary)["timings"]["plots_s"] = seconds_since(t0);
     }
   }
-  if (!res.complete) DB_WARN(res.message);
+  if (!res.complete) DB_WARN(reason);
   return rc;
 }
 

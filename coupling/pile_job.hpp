@@ -34,7 +34,9 @@ struct RunOptions {
 /// `*summary` (may be null): status "complete"/"incomplete", steps, max head deflection, max
 /// moment and its depth, iterations, head stiffness, critical length, timings.
 /// Returns exit_code::kOk when every load step converged, kNotConverged (results up to the
-/// last converged step are written), or kNumericalFault when a spring reported a fatal fault.
+/// last converged step are written), kNumericalFault when a spring reported a fatal fault, or
+/// kInterrupted when SIGINT/SIGTERM arrived (stopped before the next load step; the converged
+/// steps are written, the critical-length study and the plots are skipped).
 /// Throws UserError(kIo) when an output cannot be written.
 int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const RunOptions& options,
                  Json* summary);

@@ -298,12 +298,14 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
         out.step_wall_prefetch_s[k - 1] += seconds_since(te);
         ++out.prefetches;
         if (options.on_extend) options.on_extend();
+        if (aopt.stop_requested && aopt.stop_requested()) break;  // the real solve stops before step 1
         if (es != Status::kOk) {
           dry_complete = false;  // a cell failed or hit its limit: the real solve reports it
           break;
         }
       }
       out.step_moves[k - 1] += set->total_moves() - mv0;
+      if (aopt.stop_requested && aopt.stop_requested()) break;
       if (!dry_complete) break;  // the real solve stops here too (or extends lazily)
     }
   }

@@ -315,6 +315,15 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
   }
 
   for (int i = first_step; i < static_cast<int>(targets.size()) && res.complete; ++i) {
+    if (ckpt && ckpt->stop && ckpt->stop()) {
+      res.complete = false;
+      res.interrupted = true;
+      std::ostringstream os;
+      os << "stopped before coupled load step " << i + 1 << " of " << targets.size() << " (" << i
+         << " converged" << (ckpt->save && i > 0 ? ", checkpoint written after the last of them" : "") << ")";
+      res.message = os.str();
+      break;
+    }
     const auto ts = std::chrono::steady_clock::now();
     CouplingStepReport rep;
     rep.step = i + 1;
@@ -437,7 +446,9 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
       res.failed_step = i + 1;
       std::ostringstream os;
       os << "coupled load step " << i + 1 << " did not converge after " << rep.cutbacks << " cut-backs: "
-         << rep.message << " (reached " << done * 100.0 << " % of the step)";
+         << rep.message << " (reached " << done * 100.0 << " % of the step; last iterate: displacement residual "
+         << rep.displacement_residual << " (tolerance " << opt.tol_displacement << "), force residual "
+         << rep.force_residual << " (tolerance " << opt.tol_force << "))";
       res.message = os.str();
       DB_WARN(res.message);
     }

@@ -63,6 +63,7 @@ struct CouplingStepReport {
 
 struct SchemeBResult {
   bool complete = false;
+  bool interrupted = false;  ///< stopped by SchemeBCheckpoint::stop before a load step (not a failure)
   int failed_step = 0;
   std::string message;
   std::vector<beam::StepResult> steps;            ///< converged steps
@@ -86,6 +87,9 @@ struct SchemeBResult {
 struct SchemeBCheckpoint {
   std::function<void(const std::string& blob)> save;  ///< may be empty
   std::string resume;  ///< a blob of an earlier `save` of the same case: continue from there
+  /// Polled before every load step (after the previous step's `save`): true stops the run there
+  /// (SchemeBResult::interrupted; the blob saved last continues it).
+  std::function<bool()> stop;
 };
 
 /// Run the load path of `spec` with `cells` bound to their nearest stations and the springs of

@@ -275,6 +275,16 @@ TEST_CASE("coupling divergence (Scheme B without relaxation): step named, residu
   CHECK(json_value(s, "exit_code") == "4");
   CHECK(contains(s, "coupled load step 2 did not converge"));
   CHECK(contains(r.out, "coupled load step 2 did not converge"));
+  // the message names the residual, and both summaries carry it as their reason
+  CHECK(contains(r.out, "displacement residual "));
+  CHECK(contains(r.out, "(tolerance 1e-09)"));
+  for (const char* f : {"summary.json", "hybrid_summary.json"}) {
+    const std::string reason = json_value(slurp(d / "out" / f), "status_reason");
+    INFO(f << ": " << reason);
+    CHECK(contains(reason, "coupled load step 2 did not converge"));
+    CHECK(contains(reason, "displacement residual "));
+    CHECK_FALSE(contains(reason, "running"));
+  }
   // the quantity: coupling_steps.csv holds step 2 unconverged after 40 iterations with its
   // displacement residual far above the tolerance (1e-9)
   const auto steps = csv_rows(d / "out" / "coupling_steps.csv");
@@ -381,6 +391,12 @@ TEST_CASE("a full disk (file-size limit) ends with the file named, exit 3, summa
   const std::string s = slurp(d / "out" / "summary.json");
   REQUIRE_FALSE(s.empty());
   CHECK(json_value(s, "status") == "incomplete");
+  // the reason is the write error, not the "running" placeholder
+  const std::string reason = json_value(s, "status_reason");
+  INFO(reason);
+  CHECK(contains(reason, "cannot write '" + (d / "out").string()));
+  CHECK_FALSE(contains(reason, "running"));
+  CHECK(json_value(s, "exit_code") == "3");
   // no half-written file is left under a final name: every file there is within the limit and
   // no temporary is left behind
   for (const auto& e : fs::recursive_directory_iterator(d / "out")) {

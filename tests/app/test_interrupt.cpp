@@ -1,0 +1,231 @@
+// `dembeam run` stops cleanly on SIGINT / SIGTERM (issue 8): the signal handler only sets a
+// flag; the pile loop and the hybrid loops (Scheme A between load steps and cell extensions,
+// Scheme B between load steps, after the step's checkpoint) poll it, write what they have and
+// return exit code 6 (README "Exit codes") with summary.json "incomplete" and the reason
+// "interrupted by SIGINT" (SIGTERM). A hybrid run interrupted so continues with --resume to the
+// result of an uninterrupted run, number for number (work and timing columns excepted, as in
+// tests/hybrid/test_hybrid_cli.cpp).
+#include <catch2/catch.hpp>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::fflush(nullptr);
+  pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (!std::freopen(log.c_str(), "w", stdout)) ::_exit(126);
+    ::dup2(STDOUT_FILENO, STDERR_FILENO);
+    std::vector<char*> argv;
+    std::string exe = DEMBEAM_EXE;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+/// The value after "key": in a JSON text (number or string, as text).
+std::string json_value(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find("\"" + key + "\":");
+  if (at == std::string::npos) return "";
+  std::size_t b = text.find_first_not_of(" ", at + key.size() + 3);
+  if (text[b] == '"') return text.substr(b + 1, text.find('"', b + 1) - b - 1);
+  return text.substr(b, text.find_first_of(",\n}", b) - b);
+}
+
+/// Data rows of a CSV file (header excluded).
+std::size_t csv_rows(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line;
+  std::size_t n = 0;
+  std::getline(in, line);
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+/// CSV text without the work and timing columns.
+std::string physics_only(const fs::path& csv) {
+  static const std::set<std::string> drop{"wall_s", "work_s", "moves", "steps", "cell_moves", "wall_cells_s",
+                                          "wall_beam_s"};
+  std::ifstream in(csv);
+  REQUIRE(in);
+  std::string line, out;
+  std::vector<bool> keep;
+  bool header = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (header) {
+      for (const auto& h : cells) keep.push_back(!drop.count(h));
+      header = false;
+    }
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_interrupt_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// Waits (up to 10 min on a loaded machine) until `ready()` holds while `pid` runs; fails if it
+/// ends first.
+void wait_until(pid_t pid, const std::function<bool()>& ready) {
+  for (int i = 0; i < 30000; ++i) {
+    if (ready()) return;
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) FAIL("the run ended before it could be interrupted");
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  FAIL("the run never reached the point to interrupt it");
+}
+
+/// The seed pile with 4000 force steps of 2.5 N (measured: 2 837 steps converged 1 s after the
+/// start; 8.4 s for the whole run with its outputs).
+std::string long_pile_case() {
+  std::string t = slurp(fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "seed_pile_126" / "case.toml");
+  const std::size_t at = t.find("steps = 20");
+  REQUIRE(at != std::string::npos);
+  t.replace(at, 10, "steps = 4000");
+  return t + "\n[output]\nplots = false\ncritical_length = true\n";
+}
+
+void pile_interrupted_by(int sig, const std::string& name) {
+  const fs::path d = scratch("pile_" + name);
+  {
+    std::ofstream f(d / "case.toml");
+    f << long_pile_case();
+  }
+  const fs::path out = d / "out";
+  pid_t pid = spawn({"run", (d / "case.toml").string(), "-o", out.string(), "-q"}, d / "run.out");
+  // a few load steps converged (run.log logs every step)
+  wait_until(pid, [&] { return contains(slurp(out / "run.log"), "load step 20/4000"); });
+  ::kill(pid, sig);
+  const int code = wait_exit(pid);
+  const std::string log = slurp(d / "run.out");
+  INFO(log);
+  CHECK(code == 6);
+  CHECK(contains(log, "interrupted by " + name));
+  const std::string s = slurp(out / "summary.json");
+  INFO(s);
+  CHECK(json_value(s, "status") == "incomplete");
+  CHECK(json_value(s, "exit_code") == "6");
+  const std::string reason = json_value(s, "status_reason");
+  CHECK(contains(reason, "interrupted by " + name));
+  CHECK(contains(reason, "stopped before load step"));
+  // what it has: every converged step in head.csv (step 0 + steps_converged), fewer than asked
+  const int converged = std::atoi(json_value(s, "steps_converged").c_str());
+  CHECK(converged >= 20);
+  CHECK(converged < 4000);
+  CHECK(contains(reason, "stopped before load step " + std::to_string(converged + 1) + " of 4000"));
+  CHECK(csv_rows(out / "head.csv") == static_cast<std::size_t>(converged + 1));
+  CHECK(csv_rows(out / "critical_length.csv") == 0);  // the study is skipped on an interrupt
+  fs::remove_all(d);
+}
+
+void hybrid_interrupt_and_resume(const std::string& case_name) {
+  const fs::path kase = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_small" / (case_name + ".toml");
+  const fs::path root = scratch("hybrid_" + case_name);
+  const fs::path full = root / "full", cut = root / "interrupted";
+  REQUIRE(wait_exit(spawn({"run", kase.string(), "-o", full.string(), "-q", "--no-plots"}, root / "full.log")) == 0);
+
+  pid_t pid = spawn({"run", kase.string(), "-o", cut.string(), "-q", "--no-plots"}, root / "interrupted.log");
+  wait_until(pid, [&] { return fs::exists(cut / "hybrid_checkpoint.bin"); });
+  ::kill(pid, SIGINT);
+  const int code = wait_exit(pid);
+  {
+    const std::string log = slurp(root / "interrupted.log");
+    INFO(log);
+    CHECK(code == 6);
+    CHECK(contains(log, "interrupted by SIGINT"));
+    CHECK(contains(log, "--resume " + cut.string()));
+  }
+  for (const char* f : {"summary.json", "hybrid_summary.json"}) {
+    const std::string s = slurp(cut / f);
+    INFO(f << ": " << s);
+    CHECK(json_value(s, "status") == "incomplete");
+    CHECK(contains(json_value(s, "status_reason"), "interrupted by SIGINT"));
+  }
+  CHECK(json_value(slurp(cut / "summary.json"), "exit_code") == "6");
+  REQUIRE(fs::exists(cut / "hybrid_checkpoint.bin"));
+  // what it has: the converged steps, fewer than the uninterrupted run's
+  REQUIRE(fs::exists(cut / "head.csv"));
+  CHECK(csv_rows(cut / "head.csv") < csv_rows(full / "head.csv"));
+
+  REQUIRE(wait_exit(spawn({"run", kase.string(), "--resume", cut.string(), "-q", "--no-plots"},
+                          root / "resume.log")) == 0);
+  for (const char* f : {"head.csv", "profiles.csv", "py_visited.csv", "py_curves.csv", "cell_curves.csv",
+                        "cell_monitors.csv", "coupling_steps.csv", "comparison.csv", "fitted/head.csv"}) {
+    INFO(case_name << ": " << f);
+    CHECK(physics_only(cut / f) == physics_only(full / f));
+  }
+  const std::string s = slurp(cut / "summary.json");
+  CHECK(json_value(s, "status") == "complete");
+  CHECK(json_value(s, "exit_code") == "0");
+  CHECK(json_value(s, "head_deflection_hybrid_m") == json_value(slurp(full / "summary.json"), "head_deflection_hybrid_m"));
+  CHECK(contains(slurp(cut / "hybrid_summary.json"), "resumed_from"));
+  fs::remove_all(root);
+}
+
+}  // namespace
+
+TEST_CASE("SIGINT stops a pile run at the next load step: converged steps written, exit 6", "[cli][interrupt]") {
+  pile_interrupted_by(SIGINT, "SIGINT");
+}
+
+TEST_CASE("SIGTERM stops a pile run at the next load step: converged steps written, exit 6", "[cli][interrupt]") {
+  pile_interrupted_by(SIGTERM, "SIGTERM");
+}
+
+TEST_CASE("SIGINT stops a Scheme A hybrid run (exit 6, checkpoint); --resume ends as the uninterrupted run",
+          "[cli][interrupt][resume][hybrid]") {
+  hybrid_interrupt_and_resume("monotonic");
+}
+
+TEST_CASE("SIGINT stops a Scheme B hybrid run (exit 6, checkpoint); --resume ends as the uninterrupted run",
+          "[cli][interrupt][resume][hybrid]") {
+  hybrid_interrupt_and_resume("partitioned");
+}
