@@ -32,8 +32,11 @@ std::string fmt(double v) {
 }
 
 /// PFC local non-viscous damping (seed §2.2; PFC3D manual): F − α |F| sign(v).
+/// Branch-free (the sign of v is data: a branch mispredicts half the time); the same value
+/// as the three-way form for every finite f: x * (+1) = x, x * (-1) = -x exactly, f - 0 = f.
 inline double local_damp(double f, double v, double alpha) {
-  return v > 0.0 ? f - alpha * std::fabs(f) : (v < 0.0 ? f + alpha * std::fabs(f) : f);
+  const double s = static_cast<double>((v > 0.0) - (v < 0.0));
+  return f - alpha * std::fabs(f) * s;
 }
 
 }  // namespace
