@@ -20,14 +20,6 @@ constexpr char kMagic[8] = {'D', 'B', 'D', 'E', 'M', 'C', 'K', 'P'};
 constexpr std::uint32_t kVersion = 3;  // 2: full neighbour list, planar history, specs field by
                                        // field; 3: compact pair forces of the upper entries
 
-std::uint64_t fnv1a(const char* d, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(d[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 struct Writer {
   std::string b;
@@ -150,6 +142,24 @@ void get_v3(Reader& r, Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) v[k] = 
 
 }  // namespace
 
+std::uint64_t checkpoint_checksum(const char* d, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(d[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void reseal_checkpoint(std::string& blob) {
+  constexpr std::size_t head = 8 + 4 + 8;
+  if (blob.size() < head + 8) return;
+  const std::uint64_t len = blob.size() - head - 8;
+  std::memcpy(blob.data() + 12, &len, 8);
+  const std::uint64_t h = checkpoint_checksum(blob.data() + head, len);
+  std::memcpy(blob.data() + head + len, &h, 8);
+}
+
 std::string Engine::checkpoint() const {
   Writer w;
   put_specs(w, contact_, spec_, counters_);
@@ -188,7 +198,7 @@ std::string Engine::checkpoint() const {
   out.append(reinterpret_cast<const char*>(&ver), 4);
   out.append(reinterpret_cast<const char*>(&len), 8);
   out += w.b;
-  const std::uint64_t h = fnv1a(w.b.data(), w.b.size());
+  const std::uint64_t h = checkpoint_checksum(w.b.data(), w.b.size());
   out.append(reinterpret_cast<const char*>(&h), 8);
   return out;
 }
@@ -213,7 +223,7 @@ void Engine::restore(const std::string& blob) {
                         std::to_string(head + len + 8) + " bytes, file has " +
                         std::to_string(blob.size()), exit_code::kIo);
   std::memcpy(&h, blob.data() + head + len, 8);
-  if (fnv1a(blob.data() + head, len) != h)
+  if (checkpoint_checksum(blob.data() + head, len) != h)
     throw UserError("checkpoint checksum mismatch (FNV-1a): the file is corrupted", exit_code::kIo);
 
   Reader r{blob, head, head + len};

@@ -263,6 +263,13 @@ class Engine {
   std::int32_t best_slot_ = -1;
 };
 
+/// FNV-1a-64 of `n` bytes: the checksum a checkpoint carries over its payload.
+std::uint64_t checkpoint_checksum(const char* data, std::size_t n);
+/// Rewrites the payload length and checksum of a checkpoint blob to match its bytes (tests and
+/// fuzzing: damage behind a valid checksum reaches the payload parser). No-op below the
+/// minimum size.
+void reseal_checkpoint(std::string& blob);
+
 /// Number of OpenMP threads the engine will use for `requested` (0 = default).
 int effective_threads(int requested);
 

@@ -25,21 +25,7 @@ namespace {
 
 constexpr std::size_t kHead = 8 + 4 + 8;
 
-std::uint64_t fnv1a(const char* d, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(d[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-void reseal(std::string& b) {
-  const std::uint64_t len = b.size() - kHead - 8;
-  std::memcpy(b.data() + 12, &len, 8);
-  const std::uint64_t h = fnv1a(b.data() + kHead, len);
-  std::memcpy(b.data() + kHead + len, &h, 8);
-}
+void reseal(std::string& b) { reseal_checkpoint(b); }
 
 /// A small engine with every part of the state in use: two grains in contact (pair history),
 /// a servo and a kinematic plane wall, the pile, after a few steps.

@@ -22,21 +22,9 @@ namespace {
 
 constexpr std::size_t kHead = 8 + 4 + 8;  // magic | u32 version | u64 payload bytes
 
-std::uint64_t fnv1a(const char* d, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(d[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 /// The blob with its payload length and checksum made consistent with its size.
 std::string reseal(std::string b) {
-  const std::uint64_t len = b.size() - kHead - 8;
-  std::memcpy(b.data() + 12, &len, 8);
-  const std::uint64_t h = fnv1a(b.data() + kHead, len);
-  std::memcpy(b.data() + kHead + len, &h, 8);
+  dembeam::dem::reseal_checkpoint(b);
   return b;
 }
 
