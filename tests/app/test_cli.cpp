@@ -1,4 +1,5 @@
 // The dembeam program as a user meets it: exit codes, messages, and what is (not) written.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -38,7 +39,7 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_cli_" + name);
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

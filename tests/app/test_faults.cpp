@@ -76,7 +76,7 @@ void spit(const fs::path& p, const std::string& s) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_faults_" + name);
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_faults_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -105,7 +105,7 @@ std::string physics_only(const fs::path& csv) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_interrupt_" + name);
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_interrupt_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

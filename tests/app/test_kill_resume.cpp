@@ -74,7 +74,7 @@ std::string without_timing(const fs::path& csv) {
 }  // namespace
 
 TEST_CASE("a py-cell run killed with SIGKILL resumes to the uninterrupted result", "[cli][resume]") {
-  fs::path root = fs::temp_directory_path() / "dembeam_test_kill_resume";
+  fs::path root = fs::temp_directory_path() / ("dembeam_test_kill_resume_" + std::to_string(::getpid()));
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path full = root / "full", killed = root / "killed";

@@ -1,4 +1,5 @@
 // core/: number formatting round-trips, JSON/CSV writers, atomic files under a size limit.
+#include <string>
 #include <catch2/catch.hpp>
 
 #include <sys/resource.h>
@@ -62,7 +63,7 @@ TEST_CASE("JSON writer escapes strings and writes NaN as null", "[core]") {
 }
 
 TEST_CASE("atomic writes leave no partial file, even at a file-size limit", "[core][io]") {
-  fs::path d = fs::temp_directory_path() / "dembeam_test_core_atomic";
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_core_atomic_" + std::to_string(::getpid()));
   fs::remove_all(d);
   OutputDir out(d);
   out.write("a.txt", "hello");

@@ -1,6 +1,8 @@
 // Case-file loading: good files map onto the typed specs; every bad-input rule produces its
 // own message with file, line, key, value and rule; all problems are reported together; the
 // resolved case loads again to the same specs.
+#include <string>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -259,7 +261,7 @@ TEST_CASE("each bad-input rule gives its own message", "[io][case][validation]")
 }
 
 TEST_CASE("unreadable inputs get a clear message, never a crash", "[io][case][validation]") {
-  fs::path dir = fs::temp_directory_path() / "dembeam_test_case_loader";
+  fs::path dir = fs::temp_directory_path() / ("dembeam_test_case_loader_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto rule_of = [](const fs::path& f) {
     CaseLoad r = load_case_file(f);

@@ -1,5 +1,7 @@
 // Engine-level invariants: energy conservation without damping, thread-count and restart
 // invariance, the time-step refusal, the blow-up guard, checkpoint corruption, validation.
+#include <string>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -253,7 +255,7 @@ TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identi
   CHECK(restored.counters().steps == ref->counters().steps);
 
   // also through a file
-  const auto file = std::filesystem::temp_directory_path() / "dembeam_test_ckpt.bin";
+  const auto file = std::filesystem::temp_directory_path() / ("dembeam_test_ckpt_" + std::to_string(::getpid()) + ".bin");
   ref->save_checkpoint(file);
   Engine from_file(ContactSpec{}, EngineSpec{});
   from_file.load_checkpoint(file);
@@ -378,7 +380,7 @@ TEST_CASE("ParaView output: particles and contact lines with normal force", "[de
   const int nc = eng->monitors().contacts;
   CHECK_THAT(c, Catch::Contains("NumberOfCells=\"" + std::to_string(nc) + "\"") &&
                     Catch::Contains("normal_force"));
-  const auto dir = std::filesystem::temp_directory_path() / "dembeam_vtk_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("dembeam_vtk_test_" + std::to_string(::getpid()));
   {
     OutputDir out(dir);
     VtkSeries series(out, "cell", 5);

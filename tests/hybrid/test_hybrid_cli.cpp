@@ -75,7 +75,7 @@ std::string physics_only(const fs::path& csv) {
 
 void kill_and_resume(const std::string& case_name) {
   const fs::path kase = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_small" / (case_name + ".toml");
-  const fs::path root = fs::temp_directory_path() / ("dembeam_test_hybrid_resume_" + case_name);
+  const fs::path root = fs::temp_directory_path() / ("dembeam_test_hybrid_resume_" + case_name + "_" + std::to_string(::getpid()));
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path full = root / "full", killed = root / "killed";

@@ -1,5 +1,7 @@
 // Stability failure modes that must be detected (validation/stability/ has the studies):
 // softening soil under load control vs head-displacement control; the hybrid job end to end.
+#include <string>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -46,7 +48,7 @@ TEST_CASE("run_hybrid_job with stand-in cells writes the pile outputs plus the c
   h.placement = HybridSpec::Placement::kEveryStation;
   h.cell_kind = HybridSpec::CellKind::kStandIn;
   h.stand_in_path = StandInCell::Path::kElastic;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "dembeam_test_hybrid_job";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("dembeam_test_hybrid_job_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   RunOptions ro;
   ro.quiet = true, ro.plots = false, ro.critical_length = false;

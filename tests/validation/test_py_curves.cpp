@@ -1,5 +1,6 @@
 // `dembeam py-curves`: the Chiou caisson's fitted and API curves against the tables of
 // ../shared/spec/gravel_py.md (§0, §3b), the diameter per depth, overrides, and bad input.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -53,7 +54,7 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& f) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_validation_" + name);
+  fs::path d = fs::temp_directory_path() / ("dembeam_test_validation_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
