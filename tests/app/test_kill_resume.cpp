@@ -3,6 +3,8 @@
 // table, timing columns (wall_s) excepted.
 #include <catch2/catch.hpp>
 
+#include "tests/support/cli_process.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,55 +23,14 @@ namespace {
 
 const fs::path kCase = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "py_cell_small" / "case.toml";
 
-/// Start dembeam with `args`; returns its pid (stdout/stderr to `log`).
+/// Start dembeam with `args` (stdout/stderr to `log`).
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
-    (void)f;
-    ::dup2(STDOUT_FILENO, STDERR_FILENO);
-    std::vector<char*> argv;
-    std::string exe = DEMBEAM_EXE;
-    argv.push_back(exe.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::setenv("OMP_NUM_THREADS", "1", 1);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
+  return dembeam::test::spawn_program(DEMBEAM_EXE, args, log, true);
 }
-
-int wait_exit(pid_t pid) {
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
+using dembeam::test::wait_exit;
 
 /// CSV text without its wall_s column(s).
-std::string without_timing(const fs::path& csv) {
-  std::ifstream in(csv);
-  REQUIRE(in);
-  std::string line, out;
-  std::vector<bool> keep;
-  bool header = true;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (header) {
-      for (const auto& h : cells) keep.push_back(h != "wall_s");
-      header = false;
-    }
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
-    out += "\n";
-  }
-  return out;
-}
+std::string without_timing(const fs::path& csv) { return dembeam::test::csv_without(csv, {"wall_s"}); }
 
 }  // namespace
 

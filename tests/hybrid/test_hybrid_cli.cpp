@@ -6,6 +6,8 @@
 // work before the kill).
 #include <catch2/catch.hpp>
 
+#include "tests/support/cli_process.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,54 +25,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// Start dembeam with `args` (stdout/stderr to `log`).
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
-    (void)f;
-    ::dup2(STDOUT_FILENO, STDERR_FILENO);
-    std::vector<char*> argv;
-    std::string exe = DEMBEAM_EXE;
-    argv.push_back(exe.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
+  return dembeam::test::spawn_program(DEMBEAM_EXE, args, log);
 }
-
-int wait_exit(pid_t pid) {
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
+using dembeam::test::wait_exit;
 
 /// CSV text without the work and timing columns.
 std::string physics_only(const fs::path& csv) {
-  static const std::set<std::string> drop{"wall_s", "work_s", "moves", "steps", "cell_moves", "wall_cells_s",
-                                          "wall_beam_s"};
-  std::ifstream in(csv);
-  REQUIRE(in);
-  std::string line, out;
-  std::vector<bool> keep;
-  bool header = true;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (header) {
-      for (const auto& h : cells) keep.push_back(!drop.count(h));
-      header = false;
-    }
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
-    out += "\n";
-  }
-  return out;
+  return dembeam::test::csv_without(csv, {"wall_s", "work_s", "moves", "steps", "cell_moves", "wall_cells_s",
+                                          "wall_beam_s"});
 }
 
 void kill_and_resume(const std::string& case_name) {
