@@ -43,14 +43,7 @@ std::string slurp(const fs::path& p) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-/// The value after "key": in a JSON text (number or string, as text).
-std::string json_value(const std::string& text, const std::string& key) {
-  const std::size_t at = text.find("\"" + key + "\":");
-  if (at == std::string::npos) return "";
-  std::size_t b = text.find_first_not_of(" ", at + key.size() + 3);
-  if (text[b] == '"') return text.substr(b + 1, text.find('"', b + 1) - b - 1);
-  return text.substr(b, text.find_first_of(",\n}", b) - b);
-}
+using dembeam::test::json_value;
 
 /// Data rows of a CSV file (header excluded).
 std::size_t csv_rows(const fs::path& p) {

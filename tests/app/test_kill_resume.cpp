@@ -49,16 +49,7 @@ TEST_CASE("a py-cell run killed with SIGKILL resumes to the uninterrupted result
   pid_t pid = spawn({"py-cell", kCase.string(), "-o", killed.string(), "-q", "--no-plots"},
                     root / "killed.log");
   const fs::path ckpt = killed / "depth_1m" / "checkpoint.bin";
-  bool seen = false;
-  for (int i = 0; i < 6000 && !seen; ++i) {  // up to 10 min on a loaded machine
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    seen = fs::exists(ckpt);
-    int st = 0;
-    if (::waitpid(pid, &st, WNOHANG) == pid) FAIL("the run ended before it could be killed");
-  }
-  REQUIRE(seen);
-  ::kill(pid, SIGKILL);
-  CHECK(wait_exit(pid) == 128 + SIGKILL);
+  CHECK(dembeam::test::sigkill_when_exists(pid, ckpt, 100) == 128 + SIGKILL);
   {
     std::ifstream s(killed / "summary.json");
     std::stringstream ss;

@@ -47,16 +47,7 @@ void kill_and_resume(const std::string& case_name) {
 
   pid_t pid = spawn({"run", kase.string(), "-o", killed.string(), "-q", "--no-plots"}, root / "killed.log");
   const fs::path ckpt = killed / "hybrid_checkpoint.bin";
-  bool seen = false;
-  for (int i = 0; i < 30000 && !seen; ++i) {  // up to 10 min on a loaded machine
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    seen = fs::exists(ckpt);
-    int st = 0;
-    if (::waitpid(pid, &st, WNOHANG) == pid) FAIL("the run ended before it could be killed");
-  }
-  REQUIRE(seen);
-  ::kill(pid, SIGKILL);
-  CHECK(wait_exit(pid) == 128 + SIGKILL);
+  CHECK(dembeam::test::sigkill_when_exists(pid, ckpt, 20) == 128 + SIGKILL);
   CHECK_FALSE(fs::exists(killed / "head.csv"));  // killed before its outputs: really part-way
   {
     std::ifstream s(killed / "summary.json");

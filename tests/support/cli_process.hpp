@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace dembeam::test {
@@ -71,6 +73,30 @@ inline std::string csv_without(const std::filesystem::path& csv, const std::set<
     out += "\n";
   }
   return out;
+}
+
+/// Polls every `poll_ms` (up to 10 min: a loaded machine) until `file` exists, then kills `pid`
+/// with SIGKILL; fails the test if the run ends first. Returns the killed run's exit code.
+inline int sigkill_when_exists(pid_t pid, const std::filesystem::path& file, int poll_ms) {
+  bool seen = false;
+  for (int i = 0; i < 600000 / poll_ms && !seen; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(poll_ms));
+    seen = std::filesystem::exists(file);
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) FAIL("the run ended before it could be killed");
+  }
+  REQUIRE(seen);
+  ::kill(pid, SIGKILL);
+  return wait_exit(pid);
+}
+
+/// The value after "key": in a JSON text (number or string, as text).
+inline std::string json_value(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find("\"" + key + "\":");
+  if (at == std::string::npos) return "";
+  std::size_t b = text.find_first_not_of(" ", at + key.size() + 3);
+  if (text[b] == '"') return text.substr(b + 1, text.find('"', b + 1) - b - 1);
+  return text.substr(b, text.find_first_of(",\n}", b) - b);
 }
 
 }  // namespace dembeam::test
