@@ -11,19 +11,20 @@
 namespace dembeam::beam::py {
 namespace {
 
-// Tabulation of the coefficient curves of Reese, Cox & Koop (1974) Fig. 7 (Ā_s, Ā_c) and Fig. 8
-// (B̄_s, B̄_c), as reproduced in the LPILE technical manual and Reese & Van Impe (2011). No copy
-// of those figures (nor a digitisation) was available offline: the values below are the
-// curves' shape as recalled from the published figures (end values Ā_s ≈ 2.85 → 0.88,
-// Ā_c ≈ 0.88, B̄_s ≈ 2.15 → 0.50, B̄_c ≈ 1.25 → 0.55, constant beyond z/D = 5), accurate to
-// perhaps ±0.1. Verify against a digitisation of Figs. 7–8 before quantitative use. Linear
-// interpolation between z/D = 0, 0.5, ..., 5. Near the surface the cyclic B̄_c exceeds Ā_c,
-// so p_m is capped at p_u there (see reese_sand_curve).
+// Coefficient curves of Reese, Cox & Koop (1974) as printed in the COM624P manual
+// (FHWA-SA-91-048, Fig. 3.12: Ā_s, Ā_c; Fig. 3.13: B̄_s, B̄_c), against z/D. The values at
+// z/D = 0, 0.5, ..., 3, 4, 5 are a third-party digitisation of those figures (a public
+// lateral-pile project that documents page-calibrated reads, ±0.05); the values at 3.5 and 4.5
+// are its linear interpolation. We could not check them against the figures offline. The
+// printed asymptotes (z/D > 5) are exact: Ā = 0.88, B̄_s = 0.50, B̄_c = 0.55. The cyclic curves
+// are low humps (Ā_c 0.75 → 1.08 → 0.88, B̄_c 0.50 → 0.86 → 0.55), so Ā ≥ B̄ everywhere; the
+// session-1 tables (recalled, with B̄_c = 1.25 > Ā_c at the ground) are replaced. Linear
+// interpolation between the points.
 constexpr std::array<double, 11> kZD = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0};
-constexpr std::array<double, 11> kAs = {2.85, 2.40, 2.00, 1.68, 1.42, 1.22, 1.08, 0.98, 0.92, 0.89, 0.88};
-constexpr std::array<double, 11> kAc = {0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88, 0.88};
-constexpr std::array<double, 11> kBs = {2.15, 1.80, 1.45, 1.18, 0.98, 0.82, 0.70, 0.61, 0.55, 0.51, 0.50};
-constexpr std::array<double, 11> kBc = {1.25, 1.05, 0.90, 0.78, 0.70, 0.64, 0.60, 0.57, 0.56, 0.55, 0.55};
+constexpr std::array<double, 11> kAs = {2.90, 2.54, 2.13, 1.77, 1.48, 1.24, 1.04, 0.96, 0.88, 0.88, 0.88};
+constexpr std::array<double, 11> kAc = {0.75, 0.91, 1.06, 1.08, 1.01, 0.97, 0.93, 0.905, 0.88, 0.88, 0.88};
+constexpr std::array<double, 11> kBs = {2.20, 1.85, 1.56, 1.26, 1.05, 0.88, 0.70, 0.62, 0.54, 0.52, 0.50};
+constexpr std::array<double, 11> kBc = {0.50, 0.71, 0.84, 0.86, 0.82, 0.78, 0.69, 0.625, 0.56, 0.555, 0.55};
 
 double interp(const std::array<double, 11>& v, double zd) {
   if (zd <= kZD.front()) return v.front();

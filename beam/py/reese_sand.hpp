@@ -22,7 +22,7 @@
 
 namespace dembeam::beam::py {
 
-/// Empirical coefficients of Reese et al. (1974) Figs. 7–8 at nondimensional depth z/D:
+/// Empirical coefficients of Reese et al. (1974) (COM624P Figs. 3.12–3.13) at z/D:
 /// A (p_u = A p_s) and B (p_m = B p_s), static or cyclic.
 struct ReeseCoefficients {
   double A = 0.88;  ///< Ā_s or Ā_c: p_u = A p_s [-]

@@ -144,3 +144,32 @@ TEST_CASE("PCHIP table: monotone, linear data exact, symmetric, constant beyond"
   CHECK(backbone(c, 0.2).p == 20.5e3);
   CHECK(backbone(c, 0.2).dp_dy == 0.0);
 }
+
+TEST_CASE("Reese sand: coefficient curves (COM624P Figs. 3.12-3.13) ordered and asymptotic",
+          "[py][reese]") {
+  // p_m = B p_s must not exceed p_u = A p_s on either curve at any depth (the figures have
+  // A >= B everywhere; a tabulation with B > A would need the m-point cap to hide it)
+  for (bool cyclic : {false, true}) {
+    for (double zd = 0.0; zd <= 8.0; zd += 0.05) {
+      const ReeseCoefficients ab = reese_coefficients(zd, cyclic);
+      INFO("cyclic " << cyclic << ", z/D = " << zd);
+      CHECK(ab.A >= ab.B);
+      CHECK(ab.B > 0.0);
+    }
+    // printed asymptotes beyond z/D = 5: A = 0.88, B_s = 0.50, B_c = 0.55
+    const ReeseCoefficients deep = reese_coefficients(7.0, cyclic);
+    CHECK(deep.A == 0.88);
+    CHECK(deep.B == (cyclic ? 0.55 : 0.50));
+  }
+  // static: both fall monotonically to the asymptote; cyclic: a hump below z/D = 3
+  double a_prev = 1e9, b_prev = 1e9;
+  for (double zd = 0.0; zd <= 5.0; zd += 0.25) {
+    const ReeseCoefficients s = reese_coefficients(zd, false);
+    CHECK(s.A <= a_prev);
+    CHECK(s.B <= b_prev);
+    a_prev = s.A;
+    b_prev = s.B;
+  }
+  CHECK(reese_coefficients(1.5, true).A > reese_coefficients(0.0, true).A);
+  CHECK(reese_coefficients(1.5, true).A > reese_coefficients(5.0, true).A);
+}
