@@ -13,6 +13,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
@@ -246,15 +247,9 @@ dem::TriaxialPacking packing_unblob(const std::string& b) {
   return p;
 }
 
-int run_triaxial_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, bool plots) {
+int run_triaxial_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, bool plots,
+                     Json& summary) {
   const dem::TriaxialSpec& t = spec.triaxial;
-  Json summary = Json::object();
-  summary["case"] = spec.name;
-  summary["kind"] = "triaxial";
-  summary["started_utc"] = timestamp();
-  summary["version"] = version_text();
-  summary["status"] = "incomplete";
-  f.out->write("summary.json", summary.dump());
   dem::TriaxialPacking pk;
   if (f.resume && f.has("packing.bin")) {
     pk = packing_unblob(read_bytes(f.dir / "packing.bin"));
@@ -400,15 +395,9 @@ std::string curve_csv(const std::vector<CurveRow>& rows) {
   return t.str();
 }
 
-int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, bool plots) {
+int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, bool plots,
+                     Json& summary) {
   const auto& P = spec.push;
-  Json summary = Json::object();
-  summary["case"] = spec.name;
-  summary["kind"] = "py_cell";
-  summary["started_utc"] = timestamp();
-  summary["version"] = version_text();
-  summary["status"] = "incomplete";
-  f.out->write("summary.json", summary.dump());
   dem::CellPacking pk;
   if (f.has("packing.bin")) {
     pk = dem::packing_from_blob(read_bytes(f.dir / "packing.bin"));
@@ -593,6 +582,39 @@ void add_common(CLI::App* cmd, const std::shared_ptr<CellOpts>& o) {
   cmd->add_flag("--no-plots", o->no_plots, "Do not draw PNG plots");
 }
 
+/// Runs a cell command with its preparation phases interruptible: SIGINT / SIGTERM stop a
+/// packing or a consolidation within a few hundred steps (dem::set_preparation_stop_hook),
+/// instead of after it (a paper-fidelity packing takes a quarter of an hour). summary.json says
+/// why (never "complete"), the saved packing (if any) is kept for --resume; exit code 6.
+int run_interruptible(const coupling::CellCaseSpec& spec, RunFrame& f, const char* kind,
+                      const std::function<int(Json&)>& body) {
+  Json summary = Json::object();
+  summary["case"] = spec.name;
+  summary["kind"] = kind;
+  summary["started_utc"] = timestamp();
+  summary["version"] = version_text();
+  summary["status"] = "incomplete";
+  f.out->write("summary.json", summary.dump());
+  struct HookGuard {
+    HookGuard() { dem::set_preparation_stop_hook(&interrupt_requested); }
+    ~HookGuard() { dem::set_preparation_stop_hook(nullptr); }
+  } guard;
+  try {
+    return body(summary);
+  } catch (const UserError& e) {
+    if (e.exit_code() != exit_code::kInterrupted) throw;
+    const std::string reason =
+        interrupt_reason() + ": " + e.what() +
+        (f.has("packing.bin") ? "; --resume " + f.dir.string() + " continues from the saved packing"
+                              : "; the packing was not finished (run the case again)");
+    summary["status_reason"] = reason;
+    summary["exit_code"] = exit_code::kInterrupted;
+    f.out->write("summary.json", summary.dump());
+    DB_WARN(reason);
+    return exit_code::kInterrupted;
+  }
+}
+
 }  // namespace
 
 void register_triaxial(CLI::App& root) {
@@ -604,7 +626,9 @@ void register_triaxial(CLI::App& root) {
     auto spec = load_cell_or_fail(o->case_file, coupling::CellCaseKind::kTriaxial);
     RunFrame f(spec.name, o->out_dir, o->resume, coupling::resolved_cell_case_toml(spec), o->quiet);
     DB_INFO("dembeam triaxial " << o->case_file << " -> " << f.dir.string());
-    int rc = run_triaxial_case(spec, f, o->quiet, spec.output.plots && !o->no_plots);
+    int rc = run_interruptible(spec, f, "triaxial", [&](Json& summary) {
+      return run_triaxial_case(spec, f, o->quiet, spec.output.plots && !o->no_plots, summary);
+    });
     std::cout << (rc == exit_code::kOk ? "done" : "stopped early (see summary.json and run.log)")
               << ": results in " << fs::absolute(f.dir).string() << "\n";
     exit_status() = rc;
@@ -620,7 +644,9 @@ void register_py_cell(CLI::App& root) {
     auto spec = load_cell_or_fail(o->case_file, coupling::CellCaseKind::kPyCell);
     RunFrame f(spec.name, o->out_dir, o->resume, coupling::resolved_cell_case_toml(spec), o->quiet);
     DB_INFO("dembeam py-cell " << o->case_file << " -> " << f.dir.string());
-    int rc = run_py_case(spec, f, o->quiet, spec.output.plots && !o->no_plots);
+    int rc = run_interruptible(spec, f, "py_cell", [&](Json& summary) {
+      return run_py_case(spec, f, o->quiet, spec.output.plots && !o->no_plots, summary);
+    });
     std::cout << (rc == exit_code::kOk ? "done" : "stopped early (see summary.json and run.log)")
               << ": results in " << fs::absolute(f.dir).string() << "\n";
     exit_status() = rc;

@@ -3,17 +3,31 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
 
 namespace dembeam::dem {
 
+namespace {
+StopHook g_stop_hook = nullptr;
+}  // namespace
+
+void set_preparation_stop_hook(StopHook hook) { g_stop_hook = hook; }
+
+void poll_preparation_stop(const char* phase, std::int64_t step) {
+  if (g_stop_hook != nullptr && g_stop_hook())
+    throw UserError(std::string("stopped during the ") + phase + " at step " + std::to_string(step),
+                    exit_code::kInterrupted);
+}
+
 ConsolidationReport consolidate(Engine& engine, const ConsolidationControl& ctrl,
                                 WallAreaUpdate update, void* ctx) {
   ConsolidationReport rep;
   int passed = 0;
   while (rep.steps < ctrl.max_steps) {
+    poll_preparation_stop("consolidation", rep.steps);
     if (update) update(engine, ctx);
     rep.step = engine.advance(ctrl.check_every);
     rep.steps += ctrl.check_every;

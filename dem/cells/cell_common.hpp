@@ -36,6 +36,17 @@ using WallAreaUpdate = void (*)(Engine&, void*);
 ConsolidationReport consolidate(Engine& engine, const ConsolidationControl& ctrl,
                                 WallAreaUpdate update, void* ctx);
 
+/// Cooperative stop of the long preparation phases (packing, consolidation). A command that
+/// can stop cleanly there (py-cell, triaxial: nothing is half-written, the saved packing is
+/// kept) sets a hook; consolidate() and grow_grains() poll it between chunks of steps (every
+/// 100–300 steps) and, when it returns true, throw UserError (exit_code::kInterrupted) naming
+/// the phase and the step. Null (the default) = never polled. Only for serial callers: the
+/// hybrid prepares cells inside OpenMP regions and stops between load steps instead.
+using StopHook = bool (*)();
+void set_preparation_stop_hook(StopHook hook);
+/// Throws UserError (kInterrupted) if the hook is set and returns true.
+void poll_preparation_stop(const char* phase, std::int64_t step);
+
 /// Index of the plane named `name` (InternalError if absent).
 int plane_index(const Engine& engine, const std::string& name);
 

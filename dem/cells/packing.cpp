@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/check.hpp"
+#include "dem/cells/cell_common.hpp"
 
 namespace dembeam::dem {
 namespace {
@@ -254,6 +255,7 @@ StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
   if (!r.ok()) return r;
   const double factor = std::pow(1.0 / ctrl.initial_scale, 1.0 / ctrl.stages);
   for (int s = 0; s < ctrl.stages; ++s) {
+    poll_preparation_stop("packing (grain growth)", engine.counters().steps);
     r = engine.advance(ctrl.steps_per_stage);
     if (!r.ok()) return r;
     engine.zero_velocities();  // PFC-style: remove the energy of the overlaps just created
@@ -266,6 +268,7 @@ StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
   r = set_stable_dt(engine, 0.95);
   if (!r.ok()) return r;
   for (int s = 0; s < ctrl.relax_steps; s += 100) {
+    poll_preparation_stop("packing (relaxation)", engine.counters().steps);
     r = engine.advance(100);
     if (!r.ok()) return r;
     if (engine.monitors().unbalanced_force_ratio < ctrl.relax_ufr) break;

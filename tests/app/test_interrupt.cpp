@@ -186,3 +186,37 @@ TEST_CASE("SIGINT stops a Scheme B hybrid run (exit 6, checkpoint); --resume end
           "[cli][interrupt][resume][hybrid]") {
   hybrid_interrupt_and_resume("partitioned");
 }
+
+TEST_CASE("SIGINT stops a py-cell inside its packing (polled every few hundred steps), exit 6",
+          "[cli][interrupt][cells]") {
+  // soil 126 at grains x2 in the seed's full cell: ~23 000 grains, several minutes of packing;
+  // the signal is sent as soon as the packing has started, so a run that could only stop after
+  // its packing (as before) would leave packing.bin behind
+  const fs::path d = scratch("py_cell_packing");
+  {
+    std::ofstream f(d / "case.toml");
+    f << "[case]\nname = \"interrupt_packing\"\nkind = \"py_cell\"\nseed = 1\n"
+         "[gravel]\nname = \"126\"\ngrain_multiplier = 2.0\n"
+         "[cell]\nporosity = 0.41\ndepths_m = [1.0]\n"
+         "[push]\ny_max_m = 0.1\nsample_every_m = 0.002\n"
+         "[output]\nvtk = false\nplots = false\n";
+  }
+  const fs::path out = d / "out";
+  pid_t pid = spawn({"py-cell", (d / "case.toml").string(), "-o", out.string(), "-q"}, d / "run.out");
+  wait_until(pid, [&] { return contains(slurp(out / "run.log"), "packing: radius expansion"); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(pid, SIGINT);
+  const int code = wait_exit(pid);
+  const std::string log = slurp(d / "run.out");
+  INFO(log);
+  CHECK(code == 6);
+  CHECK(contains(log, "interrupted by SIGINT: stopped during the packing"));
+  CHECK_FALSE(fs::exists(out / "packing.bin"));  // nothing half-written, no packing finished
+  const std::string s = slurp(out / "summary.json");
+  INFO(s);
+  CHECK(json_value(s, "status") == "incomplete");
+  CHECK(json_value(s, "exit_code") == "6");
+  CHECK(contains(json_value(s, "status_reason"), "stopped during the packing"));
+  CHECK(contains(json_value(s, "status_reason"), "run the case again"));
+  fs::remove_all(d);
+}
