@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """Writes the case files of the seed-claims validation (run.sh calls it).
 
-usage: make_cases.py quick|full|fine OUTDIR
+usage: make_cases.py quick|full|fine|paper OUTDIR
 
 fine: only the fidelity/cost set at grains x2 (fine_<variant>, reference fine_ref: the finest
 full cell affordable on the shared 2-core machine; about 25 min in all).
+paper: the fidelity/cost set at the seed's fidelity (paper_<variant>, reference full_126_H1 =
+cases/full_126_H1.toml: true grain sizes, ~1.9e5 grains, I = 2.5e-3); the variants push at the
+same I = 2.5e-3 (the push-rate error is measured at grains x2, fine mode).
 
 Every case is a plain dembeam cell case (cases/README_cells.md); the names encode the role:
   tri_<soil>              triaxial porosity / modulus / peak (Table 1, claim "porosity constant")
@@ -84,6 +87,23 @@ plots = false
 
 
 cases = {}
+if mode == "paper":
+    here = os.path.dirname(os.path.abspath(__file__))
+    with open(os.path.join(here, "cases", "full_126_H1.toml")) as f:
+        cases["full_126_H1"] = f.read()
+    paper = {
+        "paper_half": dict(mult=1.0, half=True, inertial=2.5e-3),
+        "paper_mult_x1.5": dict(mult=1.5, half=False, inertial=2.5e-3),
+        "paper_mult_x2": dict(mult=2.0, half=False, inertial=2.5e-3),
+        "paper_thin": dict(mult=1.0, half=False, inertial=2.5e-3, height=0.1),
+    }
+    for name, kw in paper.items():
+        cases[name] = py_case(name, "126", 0.41, [1.0], every=0.002, **kw)
+    for name, text in cases.items():
+        with open(os.path.join(out, name + ".toml"), "w") as f:
+            f.write(text)
+    print(f"{len(cases)} cases in {out}")
+    sys.exit(0)
 if mode == "fine":
     # target 0.41: the seed's 0.43 is out of reach for these f = 0.25 spheres (the loosest
     # packing reached is 0.41; quick report), so the reachable porosity nearest to it is asked

@@ -250,19 +250,17 @@ for nm in ["full_126_H1", "fid_ref", "fid_half", "fid_mult_x1.5", "fid_mult_x2",
     lines.append(f"| {nm} | {int(r['particles'])} | {wall:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
 lines += ["", "Reference of the errors: fid_ref" + (" (grains ×4 in quick mode: the approximations are measured relative to it,"
           " not to the paper-fidelity cell)" if mode == "quick" else " (paper fidelity)") + "."]
-fine = [nm for nm in ["fine_ref", "fine_half", "fine_mult_x1.5", "fine_mult_x2", "fine_thin", "fine_fast_I2.5e-3", "fine_fast_I1e-2"]
-        if load(nm)]
-fine_start = len(lines)
-if fine:
-    lines += ["", "## Fidelity and cost at grains ×2 (soil 126, target porosity 0.41, H = 1 m; fine_* cases)", "",
-              "| variant | grains | packing porosity | wall time packing + cell (s) | particle-steps (cell) | ns per particle-step | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
-    fref = py_at("fine_ref", 1.0)
-    for nm in fine:
+def fidelity_table(title, names, ref_name, ref_text):
+    """The fidelity/cost table of one set of cases (errors relative to ref_name)."""
+    out = ["", title, "",
+           "| variant | grains | packing porosity | wall time packing + cell (s) | particle-steps (cell) | ns per particle-step | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    fref = py_at(ref_name, 1.0)
+    for nm in names:
         s = load(nm)
         r = py_at(nm, 1.0)
         if not r:
-            lines.append(f"| {nm} | – | – | not finished | – | – | – | – | – | – |")
+            out.append(f"| {nm} | – | – | not finished | – | – | – | – | – | – |")
             continue
         pk = s.get("packing", {})
         wall = pk.get("wall_s", 0) + r["wall_s"]
@@ -270,9 +268,24 @@ if fine:
         ns = 1e9 * r["wall_s"] / ps if ps else float("nan")
         eK = "%+.1f %%" % (100 * (r["K_slope_N_m2"] / fref["K_slope_N_m2"] - 1)) if fref else "–"
         ep = "%+.1f %%" % (100 * (r["p_u_N_m"] / fref["p_u_N_m"] - 1)) if fref else "–"
-        lines.append(f"| {nm} | {int(r['particles'])} | {pk.get('porosity', float('nan')):.3f} | {wall:.0f} | {ps:.3g} | {ns:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
-    lines += ["", "Reference of these errors: fine_ref (grains ×2, full cell, I = 1e-3): the finest cell affordable here."]
-if mode == "fine":
+        out.append(f"| {nm} | {int(r['particles'])} | {pk.get('porosity', float('nan')):.3f} | {wall:.0f} | {ps:.3g} | {ns:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
+    return out + ["", ref_text]
+
+
+fine = [nm for nm in ["fine_ref", "fine_half", "fine_mult_x1.5", "fine_mult_x2", "fine_thin", "fine_fast_I2.5e-3", "fine_fast_I1e-2"]
+        if load(nm)]
+fine_start = len(lines)
+if fine:
+    lines += fidelity_table("## Fidelity and cost at grains ×2 (soil 126, target porosity 0.41, H = 1 m; fine_* cases)",
+                            fine, "fine_ref",
+                            "Reference of these errors: fine_ref (grains ×2, full cell, I = 1e-3): the finest cell affordable here.")
+paper = [nm for nm in ["full_126_H1", "paper_half", "paper_mult_x1.5", "paper_mult_x2", "paper_thin"] if load(nm)]
+if mode == "paper":
+    lines = lines[:3] + fidelity_table(
+        "## Fidelity and cost at the seed's fidelity (soil 126, target porosity 0.41, H = 1 m, I = 2.5e-3)",
+        paper, "full_126_H1",
+        "Reference of these errors: full_126_H1 (true grain sizes, full cell, 0.2 m segment, I = 2.5e-3).")
+elif mode == "fine":
     lines = lines[:3] + lines[fine_start:]
 with open(os.path.join(res, "report.md"), "w") as f:
     f.write("\n".join(lines) + "\n")

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Seed-claims validation of the DEM cells (issue 5; ../shared/spec/gravel_py.md §4–5).
 #
-#   validation/seed_claims/run.sh [--quick | --full] [--jobs-dir DIR]
+#   validation/seed_claims/run.sh [--quick | --full | --fine | --paper]
 #
 #   --quick (default)  reduced-fidelity cells (grains x4, half symmetry for the sweeps, faster
 #                      push): every claim checked for its trend, < 15 min on one free core.
 #   --full             paper fidelity (true grain sizes, full cells, I = 1e-3, depths 1–5 m):
 #                      hours to days on 2 cores; run in the background with nice.
+#   --paper            the fidelity/cost set at the seed's fidelity (reference: full_126_H1, ~1.9e5
+#                      grains; half symmetry, grains x1.5 and x2, 0.1 m segment; I = 2.5e-3): hours.
 #   --fine             the fidelity/cost set only, at grains x2 (reference: full cell, I = 1e-3;
 #                      half symmetry, grains x3 and x4, 0.1 m segment, I = 2.5e-3): ~25 min.
 #
@@ -22,7 +24,8 @@ for a in "$@"; do
     --quick) mode=quick ;;
     --full) mode=full ;;
     --fine) mode=fine ;;
-    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
+    --paper) mode=paper ;;
+    -h|--help) sed -n 2,18p "$0"; exit 0 ;;
     *) echo "unknown argument $a" >&2; exit 2 ;;
   esac
 done
