@@ -86,6 +86,14 @@ plots = false
 '''
 
 
+def write_and_exit(cases):
+    for name, text in cases.items():
+        with open(os.path.join(out, name + ".toml"), "w") as f:
+            f.write(text)
+    print(f"{len(cases)} cases in {out}")
+    sys.exit(0)
+
+
 cases = {}
 if mode == "paper":
     here = os.path.dirname(os.path.abspath(__file__))
@@ -99,11 +107,7 @@ if mode == "paper":
     }
     for name, kw in paper.items():
         cases[name] = py_case(name, "126", 0.41, [1.0], every=0.002, **kw)
-    for name, text in cases.items():
-        with open(os.path.join(out, name + ".toml"), "w") as f:
-            f.write(text)
-    print(f"{len(cases)} cases in {out}")
-    sys.exit(0)
+    write_and_exit(cases)
 if mode == "fine":
     # target 0.41: the seed's 0.43 is out of reach for these f = 0.25 spheres (the loosest
     # packing reached is 0.41; quick report), so the reachable porosity nearest to it is asked
@@ -117,11 +121,7 @@ if mode == "fine":
     }
     for name, kw in fine.items():
         cases[name] = py_case(name, "126", 0.41, [1.0], every=0.002, **kw)
-    for name, text in cases.items():
-        with open(os.path.join(out, name + ".toml"), "w") as f:
-            f.write(text)
-    print(f"{len(cases)} cases in {out}")
-    sys.exit(0)
+    write_and_exit(cases)
 if quick:
     # targets: Table 1 at the first stress (0.436, 0.408); the others are predictions
     cases["tri_126"] = tri_case("tri_126", "126", 0.15, [50e3, 100e3], 0.436, 0.05)
@@ -150,7 +150,4 @@ fid = {
 }
 for name, kw in fid.items():
     cases[name] = py_case(name, "126", 0.43, [1.0], every=0.002, **kw)
-for name, text in cases.items():
-    with open(os.path.join(out, name + ".toml"), "w") as f:
-        f.write(text)
-print(f"{len(cases)} cases in {out}")
+write_and_exit(cases)
