@@ -584,7 +584,8 @@ void add_common(CLI::App* cmd, const std::shared_ptr<CellOpts>& o) {
 
 /// Runs a cell command with its preparation phases interruptible: SIGINT / SIGTERM stop a
 /// packing or a consolidation within a few hundred steps (dem::set_preparation_stop_hook),
-/// instead of after it (a paper-fidelity packing takes a quarter of an hour). summary.json says
+/// instead of after it (a paper-fidelity packing takes a quarter of an hour), and each trial of
+/// the porosity search is logged as it ends. summary.json says
 /// why (never "complete"), the saved packing (if any) is kept for --resume; exit code 6.
 int run_interruptible(const coupling::CellCaseSpec& spec, RunFrame& f, const char* kind,
                       const std::function<int(Json&)>& body) {
@@ -596,8 +597,18 @@ int run_interruptible(const coupling::CellCaseSpec& spec, RunFrame& f, const cha
   summary["status"] = "incomplete";
   f.out->write("summary.json", summary.dump());
   struct HookGuard {
-    HookGuard() { dem::set_preparation_stop_hook(&interrupt_requested); }
-    ~HookGuard() { dem::set_preparation_stop_hook(nullptr); }
+    HookGuard() {
+      dem::set_preparation_stop_hook(&interrupt_requested);
+      dem::set_porosity_trial_observer([](const dem::PorosityTrial& t, int k) {
+        DB_INFO("porosity trial " << k + 1 << ": x " << t.parameter << ", compaction friction " << t.friction
+                                  << ", growth porosity " << t.generation_porosity << " -> porosity "
+                                  << t.porosity << " (" << t.steps << " steps, converged " << t.converged << ")");
+      });
+    }
+    ~HookGuard() {
+      dem::set_preparation_stop_hook(nullptr);
+      dem::set_porosity_trial_observer(nullptr);
+    }
   } guard;
   try {
     return body(summary);

@@ -91,6 +91,12 @@ Box enlarged_region(const Box& region, const Exclusion& ex, double target, doubl
   return scaled(hi);
 }
 
+namespace {
+PorosityTrialObserver g_trial_observer = nullptr;
+}  // namespace
+
+void set_porosity_trial_observer(PorosityTrialObserver observer) { g_trial_observer = observer; }
+
 PorosityControlReport search_compaction(double target, const PorosityControl& c,
                                         const std::function<PorosityTrial(double x)>& trial) {
   DB_CHECK(c.generation_offset >= 0 && c.prestress_offset >= 0 && c.max_trials >= 2,
@@ -111,6 +117,7 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
       rep.generation_porosity = t.generation_porosity;
     }
     rep.trials.push_back(t);
+    if (g_trial_observer != nullptr) g_trial_observer(t, static_cast<int>(rep.trials.size()) - 1);
     return t.porosity;
   };
   auto done = [&] { return best_err <= c.tolerance; };

@@ -116,6 +116,11 @@ struct PorosityControlReport {
   std::string message;             ///< one line for logs and summaries
 };
 
+/// Observer of the porosity search (a long packing's progress): called after each trial with
+/// the trial and its index (0-based). Null (default) = none. Set by a command to log.
+using PorosityTrialObserver = void (*)(const PorosityTrial& trial, int index);
+void set_porosity_trial_observer(PorosityTrialObserver observer);
+
 /// The search of PorosityControl. `trial(x)` compacts at parameter x and returns the trial
 /// (with its friction and rate filled in); the caller keeps the state of the trial strictly
 /// closest to the target so far (the first on ties), the one the report names.
