@@ -8,7 +8,8 @@ triaxial: deviator stress and volumetric strain against axial strain, one curve 
 py-cell:  p-y curves per depth with the seed's fitted equation (Eq 5a with Eqs 6-8, the
           paper-pile defaults of ../shared/spec/gravel_py.md §1/§3a: beta = mu = 1, phi(D),
           alpha = 116/122, K anchor 2.5 kN/m3 (A2 low), C1/C2/C3 at the base porosities, A6/A7
-          porosity slopes) overlaid as dashed lines; K and p_u against depth.
+          porosity slopes) overlaid as dashed lines; K and p_u against depth; the force
+          chains of the first and last VTK snapshot of each depth (plot_vtu_slice.py).
 """
 import csv
 import math
@@ -147,6 +148,21 @@ def plot_py(out, plots):
             plt.close(fig)
 
 
+def plot_snapshots(out, plots):
+    """Plan views of the first and last VTK snapshot of each depth folder (seed Fig. 6)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from plot_vtu_slice import plot_slice
+    for d in sorted(os.listdir(out)):
+        vtk = os.path.join(out, d, "vtk")
+        if not d.startswith("depth_") or not os.path.isdir(vtk):
+            continue
+        parts = sorted(f for f in os.listdir(vtk) if f.startswith("particles_") and f.endswith(".vtu"))
+        for f in sorted({parts[0], parts[-1]}) if parts else []:
+            con = os.path.join(vtk, f.replace("particles_", "contacts_"))
+            plot_slice(os.path.join(vtk, f), con if os.path.exists(con) else None,
+                       os.path.join(plots, "force_chains_" + d + "_" + f[len("particles_"):-4] + ".png"))
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__)
@@ -156,6 +172,7 @@ def main():
     os.makedirs(plots, exist_ok=True)
     plot_triaxial(out, plots)
     plot_py(out, plots)
+    plot_snapshots(out, plots)
     return 0
 
 

@@ -34,14 +34,9 @@ def arrays(path):
     return out
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("particles")
-    ap.add_argument("contacts", nargs="?")
-    ap.add_argument("-o", "--out", required=True)
-    ap.add_argument("--slab", type=float, default=0.06)
-    a = ap.parse_args()
-    p = arrays(a.particles)
+def plot_slice(particles, contacts, out, slab=0.06):
+    """Writes the plan view of one snapshot to `out` (contacts may be None)."""
+    p = arrays(particles)
     x, r = p["Points"], p["radius"]
     z0, z1 = x[:, 2].min() - r.max(), x[:, 2].max() + r.max()
     zm = 0.5 * (z0 + z1)
@@ -51,12 +46,12 @@ def main():
     circles = [Circle((cx, cy), s) for (cx, cy), s in zip(x[cut, :2], sec)]
     ax.add_collection(PatchCollection(circles, facecolor="0.85", edgecolor="0.55", linewidth=0.2))
     title = f"{len(r)} grains; {cut.sum()} cut by the mid-height plane z = {zm:.3f} m"
-    if a.contacts:
-        c = arrays(a.contacts)
+    if contacts:
+        c = arrays(contacts)
         pts, fn = c["Points"], c["normal_force"]
         conn = c["connectivity"].astype(int).reshape(-1, 2)
         ends = pts[conn]
-        half = a.slab * (z1 - z0)
+        half = slab * (z1 - z0)
         keep = (np.abs(ends[:, 0, 2] - zm) < half) & (np.abs(ends[:, 1, 2] - zm) < half) & (fn > 0)
         f = fn[keep]
         fmax = np.percentile(f, 99.5) if f.size else 1.0
@@ -71,7 +66,18 @@ def main():
     ax.set_ylabel("y [m]")
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("particles")
+    ap.add_argument("contacts", nargs="?")
+    ap.add_argument("-o", "--out", required=True)
+    ap.add_argument("--slab", type=float, default=0.06)
+    a = ap.parse_args()
+    plot_slice(a.particles, a.contacts, a.out, a.slab)
 
 
 if __name__ == "__main__":
