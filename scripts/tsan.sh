@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# ThreadSanitizer on the multi-threaded DEM tests.
-# Usage: scripts/tsan.sh [BUILD_DIR=build-tsan] [Catch2 test spec, default: all of test_dem]
+# ThreadSanitizer on the multi-threaded DEM and hybrid tests.
+# Usage: scripts/tsan.sh [BUILD_DIR=build-tsan] [Catch2 test spec for test_dem, default: all]
+#        TSAN_HYBRID=0 skips test_hybrid (the Scheme A prefetch: cells extended on several
+#        threads at once, threads inside a cell when there are fewer cells than threads).
 #
 # GCC's libgomp is not built with TSan, so its barriers look like races (false positives). This
 # script therefore builds with clang and LLVM's OpenMP runtime (libomp, Debian libomp-14-dev),
@@ -16,7 +18,9 @@
 # the false positive of an unannotated runtime). Then dembeam_dem and test_dem are built with
 # -fsanitize=thread and test_dem runs with OMP_NUM_THREADS=2 (the thread-count invariance case
 # runs 1000 grains on 2 threads through every parallel phase of a step).
-# Exit status 0 only when both controls behave and test_dem passes without a TSan report.
+# Then all of test_hybrid (the Scheme A prefetch runs cell extensions on an OpenMP team, and with
+# DEM cells nests the engine's parallel regions inside it: 2 across cells x 2 inside) the same way.
+# Exit status 0 only when both controls behave and the tests pass without a TSan report.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 dir="${1:-$here/build-tsan}"
@@ -86,15 +90,24 @@ echo "tsan.sh: controls ok: deliberate race reported; race-free barrier clean wi
 # --- the DEM tests -----------------------------------------------------------------------------
 CC=clang CXX=clang++ cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEMBEAM_TSAN=ON \
   -DDEMBEAM_BUILD_BENCH=OFF > "$dir/configure.log" 2>&1 || { cat "$dir/configure.log"; exit 1; }
-cmake --build "$dir" -j"$jobs" --target test_dem
-log="$dir/tsan_test_dem.log"
-start=$(date +%s)
-set +e
-"$dir/tests/dem/test_dem" ${spec:+"$spec"} > "$log" 2>&1
-rc=$?
-set -e
-secs=$(( $(date +%s) - start ))
-reports=$(grep -c "WARNING: ThreadSanitizer" "$log" || true)
-summary=$(grep -E "^(All tests passed|test cases:)" "$log" | tail -1)
-echo "tsan test_dem: OMP_NUM_THREADS=2, ${secs} s, TSan reports=${reports}, exit=${rc}: ${summary} (log: $log)"
-[ "$rc" -eq 0 ] && [ "$reports" -eq 0 ]
+targets=(test_dem)
+[ "${TSAN_HYBRID:-1}" = 1 ] && targets+=(test_hybrid)
+cmake --build "$dir" -j"$jobs" --target "${targets[@]}"
+status=0
+run_one() {  # name binary [spec]
+  local name=$1 bin=$2 sp=${3:-}
+  local log="$dir/tsan_$name.log" start rc secs reports summary
+  start=$(date +%s)
+  set +e
+  "$bin" ${sp:+"$sp"} > "$log" 2>&1
+  rc=$?
+  set -e
+  secs=$(( $(date +%s) - start ))
+  reports=$(grep -c "WARNING: ThreadSanitizer" "$log" || true)
+  summary=$(grep -E "^(All tests passed|test cases:)" "$log" | tail -1)
+  echo "tsan $name: OMP_NUM_THREADS=2, ${secs} s, TSan reports=${reports}, exit=${rc}: ${summary} (log: $log)"
+  [ "$rc" -eq 0 ] && [ "$reports" -eq 0 ] || status=1
+}
+run_one test_dem "$dir/tests/dem/test_dem" "$spec"
+[ "${TSAN_HYBRID:-1}" = 1 ] && run_one test_hybrid "$dir/tests/hybrid/test_hybrid"
+exit $status
