@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+
+#include <omp.h>
 
 #include "beam/pile_analysis.hpp"
 #include "beam/pile_mesh.hpp"
@@ -133,12 +136,27 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     throw UserError("hybrid: adaptive placement needs scheme = \"monotonic\" (Scheme A)", exit_code::kBadInput);
   std::vector<std::unique_ptr<LateralCell>> cells;
   if (spec.placement != HybridSpec::Placement::kAdaptive) {
-    for (std::size_t c = 0; c < depths.size(); ++c) {
-      if (c > 0 && depths[c] <= depths[c - 1])
+    for (std::size_t c = 1; c < depths.size(); ++c)
+      if (depths[c] <= depths[c - 1])
         throw UserError("hybrid: cell depths must increase strictly", exit_code::kBadInput);
-      cells.push_back(factory(static_cast<int>(c), depths[c], D));
+    if (depths.empty()) throw UserError("hybrid: no cells placed", exit_code::kBadInput);
+    // The cells are independent (each its own engine from the shared, read-only packing): built
+    // on `threads` threads across the cells, the same cells whatever the count. An exception of
+    // a cell is carried out of the parallel loop and the first in depth order rethrown.
+    const int n = static_cast<int>(depths.size());
+    const int across = std::clamp(spec.threads > 0 ? spec.threads : omp_get_max_threads(), 1, n);
+    cells.resize(depths.size());
+    std::vector<std::exception_ptr> failed(depths.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(across)
+    for (int c = 0; c < n; ++c) {
+      try {
+        cells[static_cast<std::size_t>(c)] = factory(c, depths[static_cast<std::size_t>(c)], D);
+      } catch (...) {
+        failed[static_cast<std::size_t>(c)] = std::current_exception();
+      }
     }
-    if (cells.empty()) throw UserError("hybrid: no cells placed", exit_code::kBadInput);
+    for (const std::exception_ptr& e : failed)
+      if (e) std::rethrow_exception(e);
   }
   phases.push_back({"cell_build", seconds_since(t)});
   if (interrupt_requested()) return stop_before_coupling("cell build");

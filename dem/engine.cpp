@@ -143,6 +143,11 @@ StepReport Engine::initialize() {
   const double dt = spec_.dt;
   spec_.dt = 0.0;  // forces of the initial state: no history increment, no motion, no kick
   move_walls();    // (dt = 0: nothing moves; arms the first build)
+  const int nt = effective_threads(spec_.threads);
+  // a region of its own (also when inactive: a team of one), so that the orphaned worksharing
+  // of the build binds to it even when initialize() is called inside someone else's parallel
+  // region (the hybrid builds its cells on several threads)
+#pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   update_neighbors();
   spec_.dt = dt;
   if (StepReport ov = check_initial_overlaps(); !ov.ok()) return ov;
@@ -150,7 +155,6 @@ StepReport Engine::initialize() {
   use_aos_ = prepare_aos();
   if (use_aos_)
     for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
-  const int nt = effective_threads(spec_.threads);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   {
     compute_pairs();

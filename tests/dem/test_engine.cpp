@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "core/check.hpp"
 #include "dem/engine.hpp"
@@ -160,6 +162,38 @@ TEST_CASE("thread-count invariance: bit-identical for 1 and 2 threads", "[dem][d
   CHECK(same_state(*b, *b2));
   CHECK(same_state(*a, *b));   // across thread counts: bit-identical too (no reduction order)
   CHECK(a->planes()[4].force == b->planes()[4].force);
+}
+
+TEST_CASE("engines initialized and run inside an outer parallel region equal serial ones", "[dem][determinism]") {
+  // The hybrid builds its cells on several threads: initialize() is then called inside the
+  // caller's OpenMP region, and its neighbour build must bind to a team of its own (it crashed
+  // when its orphaned worksharing bound to the caller's team). Two engines per outer thread,
+  // each later stepped; every one equals the same engine built and run serially.
+  ContactSpec c = frictional(0.3);
+  c.gamma_n = 50;
+  EngineSpec e = base(2e-5);
+  e.gravity[2] = -9.81;
+  e.parallel_min = 0;
+  e.threads = 2;
+  auto make = [&] { return small_box(c, e, 1000, 3, 0.12); };
+  auto serial = make();
+  REQUIRE(serial->initialize().ok());
+  REQUIRE(serial->advance(300).ok());
+  constexpr int kEngines = 4;
+  std::vector<std::unique_ptr<Engine>> eng(kEngines);
+  std::vector<int> ok(kEngines, 0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(2)
+  for (int k = 0; k < kEngines; ++k) {
+    eng[static_cast<std::size_t>(k)] = make();
+    ok[static_cast<std::size_t>(k)] = eng[static_cast<std::size_t>(k)]->initialize().ok() &&
+                                      eng[static_cast<std::size_t>(k)]->advance(300).ok();
+  }
+  for (int k = 0; k < kEngines; ++k) {
+    INFO("engine " << k);
+    REQUIRE(ok[static_cast<std::size_t>(k)] == 1);
+    CHECK(eng[static_cast<std::size_t>(k)]->counters().listed_pairs == serial->counters().listed_pairs);
+    CHECK(same_state(*serial, *eng[static_cast<std::size_t>(k)]));
+  }
 }
 
 TEST_CASE("scalar and AVX-512 pair kernels give identical bits on every law option", "[dem][determinism]") {
