@@ -396,7 +396,7 @@ std::string curve_csv(const std::vector<CurveRow>& rows) {
 }
 
 int run_py_case(const coupling::CellCaseSpec& spec, RunFrame& f, bool quiet, bool plots,
-                     Json& summary) {
+                Json& summary) {
   const auto& P = spec.push;
   dem::CellPacking pk;
   if (f.has("packing.bin")) {
@@ -584,9 +584,9 @@ void add_common(CLI::App* cmd, const std::shared_ptr<CellOpts>& o) {
 
 /// Runs a cell command with its preparation phases interruptible: SIGINT / SIGTERM stop a
 /// packing or a consolidation within a few hundred steps (dem::set_preparation_stop_hook),
-/// instead of after it (a paper-fidelity packing takes a quarter of an hour), and each trial of
-/// the porosity search is logged as it ends. summary.json says
-/// why (never "complete"), the saved packing (if any) is kept for --resume; exit code 6.
+/// instead of after it (a paper-fidelity packing takes minutes), and each trial of the porosity
+/// search is logged as it ends. On a stop summary.json says why (never "complete"), the saved
+/// packing (if any) is kept for --resume, and the exit code is 6.
 int run_interruptible(const coupling::CellCaseSpec& spec, RunFrame& f, const char* kind,
                       const std::function<int(Json&)>& body) {
   Json summary = Json::object();
