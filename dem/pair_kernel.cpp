@@ -10,6 +10,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace dembeam::dem {
 namespace {
@@ -78,6 +79,15 @@ void rows_scalar(const LawParams& P, double dt, const PairArrays& a, Eigen::Inde
 // ------------------------------------------------------------------ AVX-512
 #define DB_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq")))
 
+/// Prefetch of base + n elements; the address is formed as an integer, so it may lie past
+/// the end of the array (prefetches never fault).
+template <int kHint, class T>
+inline void prefetch(const T* base, std::int64_t n) {
+  _mm_prefetch(reinterpret_cast<const char*>(reinterpret_cast<std::uintptr_t>(base) +
+                                             static_cast<std::uintptr_t>(n) * sizeof(T)),
+               static_cast<_mm_hint>(kHint));
+}
+
 DB_AVX512 inline __m512d neg(__m512d x) { return _mm512_xor_pd(x, _mm512_set1_pd(-0.0)); }
 
 DB_AVX512 inline double lane_sum_v(__m512d v) {
@@ -112,6 +122,8 @@ DB_AVX512 inline void load_block(const double* S, const int* jj, int blk, __m512
 template <bool kFull>
 DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, Eigen::Index b,
                            Eigen::Index e) {
+  constexpr Eigen::Index kRecAhead = 8;  // rows
+  constexpr std::int64_t kAhead = 256;   // entries (2 KB of each planar stream)
   const __m512d zero = _mm512_setzero_pd();
   const __m512d vdt = _mm512_set1_pd(dt);
   const __m512d one = _mm512_set1_pd(1.0);
@@ -141,11 +153,32 @@ DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, E
     const __m512d nri = neg(ri);
     const __m256i vi_idx = _mm256_set1_epi32(static_cast<int>(i));
     __m512d af0 = zero, af1 = zero, af2 = zero, at0 = zero, at1 = zero, at2 = zero;
+    // Software prefetch (measured: the hardware prefetchers of the 2-core Zen 5 VM leave
+    // this loop waiting on memory; see dem/README.md "Performance notes"): the records of the
+    // neighbours of the row kRecAhead rows on (random reads, two lines per record) ...
+    if (i + kRecAhead < e) {
+      for (std::int64_t q = a.row[i + kRecAhead], qe = a.row[i + kRecAhead + 1]; q < qe; ++q) {
+        const std::int64_t rec = 12 * static_cast<std::int64_t>(a.nbr[q]);
+        prefetch<_MM_HINT_T0>(a.S, rec);
+        prefetch<_MM_HINT_T0>(a.S, rec + 11);
+      }
+    }
+    prefetch<_MM_HINT_T0>(a.row, i + 64);
+    prefetch<_MM_HINT_T0>(a.urow, i + 64);
     for (std::int64_t p = start; p < end; p += 8) {
       const std::int64_t left = end - p;
       const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
       const __m256i jv = _mm256_maskz_loadu_epi32(live, a.nbr + p);
       const __mmask8 upper = _mm256_mask_cmpgt_epi32_mask(live, jv, vi_idx);  // j > i
+      // ... and the streams read and written in place (history, pair forces, neighbours),
+      // kAhead entries on
+      prefetch<_MM_HINT_ET0>(a.hist[0], p + kAhead);
+      prefetch<_MM_HINT_ET0>(a.hist[1], p + kAhead);
+      prefetch<_MM_HINT_ET0>(a.hist[2], p + kAhead);
+      prefetch<_MM_HINT_ET0>(pf0, p + kAhead);
+      prefetch<_MM_HINT_ET0>(pf1, p + kAhead);
+      prefetch<_MM_HINT_ET0>(pf2, p + kAhead);
+      prefetch<_MM_HINT_T0>(a.nbr, p + 2 * kAhead);
       // the neighbours' records (dead lanes read particle i itself: valid, and masked off)
       alignas(32) int jj[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(jj), _mm256_mask_mov_epi32(vi_idx, live, jv));
