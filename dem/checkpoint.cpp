@@ -12,13 +12,15 @@
 #include "core/exit_codes.hpp"
 #include "core/output_dir.hpp"
 #include "dem/engine.hpp"
+#include "dem/pair_kernel.hpp"
 
 namespace dembeam::dem {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'B', 'D', 'E', 'M', 'C', 'K', 'P'};
-constexpr std::uint32_t kVersion = 3;  // 2: full neighbour list, planar history, specs field by
-                                       // field; 3: compact pair forces of the upper entries
+constexpr std::uint32_t kVersion = 4;  // 2: full neighbour list, planar history, specs field by
+                                       // field; 3: compact pair forces of the upper entries;
+                                       // 4: history and results per pair (each pair once)
 
 
 struct Writer {
@@ -28,8 +30,8 @@ struct Writer {
     static_assert(std::is_trivially_copyable_v<T>);
     b.append(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  template <class T>
-  void vec(const std::vector<T>& v) {
+  template <class T, class A>
+  void vec(const std::vector<T, A>& v) {
     put<std::uint64_t>(v.size());
     b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
@@ -66,8 +68,8 @@ struct Reader {
     pos += sizeof(T);
     return v;
   }
-  template <class T>
-  void vec(std::vector<T>& v) {
+  template <class T, class A>
+  void vec(std::vector<T, A>& v) {
     const auto n = get<std::uint64_t>();
     need_items(n, sizeof(T));
     v.resize(n);
@@ -171,7 +173,7 @@ std::string Engine::checkpoint() const {
   w.mat(p_.r); w.mat(p_.m); w.mat(p_.inv_m); w.mat(p_.inv_i);
   w.vec(p_.id);
   w.mat(x_build_);
-  w.vec(row_); w.vec(nbr_); w.vec(hist_); w.vec(urow_); w.vec(pf_);
+  w.vec(row_); w.vec(nbr_); w.vec(urow_); w.vec(hist_); w.vec(res_); w.vec(roll_);
   w.vec(wrow_); w.vec(went_);
   w.put<std::uint64_t>(planes_.size());
   for (const PlaneWall& pw : planes_) {
@@ -236,7 +238,7 @@ void Engine::restore(const std::string& blob) {
   r.mat(p_.r); r.mat(p_.m); r.mat(p_.inv_m); r.mat(p_.inv_i);
   r.vec(p_.id);
   r.mat(x_build_);
-  r.vec(row_); r.vec(nbr_); r.vec(hist_); r.vec(urow_); r.vec(pf_);
+  r.vec(row_); r.vec(nbr_); r.vec(urow_); r.vec(hist_); r.vec(res_); r.vec(roll_);
   r.vec(wrow_); r.vec(went_);
   {
     const auto np = r.get<std::uint64_t>();
@@ -264,6 +266,8 @@ void Engine::restore(const std::string& blob) {
   if (r.pos != r.end) throw UserError("checkpoint has trailing data (inconsistent content)", exit_code::kIo);
   check_consistent();
   resolve();
+  if (!derive_pairs())
+    throw UserError("checkpoint neighbour list is not symmetric (inconsistent content)", exit_code::kIo);
 }
 
 void Engine::save_checkpoint(const std::filesystem::path& file) const {
@@ -301,7 +305,8 @@ void Engine::check_consistent() const {
       p_.f.cols() != p_.size() || p_.t.cols() != p_.size() || p_.m.size() != p_.size() ||
       p_.inv_m.size() != p_.size() || p_.inv_i.size() != p_.size() || p_.id.size() != n)
     bad("particle arrays of different lengths");
-  if (row_.empty() && nbr_.empty() && hist_.empty() && urow_.empty() && pf_.empty()) return;  // never built
+  if (row_.empty() && nbr_.empty() && hist_.empty() && urow_.empty() && res_.empty() && roll_.empty())
+    return;  // never built
   if (row_.size() != n + 1 || row_.front() != 0 ||
       row_.back() != static_cast<std::int64_t>(nbr_.size()))
     bad("neighbour rows do not match the particle count");
@@ -309,13 +314,25 @@ void Engine::check_consistent() const {
     if (row_[i + 1] < row_[i]) bad("neighbour rows not increasing");
   for (std::int32_t j : nbr_)
     if (j < 0 || static_cast<std::size_t>(j) >= n) bad("neighbour index out of range");
-  if (hist_.size() != 3 * nbr_.size()) bad("history arrays do not match the neighbour list");
-  if (urow_.size() != n + 1 || urow_.front() != 0 || pf_.size() != 3 * static_cast<std::size_t>(urow_.back()))
-    bad("upper-entry rows do not match the pair forces");
+  if (urow_.size() != n + 1 || urow_.front() != 0) bad("upper-entry rows do not match the particle count");
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t nu = urow_[i + 1] - urow_[i];
     if (nu < 0 || nu > row_[i + 1] - row_[i]) bad("upper-entry rows not consistent with the rows");
+    // rows strictly increasing in j, the upper entries (j > i) exactly the tail
+    for (std::int64_t p = row_[i]; p + 1 < row_[i + 1]; ++p)
+      if (nbr_[static_cast<std::size_t>(p)] >= nbr_[static_cast<std::size_t>(p) + 1])
+        bad("neighbour row not sorted");
+    const std::int64_t us = row_[i + 1] - nu;
+    if ((us > row_[i] && nbr_[static_cast<std::size_t>(us) - 1] >= static_cast<std::int32_t>(i)) ||
+        (nu > 0 && nbr_[static_cast<std::size_t>(us)] <= static_cast<std::int32_t>(i)))
+      bad("upper-entry rows not consistent with the rows");
   }
+  const std::size_t npairs = static_cast<std::size_t>(urow_.back());
+  if (2 * npairs != nbr_.size()) bad("neighbour list not symmetric");
+  if (hist_.size() != 3 * npairs) bad("history arrays do not match the pairs");
+  if (res_.size() != static_cast<std::size_t>(kPairResult) * npairs) bad("pair results do not match the pairs");
+  if (roll_.size() != (contact_.rolling_friction > 0.0 ? 3 * npairs : 0))
+    bad("rolling moments do not match the pairs");
   if (x_build_.cols() != p_.size()) bad("build positions of a different length");
   if (wrow_.size() != n + 1 || wrow_.back() != static_cast<std::int64_t>(went_.size()))
     bad("wall rows do not match the particle count");

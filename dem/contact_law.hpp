@@ -43,11 +43,16 @@ LawParams resolve_law(const ContactSpec& s, bool wall, double wall_friction);
 /// kFull = false is the LAMMPS hooke/history fast path (contact stiffness, γ m_eff damping,
 /// plain projection, no clamp, no rolling) with the option branches folded at compile time;
 /// kFull = true honours every option of P. Both give identical results where both apply.
+///
+/// contact_pair_t is the law itself with the torques left as the pair's torque vector tor
+/// (torque on i = −radi tor, on j = −radj tor, the same for both sides) and the rolling
+/// moment mw (torque on i −= mw, on j += mw; written only when rolling resistance is on);
+/// contact_force_t adds the torques up.
 template <bool kFull>
-[[gnu::always_inline]] inline void contact_force_t(
+[[gnu::always_inline]] inline void contact_pair_t(
     const LawParams& P, double dt, const double* del, double rsq, double radi, double radj,
     double radsum, double rstiff_j, double meff, const double* vr, const double* wi,
-    const double* wj, double* hist, double* f, double* ti, double* tj) {
+    const double* wj, double* hist, double* f, double* tor, double* mw) {
   const double r = std::sqrt(rsq);
   const double rinv = 1.0 / r;
   const double rsqinv = rinv * rinv;
@@ -122,25 +127,38 @@ template <bool kFull>
   f[0] = del[0] * ccel + fs0;
   f[1] = del[1] * ccel + fs1;
   f[2] = del[2] * ccel + fs2;
-  const double tor0 = rinv * (del[1] * fs2 - del[2] * fs1);
-  const double tor1 = rinv * (del[2] * fs0 - del[0] * fs2);
-  const double tor2 = rinv * (del[0] * fs1 - del[1] * fs0);
-  ti[0] = -radi * tor0;
-  ti[1] = -radi * tor1;
-  ti[2] = -radi * tor2;
-  tj[0] = -radj * tor0;
-  tj[1] = -radj * tor1;
-  tj[2] = -radj * tor2;
+  tor[0] = rinv * (del[1] * fs2 - del[2] * fs1);
+  tor[1] = rinv * (del[2] * fs0 - del[0] * fs2);
+  tor[2] = rinv * (del[0] * fs1 - del[1] * fs0);
   if (kFull && P.mu_roll > 0.0) {  // constant-torque rolling resistance, M = μ_r R_eff |F_n| ω̂_rel
     const double w0 = wi[0] - wj[0], w1 = wi[1] - wj[1], w2 = wi[2] - wj[2];
     const double wm = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
+    mw[0] = mw[1] = mw[2] = 0.0;
     if (wm > 0.0) {
       const double reff = radj > 0.0 ? radi * radj / (radi + radj) : radi;
       const double m = P.mu_roll * reff * std::fabs(ccel * r) / wm;
-      ti[0] -= m * w0; ti[1] -= m * w1; ti[2] -= m * w2;
-      tj[0] += m * w0; tj[1] += m * w1; tj[2] += m * w2;
+      mw[0] = m * w0; mw[1] = m * w1; mw[2] = m * w2;
     }
   }
+}
+
+/// contact_pair_t with the torques on i (ti) and j (tj) added up.
+template <bool kFull>
+[[gnu::always_inline]] inline void contact_force_t(
+    const LawParams& P, double dt, const double* del, double rsq, double radi, double radj,
+    double radsum, double rstiff_j, double meff, const double* vr, const double* wi,
+    const double* wj, double* hist, double* f, double* ti, double* tj) {
+  double tor[3], mw[3];
+  contact_pair_t<kFull>(P, dt, del, rsq, radi, radj, radsum, rstiff_j, meff, vr, wi, wj, hist, f, tor, mw);
+  for (int k = 0; k < 3; ++k) {
+    ti[k] = -radi * tor[k];
+    tj[k] = -radj * tor[k];
+  }
+  if (kFull && P.mu_roll > 0.0)
+    for (int k = 0; k < 3; ++k) {
+      ti[k] -= mw[k];
+      tj[k] += mw[k];
+    }
 }
 
 /// True when P needs the full kernel (any option beyond LAMMPS hooke/history).

@@ -62,6 +62,8 @@ void Engine::set_contact(const ContactSpec& contact) {
     throw UserError("invalid contact law:\n" + format_problems(pr), exit_code::kBadInput);
   contact_ = contact;
   resolve();
+  if (!urow_.empty())  // rolling resistance switched on or off: its per-pair output array
+    roll_.assign(law_.mu_roll > 0.0 ? 3 * static_cast<std::size_t>(urow_.back()) : 0, 0.0);
 }
 
 int Engine::add_plane(const PlaneWall& wall) {
@@ -438,30 +440,33 @@ void Engine::build_lists() {
       S.urow[static_cast<std::size_t>(i) + 1] += S.urow[static_cast<std::size_t>(i)];
     }
     const std::size_t np = static_cast<std::size_t>(S.row[static_cast<std::size_t>(n)]);
+    const std::size_t nu = static_cast<std::size_t>(S.urow[static_cast<std::size_t>(n)]);
     S.nbr.resize(np);
-    S.hist.resize(3 * np);  // every entry is written below (zero or carried over)
-    S.pf.resize(3 * static_cast<std::size_t>(S.urow[static_cast<std::size_t>(n)]));
+    S.hist.resize(3 * nu);  // every pair is written below (zero or carried over)
+    S.res.resize(kPairResult * nu);
   }  // implicit barrier
-  const std::size_t np = S.nbr.size(), npo = nbr_.size();
-  const std::int64_t pb = S.row[static_cast<std::size_t>(b)], pe_ = S.row[static_cast<std::size_t>(e)];
+  const std::size_t nu = S.hist.size() / 3, nuo = hist_.size() / 3;
+  const std::int64_t pb = S.row[static_cast<std::size_t>(b)];
   std::copy(out.begin(), out.end(), S.nbr.begin() + pb);
-  const std::size_t nu = S.pf.size() / 3;
   const std::int64_t ub = S.urow[static_cast<std::size_t>(b)], ue = S.urow[static_cast<std::size_t>(e)];
-  for (int k = 0; k < 3; ++k) {
-    std::fill(S.hist.begin() + static_cast<std::ptrdiff_t>(k * np) + pb, S.hist.begin() + static_cast<std::ptrdiff_t>(k * np) + pe_, 0.0);
-    std::fill(S.pf.begin() + static_cast<std::ptrdiff_t>(k * nu) + ub, S.pf.begin() + static_cast<std::ptrdiff_t>(k * nu) + ue, 0.0);
-  }
-  // carry the tangential history over by matching (i, j) (both rows sorted by j)
-  if (npo > 0) {
+  for (std::size_t k = 0; k < 3; ++k)
+    std::fill(S.hist.begin() + static_cast<std::ptrdiff_t>(k * nu) + ub, S.hist.begin() + static_cast<std::ptrdiff_t>(k * nu) + ue, 0.0);
+  std::fill(S.res.begin() + kPairResult * ub, S.res.begin() + kPairResult * ue, 0.0);
+  // carry the tangential history over by matching (i, j) among the upper entries (the tails
+  // of the rows, sorted by j)
+  if (nuo > 0) {
     for (Eigen::Index i = b; i < e; ++i) {
-      std::int64_t po = row_[static_cast<std::size_t>(i)];
-      const std::int64_t poe = row_[static_cast<std::size_t>(i) + 1];
-      for (std::int64_t pn = S.row[static_cast<std::size_t>(i)]; pn < S.row[static_cast<std::size_t>(i) + 1] && po < poe; ++pn) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      const std::int64_t oe = row_[ii + 1], os = oe - (urow_[ii + 1] - urow_[ii]);
+      const std::int64_t ne = S.row[ii + 1], ns = ne - (S.urow[ii + 1] - S.urow[ii]);
+      std::int64_t po = os;
+      for (std::int64_t pn = ns; pn < ne && po < oe; ++pn) {
         const std::int32_t j = S.nbr[static_cast<std::size_t>(pn)];
-        while (po < poe && nbr_[static_cast<std::size_t>(po)] < j) ++po;
-        if (po < poe && nbr_[static_cast<std::size_t>(po)] == j) {
-          for (std::size_t k = 0; k < 3; ++k)
-            S.hist[k * np + static_cast<std::size_t>(pn)] = hist_[k * npo + static_cast<std::size_t>(po)];
+        while (po < oe && nbr_[static_cast<std::size_t>(po)] < j) ++po;
+        if (po < oe && nbr_[static_cast<std::size_t>(po)] == j) {
+          const std::size_t qo = static_cast<std::size_t>(urow_[ii] + (po - os));
+          const std::size_t qn = static_cast<std::size_t>(S.urow[ii] + (pn - ns));
+          for (std::size_t k = 0; k < 3; ++k) S.hist[k * nu + qn] = hist_[k * nuo + qo];
         }
       }
     }
@@ -472,11 +477,52 @@ void Engine::build_lists() {
     row_.swap(S.row);
     nbr_.swap(S.nbr);
     hist_.swap(S.hist);
-    pf_.swap(S.pf);
+    res_.swap(S.res);
     urow_.swap(S.urow);
+    roll_.assign(law_.mu_roll > 0.0 ? 3 * nu : 0, 0.0);
     x_build_ = p_.x;
     counters_.listed_pairs = static_cast<std::int64_t>(nbr_.size() / 2);
   }  // implicit barrier
+  derive_pairs();  // a fresh build is symmetric by construction
+}
+
+bool Engine::derive_pairs() {
+  // Called by every thread of the team, or serially. Each pair q is found from its upper entry
+  // (row i), and from its lower entry (row j) by a binary search of j among i's upper entries.
+  const Eigen::Index n = p_.size();
+#pragma omp single
+  {
+    derive_ok_ = true;
+    const std::size_t nu = urow_.empty() ? 0 : static_cast<std::size_t>(urow_.back());
+    pi_.resize(nu);
+    pj_.resize(nu);
+    slot_.resize(nbr_.size());
+  }  // implicit barrier
+#pragma omp for schedule(static)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    const std::int64_t start = row_[ii], end = row_[ii + 1], us = end - (urow_[ii + 1] - urow_[ii]);
+    for (std::int64_t p = us; p < end; ++p) {
+      const std::int64_t q = urow_[ii] + (p - us);
+      pi_[static_cast<std::size_t>(q)] = static_cast<std::int32_t>(i);
+      pj_[static_cast<std::size_t>(q)] = nbr_[static_cast<std::size_t>(p)];
+      slot_[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(q);
+    }
+    for (std::int64_t p = start; p < us; ++p) {
+      const std::size_t j = static_cast<std::size_t>(nbr_[static_cast<std::size_t>(p)]);
+      const std::int64_t je = row_[j + 1], jus = je - (urow_[j + 1] - urow_[j]);
+      const auto first = nbr_.begin() + jus, last = nbr_.begin() + je;
+      const auto it = std::lower_bound(first, last, static_cast<std::int32_t>(i));
+      if (it == last || *it != static_cast<std::int32_t>(i)) {
+#pragma omp atomic write
+        derive_ok_ = false;
+        slot_[static_cast<std::size_t>(p)] = 0;
+        continue;
+      }
+      slot_[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(urow_[j] + (it - first));
+    }
+  }  // implicit barrier
+  return derive_ok_;
 }
 
 namespace {
@@ -545,26 +591,32 @@ void Engine::build_wall_candidates() {
 // ------------------------------------------------------------------ phase 3: grain–grain
 void Engine::compute_pairs() {
   const Eigen::Index n = p_.size();
-  const std::size_t np = nbr_.size();
+  const std::int64_t nu = static_cast<std::int64_t>(pi_.size());
   PairArrays a;
   a.X = p_.x.data(); a.V = p_.v.data(); a.W = p_.w.data(); a.R = p_.r.data(); a.M = p_.m.data();
-  a.row = row_.data(); a.nbr = nbr_.data();
-  a.urow = urow_.data();
-  for (int k = 0; k < 3; ++k) {
-    a.hist[k] = hist_.data() + k * np;
-    a.pf[k] = pf_.data() + k * (pf_.size() / 3);
-  }
-  a.F = p_.f.data(); a.T = p_.t.data();
   a.S = aos_.data();
+  a.row = row_.data(); a.nbr = nbr_.data(); a.slot = slot_.data();
+  a.pi = pi_.data(); a.pj = pj_.data();
+  for (int k = 0; k < 3; ++k) a.hist[k] = hist_.data() + k * nu;
+  a.res = res_.data();
+  a.roll = roll_.empty() ? nullptr : roll_.data();
+  a.F = p_.f.data(); a.T = p_.t.data();
   const PairKernel kernel = use_aos_ ? PairKernel::kAvx512 : PairKernel::kScalar;
   const LawParams P = law_;
   const double dt = spec_.dt;
-  // blocks of rows; each row is evaluated by one thread and writes only its own particle
+  // 1. each pair once (blocks of pairs; a pair writes only its own history and results)
+  constexpr std::int64_t kPairs = 1024;
+  const std::int64_t nq = (nu + kPairs - 1) / kPairs;
+#pragma omp for schedule(static)
+  for (std::int64_t blk = 0; blk < nq; ++blk)
+    pair_evaluate(kernel, P, dt, a, blk * kPairs, std::min(nu, (blk + 1) * kPairs));
+  // (implicit barrier: every pair of the step is evaluated)
+  // 2. each particle's sum over its row (a row writes only its own particle)
   constexpr Eigen::Index kBlock = 256;
   const Eigen::Index nb = (n + kBlock - 1) / kBlock;
 #pragma omp for schedule(static)
   for (Eigen::Index blk = 0; blk < nb; ++blk)
-    pair_rows(kernel, P, dt, a, blk * kBlock, std::min(n, (blk + 1) * kBlock));
+    pair_gather(kernel, P, a, blk * kBlock, std::min(n, (blk + 1) * kBlock));
 }
 
 // ------------------------------------------------------------------ phase 4: walls
@@ -789,8 +841,9 @@ Box Engine::domain() const {
 Eigen::Vector3d Engine::pair_force(Eigen::Index i, std::int64_t p) const {
   const std::size_t ii = static_cast<std::size_t>(i);
   const std::int64_t ustart = row_[ii + 1] - (urow_[ii + 1] - urow_[ii]);
-  const std::size_t nu = pf_.size() / 3, q = static_cast<std::size_t>(urow_[ii] + (p - ustart));
-  return {pf_[q], pf_[nu + q], pf_[2 * nu + q]};
+  const std::size_t q = static_cast<std::size_t>(urow_[ii] + (p - ustart));
+  const double* r = res_.data() + kPairResult * q;
+  return {r[0], r[1], r[2]};
 }
 
 Monitors Engine::monitors(double volume) const {
@@ -814,8 +867,8 @@ Monitors Engine::monitors(double volume) const {
       m.stress_pair += fi * del.transpose();
       sum_fc += fi.norm();
       ++nfc;
-      const std::size_t np = nbr_.size(), q = static_cast<std::size_t>(p);
-      const double h[3] = {hist_[q], hist_[np + q], hist_[2 * np + q]};
+      const std::size_t nu = hist_.size() / 3, q = static_cast<std::size_t>(slot_[static_cast<std::size_t>(p)]);
+      const double h[3] = {hist_[q], hist_[nu + q], hist_[2 * nu + q]};
       m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], h);
     }
   }

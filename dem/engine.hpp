@@ -4,25 +4,27 @@
 // One step reads as its phases (MercuryDPM computeOneTimeStep order, STYLE §3.8):
 //   integrate_first()  half kick + drift of grains, walls moved      (velocity Verlet, part 1)
 //   update_neighbors() rebuild the lists if a grain or wall moved > skin/2 since the last build
-//   compute_pairs()    grain–grain forces, one row of the full list per particle
-//                      (dem/pair_kernel.hpp: scalar or AVX-512, identical bits)
+//   compute_pairs()    grain–grain forces: each pair once, then each particle's sum over its
+//                      row of the full list (dem/pair_kernel.hpp: scalar or AVX-512,
+//                      identical bits)
 //   integrate_final()  per particle: its grain–wall/pile contacts, gravity, local damping,
 //                      half kick (velocity Verlet, part 2)
 //   compute_walls()    wall totals (force, moment, contacts) in a fixed order
 //   check_guards()     non-finite values, blow-up; servo gains for the next step
 //
-// Determinism: each particle's row of the full list is processed by exactly one thread, which
-// writes only the force and torque of its own particle, summed in a fixed order. No atomics,
-// no per-thread partial sums, no scatter: the trajectory is bit-identical for ANY number of
-// threads (and any schedule), not only for a given one. The pair law is exactly antisymmetric
-// (pair_kernel.hpp), so the two evaluations of a pair are exact negatives (Newton's third law
-// bit for bit).
+// Determinism: each pair is evaluated by one thread, which writes only that pair's history and
+// results; then each particle's row of the full list is summed by one thread, which writes
+// only the force and torque of its own particle, in a fixed order. No atomics, no per-thread
+// partial sums, no scatter: the trajectory is bit-identical for ANY number of threads (and any
+// schedule), not only for a given one. A particle takes −f of the pairs where it is the
+// second one: Newton's third law bit for bit (pair_kernel.hpp).
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,22 @@
 #include "dem/walls.hpp"
 
 namespace dembeam::dem {
+
+/// Allocator of 64-byte aligned storage (one cache line, one AVX-512 register).
+template <class T>
+struct Aligned64 {
+  using value_type = T;
+  Aligned64() = default;
+  template <class U>
+  Aligned64(const Aligned64<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64}));
+  }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{64}); }
+  template <class U>
+  bool operator==(const Aligned64<U>&) const noexcept { return true; }
+};
+using AlignedDoubles = std::vector<double, Aligned64<double>>;
 
 /// Outcome of advancing the engine. Expected numerical failure is data, never an exception.
 struct StepReport {
@@ -203,6 +221,7 @@ class Engine {
   // helpers
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
   Eigen::Vector3d pair_force(Eigen::Index i, std::int64_t entry) const;  // of an upper entry
+  bool derive_pairs();  // pi_, pj_, slot_ from the lists; false: the full list is not symmetric
   StepReport check_initial_overlaps() const;  // initialize(): overlaps above the tolerance
   void check_consistent() const;  // restore(): array sizes and indices agree (UserError kIo)
   void build_lists();
@@ -224,15 +243,21 @@ class Engine {
   double time_ = 0;
   double r_min_ = 0;
   EngineCounters counters_;
-  // neighbour list (full list: each pair in both rows; CSR by row i, rows sorted by j)
+  // neighbour list (full list: each pair in both rows; CSR by row i, rows sorted by j). A pair
+  // i < j is numbered q by its upper entry: q = urow_[i] + its place among row i's entries
+  // j > i (the tail of the row).
   Eigen::Matrix3Xd x_build_;              // positions at the last build
   std::vector<std::int64_t> row_;         // N+1 row starts
   std::vector<std::int32_t> nbr_;         // j of each entry
-  std::vector<double> hist_;              // ξ per entry [m], planar: x block, y block, z block
-                                          // (the entries (i,j) and (j,i) hold exact negatives)
   std::vector<std::int64_t> urow_;        // N+1 starts of each row's upper entries (j > i)
-  std::vector<double> pf_;                // force on i of each upper entry [N], compact by
-                                          // urow_, planar
+  std::vector<double> hist_;              // ξ of pair q seen from i [m], planar: x, y, z blocks
+  AlignedDoubles res_;                    // per pair q: {force on i [N], tor [N], 0, 0}
+                                          // (kPairResult doubles; torque on k = −r_k tor)
+  std::vector<double> roll_;              // per pair q: rolling moment [N m] (rolling only)
+  // derived from the lists at each build and restore (not part of the state)
+  std::vector<std::int32_t> pi_, pj_;     // the two particles of pair q
+  std::vector<std::int32_t> slot_;        // pair q of each entry
+  bool derive_ok_ = true;                 // shared flag of derive_pairs()
   // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
   std::vector<double> aos_;
@@ -247,7 +272,8 @@ class Engine {
     std::vector<std::vector<std::int32_t>> local;
     std::vector<std::int64_t> row, urow;
     std::vector<std::int32_t> nbr;
-    std::vector<double> hist, pf;
+    std::vector<double> hist;
+    AlignedDoubles res;
   } build_;
   std::vector<std::int64_t> wrow_;        // N+1 starts of each particle's wall candidates
   std::vector<std::pair<std::int32_t, std::int32_t>> went_;  // (wall, candidate) entries

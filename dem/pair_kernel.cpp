@@ -1,6 +1,7 @@
-// Scalar and AVX-512 row kernels of the full neighbour list (see pair_kernel.hpp). The vector
-// kernel is contact_force_t (contact_law.hpp) written with 8-lane intrinsics, operation by
-// operation in the same order; tests/dem compares the two bit for bit on every law option.
+// Scalar and AVX-512 kernels of pair_kernel.hpp: phase 1 evaluates each pair once, phase 2
+// gathers each particle's sum. The vector law is contact_pair_t (contact_law.hpp) written with
+// 8-lane intrinsics, operation by operation in the same order; tests/dem compares the two
+// kernels bit for bit on every law option.
 #include "dem/pair_kernel.hpp"
 
 #include <immintrin.h>
@@ -21,8 +22,8 @@ inline double lane_sum(const double* a) {
 }
 
 template <bool kFull>
-void rows_scalar(const LawParams& P, double dt, const PairArrays& a, Eigen::Index b,
-                 Eigen::Index e) {
+void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
+                  std::int64_t qe) {
   const double* __restrict X = a.X;
   const double* __restrict V = a.V;
   const double* __restrict W = a.W;
@@ -31,42 +32,54 @@ void rows_scalar(const LawParams& P, double dt, const PairArrays& a, Eigen::Inde
   double* __restrict hx = a.hist[0];
   double* __restrict hy = a.hist[1];
   double* __restrict hz = a.hist[2];
-  double* __restrict px = a.pf[0];
-  double* __restrict py = a.pf[1];
-  double* __restrict pz = a.pf[2];
-  for (Eigen::Index i = b; i < e; ++i) {
+  const bool rolling = kFull && P.mu_roll > 0.0;
+  for (std::int64_t q = qb; q < qe; ++q) {
+    const std::int32_t i = a.pi[q], j = a.pj[q];
+    double* res = a.res + kPairResult * q;
     const double* xi = X + 3 * i;
-    const double ri = R[i], mi = M[i];
+    const double* xj = X + 3 * j;
+    const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+    const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+    const double ri = R[i], rj = R[j];
+    const double radsum = ri + rj;
+    if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
+      hx[q] = hy[q] = hz[q] = 0.0;
+      for (int k = 0; k < kPairResult; ++k) res[k] = 0.0;
+      if (rolling) a.roll[3 * q] = a.roll[3 * q + 1] = a.roll[3 * q + 2] = 0.0;
+      continue;
+    }
+    const double mi = M[i], mj = M[j];
+    const double meff = mi * mj / (mi + mj);
+    const double vr[3] = {V[3 * i] - V[3 * j], V[3 * i + 1] - V[3 * j + 1],
+                          V[3 * i + 2] - V[3 * j + 2]};
+    double h[3] = {hx[q], hy[q], hz[q]};
+    double f[3], tor[3], mw[3] = {0.0, 0.0, 0.0};
+    contact_pair_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i, W + 3 * j,
+                          h, f, tor, mw);
+    hx[q] = h[0]; hy[q] = h[1]; hz[q] = h[2];
+    res[0] = f[0]; res[1] = f[1]; res[2] = f[2];
+    res[3] = tor[0]; res[4] = tor[1]; res[5] = tor[2];
+    res[6] = res[7] = 0.0;
+    if (rolling) { a.roll[3 * q] = mw[0]; a.roll[3 * q + 1] = mw[1]; a.roll[3 * q + 2] = mw[2]; }
+  }
+}
+
+void gather_scalar(const LawParams& P, const PairArrays& a, Eigen::Index b, Eigen::Index e) {
+  const bool rolling = P.mu_roll > 0.0;
+  for (Eigen::Index i = b; i < e; ++i) {
+    const double ri = a.R[i];
     double acc[6][8] = {};
     const std::int64_t start = a.row[i], end = a.row[i + 1];
-    // upper entries (j > i) are the tail of the row; their pair forces are stored compactly
-    const std::int64_t off = a.urow[i] - (end - (a.urow[i + 1] - a.urow[i]));
     for (std::int64_t p = start; p < end; ++p) {
       const int lane = static_cast<int>((p - start) & 7);
-      const std::int32_t j = a.nbr[p];
-      const double* xj = X + 3 * j;
-      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double rj = R[j];
-      const double radsum = ri + rj;
-      if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
-        hx[p] = hy[p] = hz[p] = 0.0;
-        if (j > i) px[p + off] = py[p + off] = pz[p + off] = 0.0;
-        continue;
-      }
-      const double mj = M[j];
-      const double meff = mi * mj / (mi + mj);
-      const double vr[3] = {V[3 * i] - V[3 * j], V[3 * i + 1] - V[3 * j + 1],
-                            V[3 * i + 2] - V[3 * j + 2]};
-      double h[3] = {hx[p], hy[p], hz[p]};
-      double f[3], ti[3], tj[3];
-      contact_force_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i,
-                             W + 3 * j, h, f, ti, tj);
-      hx[p] = h[0]; hy[p] = h[1]; hz[p] = h[2];
-      if (j > i) { px[p + off] = f[0]; py[p + off] = f[1]; pz[p + off] = f[2]; }
+      const std::int64_t q = a.slot[p];
+      const double* res = a.res + kPairResult * q;
+      const bool upper = a.nbr[p] > i;
       for (int k = 0; k < 3; ++k) {
-        acc[k][lane] += f[k];
-        acc[3 + k][lane] += ti[k];
+        acc[k][lane] += upper ? res[k] : -res[k];
+        double t = -ri * res[3 + k];
+        if (rolling) t = upper ? t - a.roll[3 * q + k] : t + a.roll[3 * q + k];
+        acc[3 + k][lane] += t;
       }
     }
     for (int k = 0; k < 3; ++k) {
@@ -119,198 +132,253 @@ DB_AVX512 inline void load_block(const double* S, const int* jj, int blk, __m512
   transpose8x4(v, a, b, c, d);
 }
 
+/// contact_pair_t (contact_law.hpp) on 8 lanes, operation by operation in the same order (no
+/// FMA): inputs per lane (i and j records, history h updated in place), outputs the force on
+/// i (f) and the torque vector (t = tor). Lanes that do not touch are computed too and are
+/// meaningless (the caller masks them).
 template <bool kFull>
-DB_AVX512 void rows_avx512(const LawParams& P, double dt, const PairArrays& a, Eigen::Index b,
-                           Eigen::Index e) {
-  constexpr Eigen::Index kRecAhead = 8;  // rows
-  constexpr std::int64_t kAhead = 256;   // entries (2 KB of each planar stream)
+DB_AVX512 [[gnu::always_inline]] inline void law8(
+    const LawParams& P, __m512d vdt, __m512d xi0, __m512d xi1, __m512d xi2, __m512d ri,
+    __m512d vi0, __m512d vi1, __m512d vi2, __m512d mi, __m512d wi0, __m512d wi1, __m512d wi2,
+    __m512d xj0, __m512d xj1, __m512d xj2, __m512d rj, __m512d vj0, __m512d vj1, __m512d vj2,
+    __m512d mj, __m512d wj0, __m512d wj1, __m512d wj2, __m512d& h0, __m512d& h1, __m512d& h2,
+    __m512d& f0, __m512d& f1, __m512d& f2, __m512d& t0, __m512d& t1, __m512d& t2) {
   const __m512d zero = _mm512_setzero_pd();
-  const __m512d vdt = _mm512_set1_pd(dt);
   const __m512d one = _mm512_set1_pd(1.0);
-  const __m512d vkn = _mm512_set1_pd(P.kn), vkt = _mm512_set1_pd(P.kt);
-  const __m512d ve4 = _mm512_set1_pd(P.e4), vktr = _mm512_set1_pd(P.kt_ratio);
-  const __m512d vcn = _mm512_set1_pd(P.cn), vct = _mm512_set1_pd(P.ct);
-  const __m512d v2cn = _mm512_set1_pd(2.0 * P.cn), v2ct = _mm512_set1_pd(2.0 * P.ct);
-  const __m512d vmu = _mm512_set1_pd(P.mu);
   const bool per_pair = kFull && P.per_pair, critical = kFull && P.critical;
   const bool no_tension = kFull && P.no_tension, rotate = kFull && P.rotate;
-  const double* X = a.X;
-  const double* V = a.V;
-  const double* W = a.W;
+  const __m512d d0 = _mm512_sub_pd(xi0, xj0), d1 = _mm512_sub_pd(xi1, xj1),
+                d2 = _mm512_sub_pd(xi2, xj2);
+  const __m512d rsq = _mm512_add_pd(
+      _mm512_add_pd(_mm512_mul_pd(d0, d0), _mm512_mul_pd(d1, d1)), _mm512_mul_pd(d2, d2));
+  const __m512d radsum = _mm512_add_pd(ri, rj);
+  const __m512d meff = _mm512_div_pd(_mm512_mul_pd(mi, mj), _mm512_add_pd(mi, mj));
+  const __m512d vr0 = _mm512_sub_pd(vi0, vj0);
+  const __m512d vr1 = _mm512_sub_pd(vi1, vj1);
+  const __m512d vr2 = _mm512_sub_pd(vi2, vj2);
+  const __m512d r = _mm512_sqrt_pd(rsq);
+  const __m512d rinv = _mm512_div_pd(one, r);
+  const __m512d rsqinv = _mm512_mul_pd(rinv, rinv);
+  __m512d kn = _mm512_set1_pd(P.kn), kt = _mm512_set1_pd(P.kt);
+  if (per_pair) {
+    kn = _mm512_div_pd(_mm512_mul_pd(_mm512_set1_pd(P.e4), _mm512_mul_pd(ri, rj)), _mm512_add_pd(ri, rj));
+    kt = _mm512_mul_pd(kn, _mm512_set1_pd(P.kt_ratio));
+  }
+  __m512d cn, ct;
+  if (critical) {
+    cn = _mm512_mul_pd(_mm512_set1_pd(2.0 * P.cn), _mm512_sqrt_pd(_mm512_mul_pd(meff, kn)));
+    ct = _mm512_mul_pd(_mm512_set1_pd(2.0 * P.ct), _mm512_sqrt_pd(_mm512_mul_pd(meff, kt)));
+  } else {
+    cn = _mm512_mul_pd(_mm512_set1_pd(P.cn), meff);
+    ct = _mm512_mul_pd(_mm512_set1_pd(P.ct), meff);
+  }
+  // normal part
+  const __m512d vnnr = _mm512_add_pd(
+      _mm512_add_pd(_mm512_mul_pd(vr0, d0), _mm512_mul_pd(vr1, d1)), _mm512_mul_pd(vr2, d2));
+  const __m512d vn0 = _mm512_mul_pd(_mm512_mul_pd(d0, vnnr), rsqinv);
+  const __m512d vn1 = _mm512_mul_pd(_mm512_mul_pd(d1, vnnr), rsqinv);
+  const __m512d vn2 = _mm512_mul_pd(_mm512_mul_pd(d2, vnnr), rsqinv);
+  const __m512d vt0 = _mm512_sub_pd(vr0, vn0), vt1 = _mm512_sub_pd(vr1, vn1),
+                vt2 = _mm512_sub_pd(vr2, vn2);
+  const __m512d wr0 = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(ri, wi0), _mm512_mul_pd(rj, wj0)), rinv);
+  const __m512d wr1 = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(ri, wi1), _mm512_mul_pd(rj, wj1)), rinv);
+  const __m512d wr2 = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(ri, wi2), _mm512_mul_pd(rj, wj2)), rinv);
+  const __m512d damp = _mm512_mul_pd(_mm512_mul_pd(cn, vnnr), rsqinv);
+  __m512d ccel = _mm512_sub_pd(
+      _mm512_mul_pd(_mm512_mul_pd(kn, _mm512_sub_pd(radsum, r)), rinv), damp);
+  if (no_tension)
+    ccel = _mm512_mask_mov_pd(ccel, _mm512_cmp_pd_mask(ccel, zero, _CMP_LT_OQ), zero);
+  // tangential relative velocity at the contact point
+  const __m512d vtr0 = _mm512_sub_pd(vt0, _mm512_sub_pd(_mm512_mul_pd(d2, wr1), _mm512_mul_pd(d1, wr2)));
+  const __m512d vtr1 = _mm512_sub_pd(vt1, _mm512_sub_pd(_mm512_mul_pd(d0, wr2), _mm512_mul_pd(d2, wr0)));
+  const __m512d vtr2 = _mm512_sub_pd(vt2, _mm512_sub_pd(_mm512_mul_pd(d1, wr0), _mm512_mul_pd(d0, wr1)));
+  // shear history: increment, then back onto the tangent plane
+  h0 = _mm512_add_pd(h0, _mm512_mul_pd(vtr0, vdt));
+  h1 = _mm512_add_pd(h1, _mm512_mul_pd(vtr1, vdt));
+  h2 = _mm512_add_pd(h2, _mm512_mul_pd(vtr2, vdt));
+  const __m512d shr2 = _mm512_add_pd(
+      _mm512_add_pd(_mm512_mul_pd(h0, h0), _mm512_mul_pd(h1, h1)), _mm512_mul_pd(h2, h2));
+  const __m512d rsht = _mm512_mul_pd(
+      _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(h0, d0), _mm512_mul_pd(h1, d1)), _mm512_mul_pd(h2, d2)),
+      rsqinv);
+  h0 = _mm512_sub_pd(h0, _mm512_mul_pd(rsht, d0));
+  h1 = _mm512_sub_pd(h1, _mm512_mul_pd(rsht, d1));
+  h2 = _mm512_sub_pd(h2, _mm512_mul_pd(rsht, d2));
+  if (rotate) {
+    const __m512d m2 = _mm512_add_pd(
+        _mm512_add_pd(_mm512_mul_pd(h0, h0), _mm512_mul_pd(h1, h1)), _mm512_mul_pd(h2, h2));
+    const __mmask8 pos = _mm512_cmp_pd_mask(m2, zero, _CMP_GT_OQ);
+    const __m512d s = _mm512_sqrt_pd(_mm512_div_pd(shr2, m2));
+    h0 = _mm512_mask_mul_pd(h0, pos, h0, s);
+    h1 = _mm512_mask_mul_pd(h1, pos, h1, s);
+    h2 = _mm512_mask_mul_pd(h2, pos, h2, s);
+  }
+  __m512d fs0 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h0), _mm512_mul_pd(ct, vtr0)));
+  __m512d fs1 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h1), _mm512_mul_pd(ct, vtr1)));
+  __m512d fs2 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h2), _mm512_mul_pd(ct, vtr2)));
+  // Coulomb limit |F_t| <= f |F_n|: rescale the spring (LAMMPS); branch-free
+  const __m512d fn = _mm512_mul_pd(_mm512_set1_pd(P.mu), _mm512_abs_pd(_mm512_mul_pd(ccel, r)));
+  const __m512d fs2sq = _mm512_add_pd(
+      _mm512_add_pd(_mm512_mul_pd(fs0, fs0), _mm512_mul_pd(fs1, fs1)), _mm512_mul_pd(fs2, fs2));
+  const __mmask8 slide = _mm512_cmp_pd_mask(fs2sq, _mm512_mul_pd(fn, fn), _CMP_GT_OQ);
+  {
+    const __mmask8 nz = _mm512_mask_cmp_pd_mask(slide, shr2, zero, _CMP_NEQ_UQ);
+    const __m512d s = _mm512_div_pd(fn, _mm512_sqrt_pd(fs2sq));
+    const __m512d c = _mm512_div_pd(ct, kt);
+    const __m512d cv0 = _mm512_mul_pd(c, vtr0), cv1 = _mm512_mul_pd(c, vtr1),
+                  cv2 = _mm512_mul_pd(c, vtr2);
+    h0 = _mm512_mask_mov_pd(h0, nz, _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h0, cv0)), cv0));
+    h1 = _mm512_mask_mov_pd(h1, nz, _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h1, cv1)), cv1));
+    h2 = _mm512_mask_mov_pd(h2, nz, _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h2, cv2)), cv2));
+    const __mmask8 z = slide & static_cast<__mmask8>(~nz);
+    fs0 = _mm512_mask_mov_pd(_mm512_mask_mul_pd(fs0, nz, fs0, s), z, zero);
+    fs1 = _mm512_mask_mov_pd(_mm512_mask_mul_pd(fs1, nz, fs1, s), z, zero);
+    fs2 = _mm512_mask_mov_pd(_mm512_mask_mul_pd(fs2, nz, fs2, s), z, zero);
+  }
+  f0 = _mm512_add_pd(_mm512_mul_pd(d0, ccel), fs0);
+  f1 = _mm512_add_pd(_mm512_mul_pd(d1, ccel), fs1);
+  f2 = _mm512_add_pd(_mm512_mul_pd(d2, ccel), fs2);
+  t0 = _mm512_mul_pd(rinv, _mm512_sub_pd(_mm512_mul_pd(d1, fs2), _mm512_mul_pd(d2, fs1)));
+  t1 = _mm512_mul_pd(rinv, _mm512_sub_pd(_mm512_mul_pd(d2, fs0), _mm512_mul_pd(d0, fs2)));
+  t2 = _mm512_mul_pd(rinv, _mm512_sub_pd(_mm512_mul_pd(d0, fs1), _mm512_mul_pd(d1, fs0)));
+}
+
+/// 8×8 transpose: rows v[0..7] (one 8-double record each) to columns c[0..7] (c[k] lane l =
+/// v[l][k]); its own inverse.
+DB_AVX512 inline void transpose8x8(const __m512d* v, __m512d* c) {
+  const __m512d t0 = _mm512_unpacklo_pd(v[0], v[1]), t1 = _mm512_unpackhi_pd(v[0], v[1]);
+  const __m512d t2 = _mm512_unpacklo_pd(v[2], v[3]), t3 = _mm512_unpackhi_pd(v[2], v[3]);
+  const __m512d t4 = _mm512_unpacklo_pd(v[4], v[5]), t5 = _mm512_unpackhi_pd(v[4], v[5]);
+  const __m512d t6 = _mm512_unpacklo_pd(v[6], v[7]), t7 = _mm512_unpackhi_pd(v[6], v[7]);
+  // t0 = {v0[0] v1[0] v0[2] v1[2] v0[4] v1[4] v0[6] v1[6]}, t1 the same of the odd elements
+  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t1, t3, 0x88);
+  const __m512d u2 = _mm512_shuffle_f64x2(t0, t2, 0xDD), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+  const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t5, t7, 0x88);
+  const __m512d u6 = _mm512_shuffle_f64x2(t4, t6, 0xDD), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
+  // u0 = {v0[0] v1[0] v0[4] v1[4] v2[0] v3[0] v2[4] v3[4]}, u2 the same of [2] and [6], ...
+  c[0] = _mm512_shuffle_f64x2(u0, u4, 0x88);
+  c[4] = _mm512_shuffle_f64x2(u0, u4, 0xDD);
+  c[1] = _mm512_shuffle_f64x2(u1, u5, 0x88);
+  c[5] = _mm512_shuffle_f64x2(u1, u5, 0xDD);
+  c[2] = _mm512_shuffle_f64x2(u2, u6, 0x88);
+  c[6] = _mm512_shuffle_f64x2(u2, u6, 0xDD);
+  c[3] = _mm512_shuffle_f64x2(u3, u7, 0x88);
+  c[7] = _mm512_shuffle_f64x2(u3, u7, 0xDD);
+}
+
+template <bool kFull>
+DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
+                            std::int64_t qe) {
+  constexpr std::int64_t kRecAhead = 32;  // pairs (records of i and j prefetched)
+  constexpr std::int64_t kAhead = 256;    // pairs (history; 2 KB of each component)
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d vdt = _mm512_set1_pd(dt);
+  for (std::int64_t q = qb; q < qe; q += 8) {
+    const std::int64_t left = qe - q;
+    const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
+    // Software prefetch (the hardware prefetchers of the 2-core Zen 5 VM leave these loops
+    // waiting on memory; dem/README.md "Performance notes")
+    for (std::int64_t k = q + kRecAhead; k < std::min(q + kRecAhead + 8, qe); ++k) {
+      const std::int64_t ri = 12 * static_cast<std::int64_t>(a.pi[k]),
+                         rj = 12 * static_cast<std::int64_t>(a.pj[k]);
+      prefetch<_MM_HINT_T0>(a.S, rj);
+      prefetch<_MM_HINT_T0>(a.S, rj + 11);
+      prefetch<_MM_HINT_T0>(a.S, ri + 11);
+    }
+    prefetch<_MM_HINT_ET0>(a.hist[0], q + kAhead);
+    prefetch<_MM_HINT_ET0>(a.hist[1], q + kAhead);
+    prefetch<_MM_HINT_ET0>(a.hist[2], q + kAhead);
+    prefetch<_MM_HINT_T0>(a.pi, q + 2 * kAhead);
+    prefetch<_MM_HINT_T0>(a.pj, q + 2 * kAhead);
+    // dead lanes repeat the block's first pair: valid addresses, masked off
+    alignas(32) int ii[8], jj[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(ii),
+                       _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.pi[q]), live, a.pi + q));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(jj),
+                       _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.pj[q]), live, a.pj + q));
+    __m512d xi0, xi1, xi2, ri, xj0, xj1, xj2, rj;
+    load_block(a.S, ii, 0, xi0, xi1, xi2, ri);
+    load_block(a.S, jj, 0, xj0, xj1, xj2, rj);
+    const __m512d d0 = _mm512_sub_pd(xi0, xj0), d1 = _mm512_sub_pd(xi1, xj1),
+                  d2 = _mm512_sub_pd(xi2, xj2);
+    const __m512d rsq = _mm512_add_pd(
+        _mm512_add_pd(_mm512_mul_pd(d0, d0), _mm512_mul_pd(d1, d1)), _mm512_mul_pd(d2, d2));
+    const __m512d radsum = _mm512_add_pd(ri, rj);
+    // touching = !(rsq >= radsum²): NaN counts as touching, as in the scalar kernel
+    const __mmask8 touch =
+        _mm512_mask_cmp_pd_mask(live, rsq, _mm512_mul_pd(radsum, radsum), _CMP_NGE_UQ);
+    double* const res = a.res + kPairResult * q;
+    if (touch == 0) {
+      _mm512_mask_storeu_pd(a.hist[0] + q, live, zero);
+      _mm512_mask_storeu_pd(a.hist[1] + q, live, zero);
+      _mm512_mask_storeu_pd(a.hist[2] + q, live, zero);
+      for (int l = 0; l < 8 && l < left; ++l) _mm512_store_pd(res + kPairResult * l, zero);
+      continue;
+    }
+    __m512d vi0, vi1, vi2, mi, wi0, wi1, wi2, vj0, vj1, vj2, mj, wj0, wj1, wj2, pad;
+    load_block(a.S, ii, 1, vi0, vi1, vi2, mi);
+    load_block(a.S, ii, 2, wi0, wi1, wi2, pad);
+    load_block(a.S, jj, 1, vj0, vj1, vj2, mj);
+    load_block(a.S, jj, 2, wj0, wj1, wj2, pad);
+    (void)pad;
+    __m512d h0 = _mm512_maskz_loadu_pd(live, a.hist[0] + q);
+    __m512d h1 = _mm512_maskz_loadu_pd(live, a.hist[1] + q);
+    __m512d h2 = _mm512_maskz_loadu_pd(live, a.hist[2] + q);
+    __m512d f0, f1, f2, t0, t1, t2;
+    law8<kFull>(P, vdt, xi0, xi1, xi2, ri, vi0, vi1, vi2, mi, wi0, wi1, wi2, xj0, xj1, xj2, rj,
+                vj0, vj1, vj2, mj, wj0, wj1, wj2, h0, h1, h2, f0, f1, f2, t0, t1, t2);
+    // history (zero where not touching); results one line per pair (zero where not touching)
+    _mm512_mask_storeu_pd(a.hist[0] + q, live, _mm512_maskz_mov_pd(touch, h0));
+    _mm512_mask_storeu_pd(a.hist[1] + q, live, _mm512_maskz_mov_pd(touch, h1));
+    _mm512_mask_storeu_pd(a.hist[2] + q, live, _mm512_maskz_mov_pd(touch, h2));
+    const __m512d cols[8] = {_mm512_maskz_mov_pd(touch, f0), _mm512_maskz_mov_pd(touch, f1),
+                             _mm512_maskz_mov_pd(touch, f2), _mm512_maskz_mov_pd(touch, t0),
+                             _mm512_maskz_mov_pd(touch, t1), _mm512_maskz_mov_pd(touch, t2),
+                             zero, zero};
+    __m512d lines[8];
+    transpose8x8(cols, lines);
+    if (live == 0xFF) {
+      for (int l = 0; l < 8; ++l) _mm512_store_pd(res + kPairResult * l, lines[l]);
+    } else {
+      for (int l = 0; l < left; ++l) _mm512_store_pd(res + kPairResult * l, lines[l]);
+    }
+  }
+}
+
+DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e) {
+  constexpr Eigen::Index kRowAhead = 8;  // rows (the results of their entries prefetched)
+  constexpr std::int64_t kAhead = 512;   // entries (neighbour and slot streams)
+  const __m512d zero = _mm512_setzero_pd();
   for (Eigen::Index i = b; i < e; ++i) {
     const std::int64_t start = a.row[i], end = a.row[i + 1];
-    const std::int64_t off = a.urow[i] - (end - (a.urow[i + 1] - a.urow[i]));
-    double* const pf0 = a.pf[0] + off;  // + p: the compact slot of an upper entry
-    double* const pf1 = a.pf[1] + off;
-    double* const pf2 = a.pf[2] + off;
-    const __m512d xi0 = _mm512_set1_pd(X[3 * i]), xi1 = _mm512_set1_pd(X[3 * i + 1]),
-                  xi2 = _mm512_set1_pd(X[3 * i + 2]);
-    const __m512d vi0 = _mm512_set1_pd(V[3 * i]), vi1 = _mm512_set1_pd(V[3 * i + 1]),
-                  vi2 = _mm512_set1_pd(V[3 * i + 2]);
-    const __m512d wi0 = _mm512_set1_pd(W[3 * i]), wi1 = _mm512_set1_pd(W[3 * i + 1]),
-                  wi2 = _mm512_set1_pd(W[3 * i + 2]);
-    const __m512d ri = _mm512_set1_pd(a.R[i]), mi = _mm512_set1_pd(a.M[i]);
-    const __m512d nri = neg(ri);
+    if (i + kRowAhead < e)
+      for (std::int64_t p = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1]; p < pe; ++p)
+        prefetch<_MM_HINT_T0>(a.res, kPairResult * static_cast<std::int64_t>(a.slot[p]));
+    prefetch<_MM_HINT_T0>(a.row, i + 64);
+    const __m512d nri = neg(_mm512_set1_pd(a.R[i]));
     const __m256i vi_idx = _mm256_set1_epi32(static_cast<int>(i));
     __m512d af0 = zero, af1 = zero, af2 = zero, at0 = zero, at1 = zero, at2 = zero;
-    // Software prefetch (measured: the hardware prefetchers of the 2-core Zen 5 VM leave
-    // this loop waiting on memory; see dem/README.md "Performance notes"): the records of the
-    // neighbours of the row kRecAhead rows on (random reads, two lines per record) ...
-    if (i + kRecAhead < e) {
-      for (std::int64_t q = a.row[i + kRecAhead], qe = a.row[i + kRecAhead + 1]; q < qe; ++q) {
-        const std::int64_t rec = 12 * static_cast<std::int64_t>(a.nbr[q]);
-        prefetch<_MM_HINT_T0>(a.S, rec);
-        prefetch<_MM_HINT_T0>(a.S, rec + 11);
-      }
-    }
-    prefetch<_MM_HINT_T0>(a.row, i + 64);
-    prefetch<_MM_HINT_T0>(a.urow, i + 64);
     for (std::int64_t p = start; p < end; p += 8) {
       const std::int64_t left = end - p;
       const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
+      prefetch<_MM_HINT_T0>(a.nbr, p + kAhead);
+      prefetch<_MM_HINT_T0>(a.slot, p + kAhead);
       const __m256i jv = _mm256_maskz_loadu_epi32(live, a.nbr + p);
       const __mmask8 upper = _mm256_mask_cmpgt_epi32_mask(live, jv, vi_idx);  // j > i
-      // ... and the streams read and written in place (history, pair forces, neighbours),
-      // kAhead entries on
-      prefetch<_MM_HINT_ET0>(a.hist[0], p + kAhead);
-      prefetch<_MM_HINT_ET0>(a.hist[1], p + kAhead);
-      prefetch<_MM_HINT_ET0>(a.hist[2], p + kAhead);
-      prefetch<_MM_HINT_ET0>(pf0, p + kAhead);
-      prefetch<_MM_HINT_ET0>(pf1, p + kAhead);
-      prefetch<_MM_HINT_ET0>(pf2, p + kAhead);
-      prefetch<_MM_HINT_T0>(a.nbr, p + 2 * kAhead);
-      // the neighbours' records (dead lanes read particle i itself: valid, and masked off)
-      alignas(32) int jj[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(jj), _mm256_mask_mov_epi32(vi_idx, live, jv));
-      __m512d xj0, xj1, xj2, rj;
-      load_block(a.S, jj, 0, xj0, xj1, xj2, rj);
-      const __m512d d0 = _mm512_sub_pd(xi0, xj0), d1 = _mm512_sub_pd(xi1, xj1),
-                    d2 = _mm512_sub_pd(xi2, xj2);
-      const __m512d rsq = _mm512_add_pd(
-          _mm512_add_pd(_mm512_mul_pd(d0, d0), _mm512_mul_pd(d1, d1)), _mm512_mul_pd(d2, d2));
-      const __m512d radsum = _mm512_add_pd(ri, rj);
-      // touching = !(rsq >= radsum²): NaN counts as touching, as in the scalar kernel
-      const __mmask8 touch =
-          _mm512_mask_cmp_pd_mask(live, rsq, _mm512_mul_pd(radsum, radsum), _CMP_NGE_UQ);
-      if (touch == 0) {
-        _mm512_mask_storeu_pd(a.hist[0] + p, live, zero);
-        _mm512_mask_storeu_pd(a.hist[1] + p, live, zero);
-        _mm512_mask_storeu_pd(a.hist[2] + p, live, zero);
-        _mm512_mask_storeu_pd(pf0 + p, upper, zero);
-        _mm512_mask_storeu_pd(pf1 + p, upper, zero);
-        _mm512_mask_storeu_pd(pf2 + p, upper, zero);
-        continue;
-      }
-      __m512d vj0, vj1, vj2, mj, wj0, wj1, wj2, pad;
-      load_block(a.S, jj, 1, vj0, vj1, vj2, mj);
-      load_block(a.S, jj, 2, wj0, wj1, wj2, pad);
-      (void)pad;
-      const __m512d meff = _mm512_div_pd(_mm512_mul_pd(mi, mj), _mm512_add_pd(mi, mj));
-      const __m512d vr0 = _mm512_sub_pd(vi0, vj0);
-      const __m512d vr1 = _mm512_sub_pd(vi1, vj1);
-      const __m512d vr2 = _mm512_sub_pd(vi2, vj2);
-      __m512d h0 = _mm512_maskz_loadu_pd(live, a.hist[0] + p);
-      __m512d h1 = _mm512_maskz_loadu_pd(live, a.hist[1] + p);
-      __m512d h2 = _mm512_maskz_loadu_pd(live, a.hist[2] + p);
-
-      const __m512d r = _mm512_sqrt_pd(rsq);
-      const __m512d rinv = _mm512_div_pd(one, r);
-      const __m512d rsqinv = _mm512_mul_pd(rinv, rinv);
-      __m512d kn = vkn, kt = vkt;
-      if (per_pair) {
-        kn = _mm512_div_pd(_mm512_mul_pd(ve4, _mm512_mul_pd(ri, rj)), _mm512_add_pd(ri, rj));
-        kt = _mm512_mul_pd(kn, vktr);
-      }
-      __m512d cn, ct;
-      if (critical) {
-        cn = _mm512_mul_pd(v2cn, _mm512_sqrt_pd(_mm512_mul_pd(meff, kn)));
-        ct = _mm512_mul_pd(v2ct, _mm512_sqrt_pd(_mm512_mul_pd(meff, kt)));
-      } else {
-        cn = _mm512_mul_pd(vcn, meff);
-        ct = _mm512_mul_pd(vct, meff);
-      }
-      // normal part
-      const __m512d vnnr = _mm512_add_pd(
-          _mm512_add_pd(_mm512_mul_pd(vr0, d0), _mm512_mul_pd(vr1, d1)), _mm512_mul_pd(vr2, d2));
-      const __m512d vn0 = _mm512_mul_pd(_mm512_mul_pd(d0, vnnr), rsqinv);
-      const __m512d vn1 = _mm512_mul_pd(_mm512_mul_pd(d1, vnnr), rsqinv);
-      const __m512d vn2 = _mm512_mul_pd(_mm512_mul_pd(d2, vnnr), rsqinv);
-      const __m512d vt0 = _mm512_sub_pd(vr0, vn0), vt1 = _mm512_sub_pd(vr1, vn1),
-                    vt2 = _mm512_sub_pd(vr2, vn2);
-      const __m512d wr0 = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(ri, wi0), _mm512_mul_pd(rj, wj0)), rinv);
-      const __m512d wr1 = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(ri, wi1), _mm512_mul_pd(rj, wj1)), rinv);
-      const __m512d wr2 = _mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(ri, wi2), _mm512_mul_pd(rj, wj2)), rinv);
-      const __m512d damp = _mm512_mul_pd(_mm512_mul_pd(cn, vnnr), rsqinv);
-      __m512d ccel = _mm512_sub_pd(
-          _mm512_mul_pd(_mm512_mul_pd(kn, _mm512_sub_pd(radsum, r)), rinv), damp);
-      if (no_tension)
-        ccel = _mm512_mask_mov_pd(ccel, _mm512_cmp_pd_mask(ccel, zero, _CMP_LT_OQ), zero);
-      // tangential relative velocity at the contact point
-      const __m512d vtr0 = _mm512_sub_pd(vt0, _mm512_sub_pd(_mm512_mul_pd(d2, wr1), _mm512_mul_pd(d1, wr2)));
-      const __m512d vtr1 = _mm512_sub_pd(vt1, _mm512_sub_pd(_mm512_mul_pd(d0, wr2), _mm512_mul_pd(d2, wr0)));
-      const __m512d vtr2 = _mm512_sub_pd(vt2, _mm512_sub_pd(_mm512_mul_pd(d1, wr0), _mm512_mul_pd(d0, wr1)));
-      // shear history: increment, then back onto the tangent plane
-      h0 = _mm512_add_pd(h0, _mm512_mul_pd(vtr0, vdt));
-      h1 = _mm512_add_pd(h1, _mm512_mul_pd(vtr1, vdt));
-      h2 = _mm512_add_pd(h2, _mm512_mul_pd(vtr2, vdt));
-      const __m512d shr2 = _mm512_add_pd(
-          _mm512_add_pd(_mm512_mul_pd(h0, h0), _mm512_mul_pd(h1, h1)), _mm512_mul_pd(h2, h2));
-      const __m512d rsht = _mm512_mul_pd(
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(h0, d0), _mm512_mul_pd(h1, d1)), _mm512_mul_pd(h2, d2)),
-          rsqinv);
-      h0 = _mm512_sub_pd(h0, _mm512_mul_pd(rsht, d0));
-      h1 = _mm512_sub_pd(h1, _mm512_mul_pd(rsht, d1));
-      h2 = _mm512_sub_pd(h2, _mm512_mul_pd(rsht, d2));
-      if (rotate) {
-        const __m512d m2 = _mm512_add_pd(
-            _mm512_add_pd(_mm512_mul_pd(h0, h0), _mm512_mul_pd(h1, h1)), _mm512_mul_pd(h2, h2));
-        const __mmask8 pos = _mm512_cmp_pd_mask(m2, zero, _CMP_GT_OQ);
-        const __m512d s = _mm512_sqrt_pd(_mm512_div_pd(shr2, m2));
-        h0 = _mm512_mask_mul_pd(h0, pos, h0, s);
-        h1 = _mm512_mask_mul_pd(h1, pos, h1, s);
-        h2 = _mm512_mask_mul_pd(h2, pos, h2, s);
-      }
-      __m512d fs0 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h0), _mm512_mul_pd(ct, vtr0)));
-      __m512d fs1 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h1), _mm512_mul_pd(ct, vtr1)));
-      __m512d fs2 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h2), _mm512_mul_pd(ct, vtr2)));
-      // Coulomb limit |F_t| <= f |F_n|: rescale the spring (LAMMPS)
-      const __m512d fn = _mm512_mul_pd(vmu, _mm512_abs_pd(_mm512_mul_pd(ccel, r)));
-      const __m512d fs2sq = _mm512_add_pd(
-          _mm512_add_pd(_mm512_mul_pd(fs0, fs0), _mm512_mul_pd(fs1, fs1)), _mm512_mul_pd(fs2, fs2));
-      const __mmask8 slide = _mm512_mask_cmp_pd_mask(touch, fs2sq, _mm512_mul_pd(fn, fn), _CMP_GT_OQ);
-      if (slide) {
-        const __mmask8 nz = _mm512_mask_cmp_pd_mask(slide, shr2, zero, _CMP_NEQ_UQ);
-        const __m512d s = _mm512_div_pd(fn, _mm512_sqrt_pd(fs2sq));
-        const __m512d c = _mm512_div_pd(ct, kt);
-        const __m512d cv0 = _mm512_mul_pd(c, vtr0), cv1 = _mm512_mul_pd(c, vtr1),
-                      cv2 = _mm512_mul_pd(c, vtr2);
-        h0 = _mm512_mask_mov_pd(h0, nz, _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h0, cv0)), cv0));
-        h1 = _mm512_mask_mov_pd(h1, nz, _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h1, cv1)), cv1));
-        h2 = _mm512_mask_mov_pd(h2, nz, _mm512_sub_pd(_mm512_mul_pd(s, _mm512_add_pd(h2, cv2)), cv2));
-        const __mmask8 z = slide & static_cast<__mmask8>(~nz);
-        fs0 = _mm512_mask_mov_pd(_mm512_mask_mul_pd(fs0, nz, fs0, s), z, zero);
-        fs1 = _mm512_mask_mov_pd(_mm512_mask_mul_pd(fs1, nz, fs1, s), z, zero);
-        fs2 = _mm512_mask_mov_pd(_mm512_mask_mul_pd(fs2, nz, fs2, s), z, zero);
-      }
-      const __m512d f0 = _mm512_add_pd(_mm512_mul_pd(d0, ccel), fs0);
-      const __m512d f1 = _mm512_add_pd(_mm512_mul_pd(d1, ccel), fs1);
-      const __m512d f2 = _mm512_add_pd(_mm512_mul_pd(d2, ccel), fs2);
-      const __m512d tor0 = _mm512_mul_pd(rinv, _mm512_sub_pd(_mm512_mul_pd(d1, fs2), _mm512_mul_pd(d2, fs1)));
-      const __m512d tor1 = _mm512_mul_pd(rinv, _mm512_sub_pd(_mm512_mul_pd(d2, fs0), _mm512_mul_pd(d0, fs2)));
-      const __m512d tor2 = _mm512_mul_pd(rinv, _mm512_sub_pd(_mm512_mul_pd(d0, fs1), _mm512_mul_pd(d1, fs0)));
-      // stores: history (zero where not touching), pair force of the upper entries
-      _mm512_mask_storeu_pd(a.hist[0] + p, live, _mm512_maskz_mov_pd(touch, h0));
-      _mm512_mask_storeu_pd(a.hist[1] + p, live, _mm512_maskz_mov_pd(touch, h1));
-      _mm512_mask_storeu_pd(a.hist[2] + p, live, _mm512_maskz_mov_pd(touch, h2));
-      _mm512_mask_storeu_pd(pf0 + p, upper, _mm512_maskz_mov_pd(touch, f0));
-      _mm512_mask_storeu_pd(pf1 + p, upper, _mm512_maskz_mov_pd(touch, f1));
-      _mm512_mask_storeu_pd(pf2 + p, upper, _mm512_maskz_mov_pd(touch, f2));
-      af0 = _mm512_mask_add_pd(af0, touch, af0, f0);
-      af1 = _mm512_mask_add_pd(af1, touch, af1, f1);
-      af2 = _mm512_mask_add_pd(af2, touch, af2, f2);
-      at0 = _mm512_mask_add_pd(at0, touch, at0, _mm512_mul_pd(nri, tor0));
-      at1 = _mm512_mask_add_pd(at1, touch, at1, _mm512_mul_pd(nri, tor1));
-      at2 = _mm512_mask_add_pd(at2, touch, at2, _mm512_mul_pd(nri, tor2));
+      // dead lanes read the row's first pair: valid, and masked off
+      alignas(32) int qq[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(qq),
+                         _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.slot[start]), live, a.slot + p));
+      __m512d lines[8], c[8];
+      for (int l = 0; l < 8; ++l)
+        lines[l] = _mm512_load_pd(a.res + kPairResult * static_cast<std::int64_t>(qq[l]));
+      transpose8x8(lines, c);
+      af0 = _mm512_mask_add_pd(af0, live, af0, _mm512_mask_mov_pd(neg(c[0]), upper, c[0]));
+      af1 = _mm512_mask_add_pd(af1, live, af1, _mm512_mask_mov_pd(neg(c[1]), upper, c[1]));
+      af2 = _mm512_mask_add_pd(af2, live, af2, _mm512_mask_mov_pd(neg(c[2]), upper, c[2]));
+      at0 = _mm512_mask_add_pd(at0, live, at0, _mm512_mul_pd(nri, c[3]));
+      at1 = _mm512_mask_add_pd(at1, live, at1, _mm512_mul_pd(nri, c[4]));
+      at2 = _mm512_mask_add_pd(at2, live, at2, _mm512_mul_pd(nri, c[5]));
     }
     a.F[3 * i] = lane_sum_v(af0);
     a.F[3 * i + 1] = lane_sum_v(af1);
@@ -334,16 +402,22 @@ PairKernel choose_pair_kernel(const LawParams& P, bool allow_vector) {
                                                                   : PairKernel::kScalar;
 }
 
-void pair_rows(PairKernel kernel, const LawParams& P, double dt, const PairArrays& a,
-               Eigen::Index b, Eigen::Index e) {
+void pair_evaluate(PairKernel kernel, const LawParams& P, double dt, const PairArrays& a,
+                   std::int64_t qb, std::int64_t qe) {
   const bool full = needs_full(P);
   if (kernel == PairKernel::kAvx512) {
-    if (full) rows_avx512<true>(P, dt, a, b, e);
-    else rows_avx512<false>(P, dt, a, b, e);
+    if (full) pairs_avx512<true>(P, dt, a, qb, qe);
+    else pairs_avx512<false>(P, dt, a, qb, qe);
   } else {
-    if (full) rows_scalar<true>(P, dt, a, b, e);
-    else rows_scalar<false>(P, dt, a, b, e);
+    if (full) pairs_scalar<true>(P, dt, a, qb, qe);
+    else pairs_scalar<false>(P, dt, a, qb, qe);
   }
+}
+
+void pair_gather(PairKernel kernel, const LawParams& P, const PairArrays& a, Eigen::Index b,
+                 Eigen::Index e) {
+  if (kernel == PairKernel::kAvx512) gather_avx512(a, b, e);
+  else gather_scalar(P, a, b, e);
 }
 
 }  // namespace dembeam::dem

@@ -1,18 +1,27 @@
-// The grain–grain force kernel over the full neighbour list (each pair listed in both rows).
+// The grain–grain force kernels: each pair evaluated once, then each particle's sum gathered
+// in a fixed order.
 //
-// Why a full list: each particle's row is processed by one thread that writes only that
-// particle's force and torque — no reactions to scatter, no atomics, no gather pass — so the
-// result does not depend on the thread count or schedule. The pair (i, j) is evaluated twice,
-// once from each side; the law (contact_force_t) is written so that the evaluation from j is
-// the exact IEEE negation of the one from i (every operation is symmetric in (i, j) or flips
-// sign exactly), so both copies of the shear history stay exact negatives of each other and
-// Newton's third law holds bit for bit.
+// The neighbour list is full (each pair listed in both rows, rows sorted by j, so a row's
+// upper entries j > i are its tail). A pair (i < j) is numbered q by its upper entry in row i
+// (q = urow[i] + offset in the tail): its shear history and its results live at q only.
+//  1. pair_evaluate: pairs [qb, qe) in q order, 8 per vector across rows (AVX-512) or one by
+//     one (scalar): the law (contact_force_t), the history at q updated (zeroed when not
+//     touching), the results at q written: the force on i and the torque vector tor (the
+//     torque on particle k of the pair is −r_k tor), zero when not touching.
+//  2. pair_gather (after every pair of the step is evaluated): each row i adds the results of
+//     its entries (slot[p] = q of entry p) in row order: +f for upper entries, −f for lower
+//     ones, −r_i tor for both. One thread per row, writing only its own particle: no
+//     scatter, no atomics, no per-thread partial sums.
 //
-// Summation order: the contributions of a row are summed in 8 lanes (entry k of the row into
-// lane k mod 8), then the lanes by the fixed tree ((l0+l4)+(l2+l6))+((l1+l5)+(l3+l7)). The
-// scalar kernel and the AVX-512 kernel (8 doubles per register) follow this same order and the
-// same operations (no FMA contraction), so they give identical bits; the AVX-512 one is taken
-// when the CPU has it (runtime dispatch; the build stays portable).
+// Bits: the law is exactly antisymmetric (every operation symmetric in (i, j) or flipping sign
+// exactly), so −f and tor are bit for bit what an evaluation from j's side would give, and the
+// sums equal those of a row-by-row sweep over the full list. Summation order: the entries of
+// a row are summed in 8 lanes (entry k of the row into lane k mod 8), then the lanes by the
+// fixed tree ((l0+l4)+(l2+l6))+((l1+l5)+(l3+l7)). Non-touching pairs add exact zeros, which
+// leave a lane unchanged (a lane starts at +0 and is never −0). The scalar and AVX-512
+// kernels follow the same order and operations (no FMA contraction), so they give identical
+// bits, for any thread count; the AVX-512 one is taken when the CPU has it (runtime dispatch;
+// the build stays portable).
 #pragma once
 
 #include <Eigen/Core>
@@ -22,41 +31,49 @@
 
 namespace dembeam::dem {
 
-/// The arrays one sweep of the kernel reads and writes (SoA; planar per-entry arrays).
+/// Doubles per pair in PairArrays::res: {f_x, f_y, f_z, tor_x, tor_y, tor_z, 0, 0} (one
+/// 64-byte line per pair; the array is 64-byte aligned).
+inline constexpr int kPairResult = 8;
+
+/// The arrays the kernels read and write (SoA particles; planar history; pair results AoS).
 struct PairArrays {
-  const double* X = nullptr;          ///< positions, xyz per particle [m]
-  const double* V = nullptr;          ///< velocities [m/s]
-  const double* W = nullptr;          ///< angular velocities [rad/s]
+  const double* X = nullptr;          ///< positions, xyz per particle [m] (scalar)
+  const double* V = nullptr;          ///< velocities [m/s] (scalar)
+  const double* W = nullptr;          ///< angular velocities [rad/s] (scalar)
   const double* R = nullptr;          ///< radii [m]
-  const double* M = nullptr;          ///< masses [kg]
+  const double* M = nullptr;          ///< masses [kg] (scalar)
   const double* S = nullptr;          ///< per-particle records {x,y,z,r, v,m, ω,0} (12 doubles;
-                                      ///< AVX-512 kernel only: 3 loads + a transpose per 8
-                                      ///< neighbours instead of 11 gathers)
+                                      ///< AVX-512 only: 3 loads + a transpose per 8 particles
+                                      ///< instead of 11 gathers)
   const std::int64_t* row = nullptr;  ///< N+1 row starts of the full list
   const std::int32_t* nbr = nullptr;  ///< j of each entry (rows sorted by j)
-  const std::int64_t* urow = nullptr; ///< N+1 starts of each row's upper entries (j > i) in pf
-  double* hist[3] = {nullptr, nullptr, nullptr};  ///< ξ components per entry [m], in/out
-  double* pf[3] = {nullptr, nullptr, nullptr};    ///< out: force on i of the upper entries
-                                                  ///< (j > i), compact by urow [N]
+  const std::int32_t* slot = nullptr; ///< pair q of each entry
+  const std::int32_t* pi = nullptr;   ///< i of pair q (i < j)
+  const std::int32_t* pj = nullptr;   ///< j of pair q
+  double* hist[3] = {nullptr, nullptr, nullptr};  ///< ξ of pair q, seen from i [m], in/out
+  double* res = nullptr;              ///< out: kPairResult doubles per pair (see above)
+  double* roll = nullptr;             ///< out: rolling moment m ω̂ of pair q, 3 per pair
+                                      ///< (scalar kernel with rolling resistance only)
   double* F = nullptr;                ///< out: Σ pair forces per particle [N]
   double* T = nullptr;                ///< out: Σ pair torques per particle [N m]
 };
 
-/// Which implementation evaluates the rows.
+/// Which implementation evaluates the pairs and the sums.
 enum class PairKernel { kScalar, kAvx512 };
 
 /// True when this CPU can run the AVX-512 kernel (avx512f, avx512vl, avx512dq).
 bool avx512_available();
 
-/// The implementation that `pair_rows` will use for law P when `allow_vector` is set: AVX-512
-/// when available and P has no rolling resistance (the vector kernel does not implement it),
-/// else scalar.
+/// The implementation for law P when `allow_vector` is set: AVX-512 when available and P has
+/// no rolling resistance (the vector kernel does not implement it), else scalar.
 PairKernel choose_pair_kernel(const LawParams& P, bool allow_vector);
 
-/// Rows [b, e): for each particle i the forces of all its listed neighbours, the shear history
-/// of every entry updated (zeroed when not touching), F/T of i written, pf written for the
-/// entries with j > i. Results are identical for both kernels.
-void pair_rows(PairKernel kernel, const LawParams& P, double dt, const PairArrays& a,
-               Eigen::Index b, Eigen::Index e);
+/// Phase 1: pairs [qb, qe) evaluated once each; hist, res (and roll) written at q.
+void pair_evaluate(PairKernel kernel, const LawParams& P, double dt, const PairArrays& a,
+                   std::int64_t qb, std::int64_t qe);
+
+/// Phase 2: F and T of rows [b, e) from res (and roll), after phase 1 of every pair.
+void pair_gather(PairKernel kernel, const LawParams& P, const PairArrays& a, Eigen::Index b,
+                 Eigen::Index e);
 
 }  // namespace dembeam::dem

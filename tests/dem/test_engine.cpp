@@ -239,6 +239,36 @@ TEST_CASE("scalar and AVX-512 pair kernels give identical bits on every law opti
   }
 }
 
+TEST_CASE("rolling resistance switched on mid-run: checkpointed, and it brakes the spins", "[dem][contact]") {
+  // the per-pair rolling moments are sized when the law changes (set_contact), not only at a
+  // neighbour build; a checkpoint taken after the switch restores and continues bit for bit
+  ContactSpec c = frictional(0.3);
+  c.gamma_n = 50;
+  EngineSpec es = base(1e-5);
+  es.gravity[2] = -9.81;
+  auto free_spin = small_box(c, es, 216, 3, 0.06, 0.3, 0.1);
+  auto braked = small_box(c, es, 216, 3, 0.06, 0.3, 0.1);
+  REQUIRE(free_spin->initialize().ok());
+  REQUIRE(braked->initialize().ok());
+  REQUIRE(free_spin->advance(200).ok());
+  REQUIRE(braked->advance(200).ok());
+  REQUIRE(same_state(*free_spin, *braked));
+  ContactSpec cr = c;
+  cr.rolling_friction = 0.2;
+  braked->set_contact(cr);
+  const std::string blob = braked->checkpoint();
+  REQUIRE(free_spin->advance(400).ok());
+  REQUIRE(braked->advance(400).ok());
+  const double wf = free_spin->particles().w.colwise().norm().mean();
+  const double wb = braked->particles().w.colwise().norm().mean();
+  INFO("mean spin free " << wf << ", braked " << wb);
+  CHECK(wb < 0.9 * wf);
+  Engine restored(ContactSpec{}, EngineSpec{});
+  restored.restore(blob);
+  REQUIRE(restored.advance(400).ok());
+  CHECK(same_state(restored, *braked));
+}
+
 TEST_CASE("the two evaluations of a pair are exact negatives (Newton's third law bit for bit)", "[dem][contact]") {
   // one frictional, damped, spinning pair: the force on 0 is minus the force on 1 exactly,
   // for both kernels, over many steps of loading and sliding
