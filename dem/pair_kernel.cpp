@@ -269,7 +269,7 @@ DB_AVX512 inline void transpose8x8(const __m512d* v, __m512d* c) {
 template <bool kFull>
 DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
                             std::int64_t qe) {
-  constexpr std::int64_t kRecAhead = 32;  // pairs (records of i and j prefetched)
+  constexpr std::int64_t kRecAhead = 32;  // pairs (records of j prefetched)
   constexpr std::int64_t kAhead = 256;    // pairs (history; 2 KB of each component)
   const __m512d zero = _mm512_setzero_pd();
   const __m512d vdt = _mm512_set1_pd(dt);
@@ -278,12 +278,12 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
     const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
     // Software prefetch (the hardware prefetchers of the 2-core Zen 5 VM leave these loops
     // waiting on memory; dem/README.md "Performance notes")
+    // (the records of j: i runs in order and the hardware follows it; prefetching the i
+    // records too was 2–3 % slower)
     for (std::int64_t k = q + kRecAhead; k < std::min(q + kRecAhead + 8, qe); ++k) {
-      const std::int64_t ri = 12 * static_cast<std::int64_t>(a.pi[k]),
-                         rj = 12 * static_cast<std::int64_t>(a.pj[k]);
+      const std::int64_t rj = 12 * static_cast<std::int64_t>(a.pj[k]);
       prefetch<_MM_HINT_T0>(a.S, rj);
       prefetch<_MM_HINT_T0>(a.S, rj + 11);
-      prefetch<_MM_HINT_T0>(a.S, ri + 11);
     }
     prefetch<_MM_HINT_ET0>(a.hist[0], q + kAhead);
     prefetch<_MM_HINT_ET0>(a.hist[1], q + kAhead);
