@@ -30,6 +30,41 @@ struct LawParams {
 /// stiffness in series (k_c = k/2; seed §3.1); `wall_friction` replaces f for walls.
 LawParams resolve_law(const ContactSpec& s, bool wall, double wall_friction);
 
+/// The normal part of the law (contact_pair_t): distance, its inverses, the stiffnesses and
+/// dashpots of P's options, the normal relative speed and ccel = F_n / r.
+struct NormalTerms {
+  double r, rinv, rsqinv, kn, kt, cn, ct, vnnr, ccel;
+};
+
+template <bool kFull>
+[[gnu::always_inline]] inline NormalTerms normal_terms(const LawParams& P, const double* del,
+                                                       double rsq, double radi, double radsum,
+                                                       double rstiff_j, double meff,
+                                                       const double* vr) {
+  NormalTerms t;
+  t.r = std::sqrt(rsq);
+  t.rinv = 1.0 / t.r;
+  t.rsqinv = t.rinv * t.rinv;
+  t.kn = P.kn;
+  t.kt = P.kt;
+  if (kFull && P.per_pair) {  // seed Eq 1: k_i = 4 Ē R_i, the two balls in series
+    t.kn = P.e4 * (radi * rstiff_j) / (radi + rstiff_j);  // symmetric in (i, j), bit for bit
+    t.kt = t.kn * P.kt_ratio;
+  }
+  if (kFull && P.critical) {  // c = 2 ζ sqrt(m_eff k)
+    t.cn = 2.0 * P.cn * std::sqrt(meff * t.kn);
+    t.ct = 2.0 * P.ct * std::sqrt(meff * t.kt);
+  } else {  // LAMMPS: c = γ m_eff
+    t.cn = P.cn * meff;
+    t.ct = P.ct * meff;
+  }
+  t.vnnr = vr[0] * del[0] + vr[1] * del[1] + vr[2] * del[2];
+  const double damp = t.cn * t.vnnr * t.rsqinv;
+  t.ccel = t.kn * (radsum - t.r) * t.rinv - damp;
+  if (kFull && P.no_tension && t.ccel < 0.0) t.ccel = 0.0;
+  return t;
+}
+
 /// One linear spring–dashpot contact with an incremental tangential spring
 /// (LAMMPS pair_gran_hooke_history.cpp compute(), reproduced operation by operation):
 ///   F_n = k_n δ − c_n v_n (δ = R_i + R_j − r, v_n > 0 approaching),
@@ -53,33 +88,15 @@ template <bool kFull>
     const LawParams& P, double dt, const double* del, double rsq, double radi, double radj,
     double radsum, double rstiff_j, double meff, const double* vr, const double* wi,
     const double* wj, double* hist, double* f, double* tor, double* mw) {
-  const double r = std::sqrt(rsq);
-  const double rinv = 1.0 / r;
-  const double rsqinv = rinv * rinv;
-  double kn = P.kn, kt = P.kt;
-  if (kFull && P.per_pair) {  // seed Eq 1: k_i = 4 Ē R_i, the two balls in series
-    kn = P.e4 * (radi * rstiff_j) / (radi + rstiff_j);  // symmetric in (i, j), bit for bit
-    kt = kn * P.kt_ratio;
-  }
-  double cn, ct;
-  if (kFull && P.critical) {  // c = 2 ζ sqrt(m_eff k)
-    cn = 2.0 * P.cn * std::sqrt(meff * kn);
-    ct = 2.0 * P.ct * std::sqrt(meff * kt);
-  } else {           // LAMMPS: c = γ m_eff
-    cn = P.cn * meff;
-    ct = P.ct * meff;
-  }
-  // normal part
-  const double vnnr = vr[0] * del[0] + vr[1] * del[1] + vr[2] * del[2];
+  const NormalTerms nt = normal_terms<kFull>(P, del, rsq, radi, radsum, rstiff_j, meff, vr);
+  const double r = nt.r, rinv = nt.rinv, rsqinv = nt.rsqinv, kt = nt.kt, ct = nt.ct;
+  const double vnnr = nt.vnnr, ccel = nt.ccel;
   const double vn0 = del[0] * vnnr * rsqinv, vn1 = del[1] * vnnr * rsqinv,
                vn2 = del[2] * vnnr * rsqinv;
   const double vt0 = vr[0] - vn0, vt1 = vr[1] - vn1, vt2 = vr[2] - vn2;
   const double wr0 = (radi * wi[0] + radj * wj[0]) * rinv;
   const double wr1 = (radi * wi[1] + radj * wj[1]) * rinv;
   const double wr2 = (radi * wi[2] + radj * wj[2]) * rinv;
-  const double damp = cn * vnnr * rsqinv;
-  double ccel = kn * (radsum - r) * rinv - damp;
-  if (kFull && P.no_tension && ccel < 0.0) ccel = 0.0;
   // tangential relative velocity at the contact point: v_t − (wr × del)
   const double vtr0 = vt0 - (del[2] * wr1 - del[1] * wr2);
   const double vtr1 = vt1 - (del[0] * wr2 - del[2] * wr0);
@@ -148,7 +165,7 @@ template <bool kFull>
     const LawParams& P, double dt, const double* del, double rsq, double radi, double radj,
     double radsum, double rstiff_j, double meff, const double* vr, const double* wi,
     const double* wj, double* hist, double* f, double* ti, double* tj) {
-  double tor[3], mw[3];
+  double tor[3], mw[3] = {0.0, 0.0, 0.0};
   contact_pair_t<kFull>(P, dt, del, rsq, radi, radj, radsum, rstiff_j, meff, vr, wi, wj, hist, f, tor, mw);
   for (int k = 0; k < 3; ++k) {
     ti[k] = -radi * tor[k];
@@ -159,6 +176,19 @@ template <bool kFull>
       ti[k] -= mw[k];
       tj[k] += mw[k];
     }
+}
+
+/// A frictionless contact (P.mu = 0: the tangential force is zero whatever the history):
+/// the normal force of contact_pair_t only, f = del ccel: the full law's f but for the sign of
+/// components that are zero (which changes no sum they enter). No torque, no history.
+template <bool kFull>
+inline void contact_normal_t(const LawParams& P, const double* del, double rsq, double radi,
+                             double radsum, double rstiff_j, double meff, const double* vr,
+                             double* f) {
+  const NormalTerms nt = normal_terms<kFull>(P, del, rsq, radi, radsum, rstiff_j, meff, vr);
+  f[0] = del[0] * nt.ccel;
+  f[1] = del[1] * nt.ccel;
+  f[2] = del[2] * nt.ccel;
 }
 
 /// True when P needs the full kernel (any option beyond LAMMPS hooke/history).

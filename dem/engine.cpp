@@ -671,12 +671,22 @@ void Engine::wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, dou
     rsq = gg * gg;
   }
   for (int k = 0; k < 3; ++k) vr[k] = p_.v(k, i) - (*vw)[k];
-  double f[3], tw[3], tj[3];
+  double f[3];
   double* h = &wc->hist[3 * static_cast<std::size_t>(c)];
-  contact_force(P, spec_.dt, del, rsq, ri, 0.0, ri, ri, p_.m[i], vr, p_.w.col(i).data(), zero3, h, f, tw, tj);
+  if (P.mu == 0.0) {  // frictionless: the normal force only (contact_normal_t)
+    if (needs_full(P)) contact_normal_t<true>(P, del, rsq, ri, ri, ri, p_.m[i], vr, f);
+    else contact_normal_t<false>(P, del, rsq, ri, ri, ri, p_.m[i], vr, f);
+    h[0] = h[1] = h[2] = 0.0;
+    for (int k = 0; k < 3; ++k) fi[k] += f[k];
+  } else {
+    double tw[3], tj[3];
+    contact_force(P, spec_.dt, del, rsq, ri, 0.0, ri, ri, p_.m[i], vr, p_.w.col(i).data(), zero3, h, f, tw, tj);
+    for (int k = 0; k < 3; ++k) {
+      fi[k] += f[k];
+      ti[k] += tw[k];
+    }
+  }
   for (int k = 0; k < 3; ++k) {
-    fi[k] += f[k];
-    ti[k] += tw[k];
     wc->force[3 * static_cast<std::size_t>(c) + k] = -f[k];
     wc->arm[3 * static_cast<std::size_t>(c) + k] = arm[k];
   }

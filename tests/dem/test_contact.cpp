@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "dem/engine.hpp"
 
@@ -292,4 +293,46 @@ TEST_CASE("porosity of a box region: simple-cubic lattice", "[dem][monitors]") {
   inner.lo = Eigen::Vector3d::Constant(3 * R);
   inner.hi = Eigen::Vector3d::Constant(7 * R);
   CHECK(eng.porosity(inner) == Approx(1 - std::numbers::pi / 6).epsilon(2e-3));
+}
+
+TEST_CASE("frictionless contacts: the normal-only law equals the full law with f = 0", "[dem][contact][walls]") {
+  // walls with friction 0 take contact_normal_t; the force must be the full law's (equal as
+  // numbers: zero components may differ in sign only), for every option that acts on the
+  // normal force, at rest and sliding, with and without an old tangential history
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ContactSpec variants[4];
+  variants[1].stiffness_mode = StiffnessMode::kBallModulus;
+  variants[1].youngs_modulus = 3e7;
+  variants[2].damping_mode = DampingMode::kCriticalRatio;
+  variants[2].zeta_n = 0.4;
+  variants[3].no_tension = true;
+  variants[3].gamma_n = 5e4;
+  int compared = 0;
+  for (ContactSpec c : variants) {
+    c.friction = 0.3;  // grains; the wall law takes the wall friction 0
+    const LawParams P = [&] { LawParams p = resolve_law(c, true, 0.0); p.mu = 0.0; return p; }();
+    for (int k = 0; k < 200; ++k) {
+      const double ri = 5e-3 * (1.0 + 0.5 * u(rng));
+      const double dd = ri * (0.98 + 0.015 * u(rng));  // overlap up to 3.5 % of the radius
+      Eigen::Vector3d n(u(rng), u(rng), u(rng));
+      if (k % 3 == 0) n = Eigen::Vector3d::UnitZ();  // axis-aligned planes: zero components
+      n.normalize();
+      const Eigen::Vector3d del = dd * n;
+      const double vr[3] = {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)};
+      const double wi[3] = {10 * u(rng), 10 * u(rng), 10 * u(rng)}, wj[3] = {0, 0, 0};
+      double h[3] = {k % 2 ? 1e-5 * u(rng) : 0.0, k % 2 ? 1e-5 * u(rng) : 0.0, 0.0};
+      double f_full[3], ti[3], tj[3], f_normal[3];
+      contact_force(P, 1e-5, del.data(), dd * dd, ri, 0.0, ri, ri, 0.01, vr, wi, wj, h, f_full, ti, tj);
+      if (needs_full(P)) contact_normal_t<true>(P, del.data(), dd * dd, ri, ri, ri, 0.01, vr, f_normal);
+      else contact_normal_t<false>(P, del.data(), dd * dd, ri, ri, ri, 0.01, vr, f_normal);
+      for (int a = 0; a < 3; ++a) {
+        CHECK(f_normal[a] == f_full[a]);
+        CHECK(ti[a] == 0.0);  // and the full law leaves no torque either
+        CHECK(h[a] == 0.0);   // nor history
+      }
+      ++compared;
+    }
+  }
+  CHECK(compared == 800);
 }
