@@ -158,10 +158,7 @@ StepReport Engine::initialize() {
   if (use_aos_)
     for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
-  {
-    compute_pairs();
-    integrate_final();
-  }
+  compute_pairs();  // (with the wall contacts and the kick, integrate_final)
   finish_final();
   compute_walls();
   spec_.dt = dt;
@@ -206,7 +203,7 @@ StepReport Engine::step() {
   // One parallel region per step; the phases below contain orphaned `omp for` loops bound to
   // it (4 synchronisation points per step: fork, 2 barriers, join). Outside a region (tiny
   // systems) the same code runs serially.
-  clock::time_point t1, t2, t3;
+  clock::time_point t1;
   const int nt = effective_threads(spec_.threads);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   {
@@ -214,11 +211,9 @@ StepReport Engine::step() {
     integrate_first();
     update_neighbors();
     if (master) t1 = clock::now();
-    compute_pairs();
-    if (master) t2 = clock::now();
-    integrate_final();  // gathers the reactions, evaluates the wall contacts, kicks
-    if (master) t3 = clock::now();
+    compute_pairs();  // pairs, sums, and per block of rows the wall contacts and the kick
   }
+  const auto t3 = clock::now();
   finish_final();
   compute_walls();      // wall totals (force, moment) in a fixed order
   ++counters_.steps;
@@ -228,8 +223,7 @@ StepReport Engine::step() {
   const auto t4 = clock::now();
   const auto sec = [](auto x, auto y) { return std::chrono::duration<double>(y - x).count(); };
   counters_.phase_s[0] += sec(t0, t1);  // walls moved + integrate_first + update_neighbors
-  counters_.phase_s[2] += sec(t1, t2);
-  counters_.phase_s[3] += sec(t2, t3);
+  counters_.phase_s[2] += sec(t1, t3);  // compute_pairs incl. integrate_final
   counters_.phase_s[4] += sec(t3, t4);
   return r;
 }
@@ -611,12 +605,26 @@ void Engine::compute_pairs() {
   for (std::int64_t blk = 0; blk < nq; ++blk)
     pair_evaluate(kernel, P, dt, a, blk * kPairs, std::min(nu, (blk + 1) * kPairs));
   // (implicit barrier: every pair of the step is evaluated)
-  // 2. each particle's sum over its row (a row writes only its own particle)
+  // 2. per block of rows: each particle's sum over its row (a row writes only its own
+  //    particle), then at once, while the block is in cache, its wall contacts and the second
+  //    half kick (integrate_final)
   constexpr Eigen::Index kBlock = 256;
   const Eigen::Index nb = (n + kBlock - 1) / kBlock;
-#pragma omp for schedule(static)
-  for (Eigen::Index blk = 0; blk < nb; ++blk)
-    pair_gather(kernel, P, a, blk * kBlock, std::min(n, (blk + 1) * kBlock));
+  double lbest = -1.0;
+  std::int32_t lslot = -1;
+#pragma omp for schedule(static) reduction(+ : ke_acc_) nowait
+  for (Eigen::Index blk = 0; blk < nb; ++blk) {
+    const Eigen::Index b = blk * kBlock, e = std::min(n, (blk + 1) * kBlock);
+    pair_gather(kernel, P, a, b, e);
+    integrate_final(b, e, ke_acc_, lbest, lslot);
+  }
+#pragma omp critical(dem_argmax)
+  {
+    if (lslot >= 0 && (lbest > best_v2_ || (lbest == best_v2_ && lslot < best_slot_))) {
+      best_v2_ = lbest;
+      best_slot_ = lslot;
+    }
+  }
 }
 
 // ------------------------------------------------------------------ phase 4: walls
@@ -711,9 +719,11 @@ void Engine::compute_walls() {
   if (pile_.active) finish(pile_.contacts, pile_.force, pile_.moment, pile_.n_contacts);
 }
 
-// ------------------------------------------------------------------ phase 5: gather + kick
-void Engine::integrate_final() {
-  const Eigen::Index n = p_.size();
+// ------------------------------------------------------------------ phase 5: walls + kick
+void Engine::integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double& lbest,
+                             std::int32_t& lslot) {
+  // rows [b, e), right after their pair sums (compute_pairs): wall contacts, gravity, local
+  // damping, the second half kick; Σ m v² into ke and the fastest particle into lbest/lslot
   const double dtf = 0.5 * spec_.dt, alpha = spec_.local_damping;
   const double g0 = spec_.gravity[0], g1 = spec_.gravity[1], g2 = spec_.gravity[2];
   double* F = p_.f.data();
@@ -723,44 +733,32 @@ void Engine::integrate_final() {
   const double* M = p_.m.data();
   const double* im = p_.inv_m.data();
   const double* ii = p_.inv_i.data();
-  {
-    double lbest = -1.0;
-    std::int32_t lslot = -1;
-#pragma omp for schedule(static) reduction(+ : ke_acc_) nowait
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double f0 = F[3 * i], f1 = F[3 * i + 1], f2 = F[3 * i + 2];
-      double t0 = T[3 * i], t1 = T[3 * i + 1], t2 = T[3 * i + 2];
-      if (wrow_[static_cast<std::size_t>(i)] != wrow_[static_cast<std::size_t>(i) + 1]) {
-        double fw[3] = {f0, f1, f2}, tw[3] = {t0, t1, t2};
-        for (std::int64_t q = wrow_[static_cast<std::size_t>(i)]; q < wrow_[static_cast<std::size_t>(i) + 1]; ++q)
-          wall_contact(i, went_[static_cast<std::size_t>(q)].first, went_[static_cast<std::size_t>(q)].second, fw, tw);
-        f0 = fw[0]; f1 = fw[1]; f2 = fw[2];
-        t0 = tw[0]; t1 = tw[1]; t2 = tw[2];
-      }
-      f0 += M[i] * g0; f1 += M[i] * g1; f2 += M[i] * g2;
-      F[3 * i] = f0; F[3 * i + 1] = f1; F[3 * i + 2] = f2;
-      T[3 * i] = t0; T[3 * i + 1] = t1; T[3 * i + 2] = t2;
-      if (alpha > 0.0) {
-        f0 = local_damp(f0, V[3 * i], alpha); f1 = local_damp(f1, V[3 * i + 1], alpha);
-        f2 = local_damp(f2, V[3 * i + 2], alpha);
-        t0 = local_damp(t0, W[3 * i], alpha); t1 = local_damp(t1, W[3 * i + 1], alpha);
-        t2 = local_damp(t2, W[3 * i + 2], alpha);
-      }
-      V[3 * i] += dtf * f0 * im[i]; V[3 * i + 1] += dtf * f1 * im[i]; V[3 * i + 2] += dtf * f2 * im[i];
-      W[3 * i] += dtf * t0 * ii[i]; W[3 * i + 1] += dtf * t1 * ii[i]; W[3 * i + 2] += dtf * t2 * ii[i];
-      const double v2 = V[3 * i] * V[3 * i] + V[3 * i + 1] * V[3 * i + 1] + V[3 * i + 2] * V[3 * i + 2];
-      ke_acc_ += M[i] * v2;
-      if (!(v2 <= lbest)) {  // also catches NaN
-        lbest = std::isnan(v2) ? std::numeric_limits<double>::infinity() : v2;
-        lslot = static_cast<std::int32_t>(i);
-      }
+  for (Eigen::Index i = b; i < e; ++i) {
+    double f0 = F[3 * i], f1 = F[3 * i + 1], f2 = F[3 * i + 2];
+    double t0 = T[3 * i], t1 = T[3 * i + 1], t2 = T[3 * i + 2];
+    if (wrow_[static_cast<std::size_t>(i)] != wrow_[static_cast<std::size_t>(i) + 1]) {
+      double fw[3] = {f0, f1, f2}, tw[3] = {t0, t1, t2};
+      for (std::int64_t q = wrow_[static_cast<std::size_t>(i)]; q < wrow_[static_cast<std::size_t>(i) + 1]; ++q)
+        wall_contact(i, went_[static_cast<std::size_t>(q)].first, went_[static_cast<std::size_t>(q)].second, fw, tw);
+      f0 = fw[0]; f1 = fw[1]; f2 = fw[2];
+      t0 = tw[0]; t1 = tw[1]; t2 = tw[2];
     }
-#pragma omp critical(dem_argmax)
-    {
-      if (lslot >= 0 && (lbest > best_v2_ || (lbest == best_v2_ && lslot < best_slot_))) {
-        best_v2_ = lbest;
-        best_slot_ = lslot;
-      }
+    f0 += M[i] * g0; f1 += M[i] * g1; f2 += M[i] * g2;
+    F[3 * i] = f0; F[3 * i + 1] = f1; F[3 * i + 2] = f2;
+    T[3 * i] = t0; T[3 * i + 1] = t1; T[3 * i + 2] = t2;
+    if (alpha > 0.0) {
+      f0 = local_damp(f0, V[3 * i], alpha); f1 = local_damp(f1, V[3 * i + 1], alpha);
+      f2 = local_damp(f2, V[3 * i + 2], alpha);
+      t0 = local_damp(t0, W[3 * i], alpha); t1 = local_damp(t1, W[3 * i + 1], alpha);
+      t2 = local_damp(t2, W[3 * i + 2], alpha);
+    }
+    V[3 * i] += dtf * f0 * im[i]; V[3 * i + 1] += dtf * f1 * im[i]; V[3 * i + 2] += dtf * f2 * im[i];
+    W[3 * i] += dtf * t0 * ii[i]; W[3 * i + 1] += dtf * t1 * ii[i]; W[3 * i + 2] += dtf * t2 * ii[i];
+    const double v2 = V[3 * i] * V[3 * i] + V[3 * i + 1] * V[3 * i + 1] + V[3 * i + 2] * V[3 * i + 2];
+    ke += M[i] * v2;
+    if (!(v2 <= lbest)) {  // also catches NaN
+      lbest = std::isnan(v2) ? std::numeric_limits<double>::infinity() : v2;
+      lslot = static_cast<std::int32_t>(i);
     }
   }
 }

@@ -7,8 +7,9 @@
 //   compute_pairs()    grain–grain forces: each pair once, then each particle's sum over its
 //                      row of the full list (dem/pair_kernel.hpp: scalar or AVX-512,
 //                      identical bits)
-//   integrate_final()  per particle: its grain–wall/pile contacts, gravity, local damping,
-//                      half kick (velocity Verlet, part 2)
+//     integrate_final()  per block of rows, right after its sums: per particle its
+//                        grain–wall/pile contacts, gravity, local damping, half kick
+//                        (velocity Verlet, part 2)
 //   compute_walls()    wall totals (force, moment, contacts) in a fixed order
 //   check_guards()     non-finite values, blow-up; servo gains for the next step
 //
@@ -95,9 +96,10 @@ struct EngineCounters {
   std::int64_t steps = 0;        ///< steps taken
   std::int64_t rebuilds = 0;     ///< neighbour-list builds (the first one included)
   std::int64_t listed_pairs = 0; ///< pairs in the current list (each pair counted once)
-  double phase_s[5] = {0, 0, 0, 0, 0};  ///< wall time per phase [s]: integrate_first,
-                                        ///< update_neighbors, compute_pairs, integrate_final,
-                                        ///< compute_walls + check_guards
+  double phase_s[5] = {0, 0, 0, 0, 0};  ///< wall time per phase [s]: integrate_first +
+                                        ///< update_neighbors, (unused), compute_pairs with
+                                        ///< integrate_final, (unused: integrate_final runs
+                                        ///< inside compute_pairs), compute_walls + guards
 };
 
 namespace detail {
@@ -216,7 +218,8 @@ class Engine {
   void update_neighbors();
   void compute_pairs();
   void compute_walls();
-  void integrate_final();
+  void integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double& lbest,
+                       std::int32_t& lslot);
   StepReport check_guards();
   // helpers
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
