@@ -271,21 +271,33 @@ void Engine::integrate_first() {
   const double* ii = p_.inv_i.data();
   const double* XB = x_build_.data();
   const bool pack = use_aos_;
+  double* S = aos_.data();
+  const double* R = p_.r.data();
+  const double* M = p_.m.data();
+  const bool damp = alpha > 0.0;
 #pragma omp for schedule(static) reduction(max : md2_)
   for (Eigen::Index i = 0; i < n; ++i) {
+    const double mi = im[i], ji = ii[i];
     double d2 = 0.0;
+    double x[3], v[3], w[3];
     for (int k = 0; k < 3; ++k) {
       const Eigen::Index a = 3 * i + k;
-      const double fd = alpha > 0.0 ? local_damp(F[a], V[a], alpha) : F[a];
-      const double td = alpha > 0.0 ? local_damp(T[a], W[a], alpha) : T[a];
-      V[a] += dtf * fd * im[i];
-      X[a] += dt * V[a];
-      W[a] += dtf * td * ii[i];
-      const double d = X[a] - XB[a];
+      const double fd = damp ? local_damp(F[a], V[a], alpha) : F[a];
+      const double td = damp ? local_damp(T[a], W[a], alpha) : T[a];
+      v[k] = V[a] + dtf * fd * mi;
+      x[k] = X[a] + dt * v[k];
+      w[k] = W[a] + dtf * td * ji;
+      V[a] = v[k]; X[a] = x[k]; W[a] = w[k];
+      const double d = x[k] - XB[a];
       d2 += d * d;
     }
     md2_ = std::max(md2_, d2);
-    if (pack) pack_aos(i);
+    if (pack) {  // the record of the vector kernel (pack_aos), from the values in registers
+      double* s = S + 12 * i;
+      s[0] = x[0]; s[1] = x[1]; s[2] = x[2]; s[3] = R[i];
+      s[4] = v[0]; s[5] = v[1]; s[6] = v[2]; s[7] = M[i];
+      s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = 0.0;
+    }
   }
   // (implicit barrier: md2_ and the packed records are final for every thread from here on)
 }

@@ -13,3 +13,8 @@ if(TARGET dembeam_dem_cells)
   add_executable(dem_seed_cell_demo seed_cell_demo.cpp)
   target_link_libraries(dem_seed_cell_demo PRIVATE dembeam_dem_cells dembeam_options)
 endif()
+
+# Hashes of the reference scene's state after N steps: bit-identity of kernel rewrites.
+add_executable(dem_state_hash state_hash.cpp)
+target_link_libraries(dem_state_hash PRIVATE dembeam_dem dembeam_options)
+target_compile_definitions(dem_state_hash PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/../shared/bench/peers")

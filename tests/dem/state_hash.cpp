@@ -1,0 +1,52 @@
+// dem_state_hash: FNV-1a-64 hashes of x, v, w, F, T of the peers' reference scene after a
+// number of steps — the check that a kernel rewrite keeps the trajectory bit for bit.
+// Build the old and the new engine, run both, compare the lines:
+//   build/tests/dem/dem_state_hash 20000 300 2 1     # N, steps, threads, vector kernel 0/1
+// Session 4 (pairs kernel) against c1f2570 (row kernels), 20000 / 300 steps, scalar and
+// AVX-512, 1 and 2 threads: x a5be491bec8acbd1 v 776a85ddd3d69777 w 23d56497f21a8cca
+// f 88e00e9aca568e47 t 9810106e8ac3491f, all six runs.
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "dem/engine.hpp"
+#include "dem/reference_scene.hpp"
+
+namespace {
+
+unsigned long long fnv(const double* d, std::size_t n) {
+  unsigned long long x = 1469598103934665603ull;
+  const unsigned char* c = reinterpret_cast<const unsigned char*>(d);
+  for (std::size_t k = 0; k < n * sizeof(double); ++k) {
+    x ^= c[k];
+    x *= 1099511628211ull;
+  }
+  return x;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: dem_state_hash N STEPS THREADS VECTOR(0|1)\n");
+    return 2;
+  }
+  using namespace dembeam::dem;
+  const std::string file = std::string(DEMBEAM_PEERS_DIR) + "/packings/packing_" + argv[1] + ".txt.gz";
+  const PackingFile pack = read_packing(file);
+  auto e = make_reference_scene(pack, std::atoi(argv[3]), std::atoi(argv[4]) != 0);
+  const StepReport r = e->advance(std::atoi(argv[2]));
+  if (!r.ok()) {
+    std::fprintf(stderr, "%s\n", r.cause.c_str());
+    return 1;
+  }
+  const ParticleStore& p = e->particles();
+  std::printf("x %016llx v %016llx w %016llx f %016llx t %016llx rebuilds %lld\n",
+              fnv(p.x.data(), static_cast<std::size_t>(p.x.size())),
+              fnv(p.v.data(), static_cast<std::size_t>(p.v.size())),
+              fnv(p.w.data(), static_cast<std::size_t>(p.w.size())),
+              fnv(p.f.data(), static_cast<std::size_t>(p.f.size())),
+              fnv(p.t.data(), static_cast<std::size_t>(p.t.size())),
+              static_cast<long long>(e->counters().rebuilds));
+  return 0;
+}
