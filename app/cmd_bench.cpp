@@ -78,15 +78,17 @@ struct Peer {
   bool have_pressure = false;
 };
 
-/// run_peers.sh for LAMMPS at size n (kept work folder for the pressure run).
-Peer run_lammps(const fs::path& dir, int n, const BenchOptions& o) {
+/// run_peers.sh for LAMMPS at size n: one repetition per thread count (the caller alternates
+/// repetitions with ours, so that both codes sample the same phases of a shared machine);
+/// `stress`: also the serial pressure run (kept work folder).
+Peer run_lammps(const fs::path& dir, int n, const BenchOptions& o, bool stress) {
   Peer peer;
   const fs::path work = fs::temp_directory_path() / ("dembeam-bench-peers-" + std::to_string(n));
   fs::create_directories(work);
   std::ostringstream th;
   for (std::size_t k = 0; k < o.threads.size(); ++k) th << (k ? " " : "") << o.threads[k];
-  const std::string cmd = "NO_INSTALL=1 PEERS=lammps REPEATS=" + std::to_string(o.repeats) +
-                          " WARM=" + std::to_string(o.warm) + " THREADS='" + th.str() +
+  const std::string cmd = "NO_INSTALL=1 PEERS=lammps REPEATS=1 WARM=" + std::to_string(o.warm) +
+                          " THREADS='" + th.str() +
                           "' WORKDIR='" + work.string() + "' bash '" +
                           (dir / "run_peers.sh").string() + "' " + std::to_string(n) + " " +
                           std::to_string(o.steps) + " 2>/dev/null";
@@ -107,7 +109,7 @@ Peer run_lammps(const fs::path& dir, int n, const BenchOptions& o) {
   // a contention-robust companion of the wall-time rate on a shared machine
   for (int t : o.threads) {
     std::vector<double> cpu;
-    for (int rep = 1; rep <= o.repeats; ++rep) {
+    for (int rep = 1; rep <= 1; ++rep) {
       std::ifstream lg(work / ("log.lammps." + std::to_string(t) + "." + std::to_string(rep)));
       std::string l;
       double loop = 0, pct = 0;
@@ -121,7 +123,7 @@ Peer run_lammps(const fs::path& dir, int n, const BenchOptions& o) {
     }
     if (!cpu.empty()) peer.cpu_rate[t] = static_cast<double>(n) * o.steps / median(cpu);
   }
-  if (o.peer_stress) {
+  if (stress) {
     // same scene, serial LAMMPS once more, printing the pair-virial pressure after the steps
     std::ifstream in(dir / "in.bench.lmp");
     std::ostringstream txt;
@@ -180,16 +182,30 @@ void bench_dem(const BenchOptions& o) {
   for (int n : o.sizes) {
     const fs::path file = dir / "packings" / ("packing_" + std::to_string(n) + ".txt.gz");
     const dem::PackingFile pack = dem::read_packing(file);
+    // repetitions alternate: LAMMPS (each thread count once), then ours (each thread count
+    // once), o.repeats times; medians per thread count
     Peer peer;
-    if (lammps) peer = run_lammps(dir, n, o);
-    for (int t : o.threads) {
-      std::vector<double> rates;
-      dem::SceneRun last;
-      for (int k = 0; k < o.repeats; ++k) {
-        last = dem::run_reference_scene(pack, t, o.warm, o.steps);
-        if (!last.ok) throw UserError("bench scene N=" + std::to_string(n) + ": " + last.cause, exit_code::kNumericalFault);
-        rates.push_back(last.particle_steps_per_s);
+    std::map<int, std::vector<double>> peer_rates, peer_cpu, our_rates;
+    std::map<int, dem::SceneRun> last_run;
+    for (int k = 0; k < o.repeats; ++k) {
+      if (lammps) {
+        const Peer pk = run_lammps(dir, n, o, o.peer_stress && k == 0);
+        if (k == 0) { peer.pressure = pk.pressure; peer.have_pressure = pk.have_pressure; }
+        for (const auto& [t, y] : pk.rate) peer_rates[t].push_back(y);
+        for (const auto& [t, y] : pk.cpu_rate) peer_cpu[t].push_back(y);
       }
+      for (int t : o.threads) {
+        const dem::SceneRun r = dem::run_reference_scene(pack, t, o.warm, o.steps);
+        if (!r.ok) throw UserError("bench scene N=" + std::to_string(n) + ": " + r.cause, exit_code::kNumericalFault);
+        our_rates[t].push_back(r.particle_steps_per_s);
+        last_run[t] = r;
+      }
+    }
+    for (const auto& [t, v] : peer_rates) peer.rate[t] = median(v);
+    for (const auto& [t, v] : peer_cpu) peer.cpu_rate[t] = median(v);
+    for (int t : o.threads) {
+      const std::vector<double>& rates = our_rates[t];
+      const dem::SceneRun& last = last_run[t];
       const double rate = median(rates);
       if (o.compare_kernels) {  // the same scene with the scalar kernel, right after
         std::vector<double> srates;
