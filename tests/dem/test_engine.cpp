@@ -269,7 +269,7 @@ TEST_CASE("rolling resistance switched on mid-run: checkpointed, and it brakes t
   CHECK(same_state(restored, *braked));
 }
 
-TEST_CASE("the two evaluations of a pair are exact negatives (Newton's third law bit for bit)", "[dem][contact]") {
+TEST_CASE("a pair's forces on its two grains are exact negatives (Newton's third law bit for bit)", "[dem][contact]") {
   // one frictional, damped, spinning pair: the force on 0 is minus the force on 1 exactly,
   // for both kernels, over many steps of loading and sliding
   for (bool vec : {false, true}) {
