@@ -495,7 +495,7 @@ void Engine::build_lists() {
 bool Engine::derive_pairs() {
   // Called by every thread of the team, or serially. Each pair q is found from its upper entry
   // (row i), and from its lower entry (row j) by a binary search of j among i's upper entries.
-  const Eigen::Index n = p_.size();
+  const Eigen::Index n = row_.empty() ? 0 : p_.size();  // never built: nothing to derive
 #pragma omp single
   {
     derive_ok_ = true;

@@ -327,6 +327,22 @@ TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identi
   std::filesystem::remove(file);
 }
 
+TEST_CASE("a checkpoint taken before initialize() restores and then runs like the original", "[dem][checkpoint]") {
+  // no neighbour list yet: nothing per pair to restore or derive
+  ContactSpec c = frictional(0.3);
+  EngineSpec e = base(2e-5);
+  e.gravity[2] = -9.81;
+  auto ref = small_box(c, e, 125, 9, 0.05, 0.2);
+  const std::string blob = ref->checkpoint();
+  Engine restored(ContactSpec{}, EngineSpec{});
+  restored.restore(blob);
+  REQUIRE(ref->initialize().ok());
+  REQUIRE(restored.initialize().ok());
+  REQUIRE(ref->advance(300).ok());
+  REQUIRE(restored.advance(300).ok());
+  CHECK(same_state(*ref, restored));
+}
+
 TEST_CASE("checkpoint corruption is detected with a clear message", "[dem][checkpoint]") {
   auto eng = small_box(frictional(0.3), base(2e-5), 64, 1);
   REQUIRE(eng->initialize().ok());
