@@ -92,13 +92,14 @@ void gather_scalar(const LawParams& P, const PairArrays& a, Eigen::Index b, Eige
 // ------------------------------------------------------------------ AVX-512
 #define DB_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq")))
 
-/// Prefetch of base + n elements; the address is formed as an integer, so it may lie past
-/// the end of the array (prefetches never fault).
-template <int kHint, class T>
+/// Prefetch (into all cache levels: prefetcht0) of base + n elements; the address is formed
+/// as an integer, so it may lie past the end of the array (prefetches never fault). A
+/// write-intent hint would compile to the same instruction in this portable build (no PRFCHW).
+template <class T>
 inline void prefetch(const T* base, std::int64_t n) {
-  _mm_prefetch(reinterpret_cast<const char*>(reinterpret_cast<std::uintptr_t>(base) +
-                                             static_cast<std::uintptr_t>(n) * sizeof(T)),
-               static_cast<_mm_hint>(kHint));
+  __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(base) +
+                                                   static_cast<std::uintptr_t>(n) * sizeof(T)),
+                     0, 3);
 }
 
 DB_AVX512 inline __m512d neg(__m512d x) { return _mm512_xor_pd(x, _mm512_set1_pd(-0.0)); }
@@ -137,7 +138,7 @@ DB_AVX512 inline void load_block(const double* S, const int* jj, int blk, __m512
 /// i (f) and the torque vector (t = tor). Lanes that do not touch are computed too and are
 /// meaningless (the caller masks them).
 template <bool kFull>
-DB_AVX512 [[gnu::always_inline]] inline void law8(
+DB_AVX512 __attribute__((always_inline)) inline void law8(
     const LawParams& P, __m512d vdt, __m512d xi0, __m512d xi1, __m512d xi2, __m512d ri,
     __m512d vi0, __m512d vi1, __m512d vi2, __m512d mi, __m512d wi0, __m512d wi1, __m512d wi2,
     __m512d xj0, __m512d xj1, __m512d xj2, __m512d rj, __m512d vj0, __m512d vj1, __m512d vj2,
@@ -282,14 +283,14 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
     // records too was 2–3 % slower)
     for (std::int64_t k = q + kRecAhead; k < std::min(q + kRecAhead + 8, qe); ++k) {
       const std::int64_t rj = 12 * static_cast<std::int64_t>(a.pj[k]);
-      prefetch<_MM_HINT_T0>(a.S, rj);
-      prefetch<_MM_HINT_T0>(a.S, rj + 11);
+      prefetch(a.S, rj);
+      prefetch(a.S, rj + 11);
     }
-    prefetch<_MM_HINT_ET0>(a.hist[0], q + kAhead);
-    prefetch<_MM_HINT_ET0>(a.hist[1], q + kAhead);
-    prefetch<_MM_HINT_ET0>(a.hist[2], q + kAhead);
-    prefetch<_MM_HINT_T0>(a.pi, q + 2 * kAhead);
-    prefetch<_MM_HINT_T0>(a.pj, q + 2 * kAhead);
+    prefetch(a.hist[0], q + kAhead);
+    prefetch(a.hist[1], q + kAhead);
+    prefetch(a.hist[2], q + kAhead);
+    prefetch(a.pi, q + 2 * kAhead);
+    prefetch(a.pj, q + 2 * kAhead);
     // dead lanes repeat the block's first pair: valid addresses, masked off
     alignas(32) int ii[8], jj[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(ii),
@@ -353,16 +354,16 @@ DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e
     const std::int64_t start = a.row[i], end = a.row[i + 1];
     if (i + kRowAhead < e)
       for (std::int64_t p = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1]; p < pe; ++p)
-        prefetch<_MM_HINT_T0>(a.res, kPairResult * static_cast<std::int64_t>(a.slot[p]));
-    prefetch<_MM_HINT_T0>(a.row, i + 64);
+        prefetch(a.res, kPairResult * static_cast<std::int64_t>(a.slot[p]));
+    prefetch(a.row, i + 64);
     const __m512d nri = neg(_mm512_set1_pd(a.R[i]));
     const __m256i vi_idx = _mm256_set1_epi32(static_cast<int>(i));
     __m512d af0 = zero, af1 = zero, af2 = zero, at0 = zero, at1 = zero, at2 = zero;
     for (std::int64_t p = start; p < end; p += 8) {
       const std::int64_t left = end - p;
       const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
-      prefetch<_MM_HINT_T0>(a.nbr, p + kAhead);
-      prefetch<_MM_HINT_T0>(a.slot, p + kAhead);
+      prefetch(a.nbr, p + kAhead);
+      prefetch(a.slot, p + kAhead);
       const __m256i jv = _mm256_maskz_loadu_epi32(live, a.nbr + p);
       const __mmask8 upper = _mm256_mask_cmpgt_epi32_mask(live, jv, vi_idx);  // j > i
       // dead lanes read the row's first pair: valid, and masked off
