@@ -31,6 +31,14 @@ std::string fmt(double v) {
   return os.str();
 }
 
+/// The per-particle record of the vector kernel (PairArrays::S): {x, y, z, r, v, m, ω, 0}.
+inline void write_record(double* s, const double* x, double r, const double* v, double m,
+                         const double* w) {
+  s[0] = x[0]; s[1] = x[1]; s[2] = x[2]; s[3] = r;
+  s[4] = v[0]; s[5] = v[1]; s[6] = v[2]; s[7] = m;
+  s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = 0.0;
+}
+
 /// PFC local non-viscous damping (seed §2.2; PFC3D manual): F − α |F| sign(v).
 /// Branch-free (the sign of v is data: a branch mispredicts half the time); the same value
 /// as the three-way form for every finite f: x * (+1) = x, x * (-1) = -x exactly, f - 0 = f.
@@ -292,24 +300,14 @@ void Engine::integrate_first() {
       d2 += d * d;
     }
     md2_ = std::max(md2_, d2);
-    if (pack) {  // the record of the vector kernel (pack_aos), from the values in registers
-      double* s = S + 12 * i;
-      s[0] = x[0]; s[1] = x[1]; s[2] = x[2]; s[3] = R[i];
-      s[4] = v[0]; s[5] = v[1]; s[6] = v[2]; s[7] = M[i];
-      s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = 0.0;
-    }
+    if (pack) write_record(S + 12 * i, x, R[i], v, M[i], w);  // pack_aos, from registers
   }
   // (implicit barrier: md2_ and the packed records are final for every thread from here on)
 }
 
 void Engine::pack_aos(Eigen::Index i) {
-  double* s = aos_.data() + 12 * i;
-  const double* x = p_.x.data() + 3 * i;
-  const double* v = p_.v.data() + 3 * i;
-  const double* w = p_.w.data() + 3 * i;
-  s[0] = x[0]; s[1] = x[1]; s[2] = x[2]; s[3] = p_.r[i];
-  s[4] = v[0]; s[5] = v[1]; s[6] = v[2]; s[7] = p_.m[i];
-  s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = 0.0;
+  write_record(aos_.data() + 12 * i, p_.x.data() + 3 * i, p_.r[i], p_.v.data() + 3 * i, p_.m[i],
+               p_.w.data() + 3 * i);
 }
 
 bool Engine::prepare_aos() {
@@ -494,7 +492,8 @@ void Engine::build_lists() {
 
 bool Engine::derive_pairs() {
   // Called by every thread of the team, or serially. Each pair q is found from its upper entry
-  // (row i), and from its lower entry (row j) by a binary search of j among i's upper entries.
+  // (row i), and from its lower entry (row i, j < i) by a binary search of i among row j's upper
+  // entries.
   const Eigen::Index n = row_.empty() ? 0 : p_.size();  // never built: nothing to derive
 #pragma omp single
   {
@@ -858,11 +857,8 @@ Box Engine::domain() const {
   return b;
 }
 
-Eigen::Vector3d Engine::pair_force(Eigen::Index i, std::int64_t p) const {
-  const std::size_t ii = static_cast<std::size_t>(i);
-  const std::int64_t ustart = row_[ii + 1] - (urow_[ii + 1] - urow_[ii]);
-  const std::size_t q = static_cast<std::size_t>(urow_[ii] + (p - ustart));
-  const double* r = res_.data() + kPairResult * q;
+Eigen::Vector3d Engine::pair_force(std::int64_t p) const {
+  const double* r = res_.data() + kPairResult * static_cast<std::size_t>(slot_[static_cast<std::size_t>(p)]);
   return {r[0], r[1], r[2]};
 }
 
@@ -880,7 +876,7 @@ Monitors Engine::monitors(double volume) const {
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(i, p);
+      const Eigen::Vector3d fi = pair_force(p);
       ++m.contacts;
       ++nc[static_cast<std::size_t>(i)];
       ++nc[static_cast<std::size_t>(j)];
@@ -997,7 +993,7 @@ void Engine::contacts(std::vector<std::int32_t>* ci, std::vector<std::int32_t>* 
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(i, p);
+      const Eigen::Vector3d fi = pair_force(p);
       ci->push_back(static_cast<std::int32_t>(i));
       cj->push_back(j);
       fn->push_back(fi.dot(del.normalized()));
@@ -1015,7 +1011,7 @@ std::vector<double> Engine::particle_stress() const {
       const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
       const double rs = p_.r[i] + p_.r[j];
       if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(i, p);
+      const Eigen::Vector3d fi = pair_force(p);
       const Eigen::Vector3d nn = del.normalized();
       s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
       s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();

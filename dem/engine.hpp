@@ -223,7 +223,7 @@ class Engine {
   StepReport check_guards();
   // helpers
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
-  Eigen::Vector3d pair_force(Eigen::Index i, std::int64_t entry) const;  // of an upper entry
+  Eigen::Vector3d pair_force(std::int64_t entry) const;  // of an upper entry of row i: force on i
   bool derive_pairs();  // pi_, pj_, slot_ from the lists; false: the full list is not symmetric
   StepReport check_initial_overlaps() const;  // initialize(): overlaps above the tolerance
   void check_consistent() const;  // restore(): array sizes and indices agree (UserError kIo)

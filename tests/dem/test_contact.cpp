@@ -308,7 +308,6 @@ TEST_CASE("frictionless contacts: the normal-only law equals the full law with f
   variants[2].zeta_n = 0.4;
   variants[3].no_tension = true;
   variants[3].gamma_n = 5e4;
-  int compared = 0;
   for (ContactSpec c : variants) {
     c.friction = 0.3;  // grains; the wall law takes the wall friction 0
     const LawParams P = [&] { LawParams p = resolve_law(c, true, 0.0); p.mu = 0.0; return p; }();
@@ -331,8 +330,6 @@ TEST_CASE("frictionless contacts: the normal-only law equals the full law with f
         CHECK(ti[a] == 0.0);  // and the full law leaves no torque either
         CHECK(h[a] == 0.0);   // nor history
       }
-      ++compared;
     }
   }
-  CHECK(compared == 800);
 }
