@@ -263,6 +263,7 @@ void Engine::move_walls() {
   const double half = 0.5 * spec_.skin;
   md2_ = (rebuild_pending_ || wd2 > half * half) ? std::numeric_limits<double>::infinity() : 0.0;
   ke_acc_ = 0.0;
+  ke_part_.assign(static_cast<std::size_t>(effective_threads(spec_.threads)), 0.0);
   best_v2_ = -1.0;
   best_slot_ = -1;
 }
@@ -527,6 +528,17 @@ bool Engine::derive_pairs() {
       slot_[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(urow_[j] + (it - first));
     }
   }  // implicit barrier
+#pragma omp single
+  {
+    reach_.resize(static_cast<std::size_t>(n) + 1);
+    reach_[static_cast<std::size_t>(n)] = static_cast<std::int32_t>(n);
+    for (Eigen::Index r = n - 1; r >= 0; --r) {
+      const std::size_t rr = static_cast<std::size_t>(r);
+      std::int32_t lo = static_cast<std::int32_t>(r);
+      if (row_[rr] != row_[rr + 1]) lo = std::min(lo, nbr_[static_cast<std::size_t>(row_[rr])]);
+      reach_[rr] = std::min(lo, reach_[rr + 1]);
+    }
+  }  // implicit barrier
   return derive_ok_;
 }
 
@@ -609,26 +621,51 @@ void Engine::compute_pairs() {
   const PairKernel kernel = use_aos_ ? PairKernel::kAvx512 : PairKernel::kScalar;
   const LawParams P = law_;
   const double dt = spec_.dt;
-  // 1. each pair once (blocks of pairs; a pair writes only its own history and results)
-  constexpr std::int64_t kPairs = 1024;
-  const std::int64_t nq = (nu + kPairs - 1) / kPairs;
-#pragma omp for schedule(static)
-  for (std::int64_t blk = 0; blk < nq; ++blk)
-    pair_evaluate(kernel, P, dt, a, blk * kPairs, std::min(nu, (blk + 1) * kPairs));
-  // (implicit barrier: every pair of the step is evaluated)
-  // 2. per block of rows: each particle's sum over its row (a row writes only its own
-  //    particle), then at once, while the block is in cache, its wall contacts and the second
-  //    half kick (integrate_final)
-  constexpr Eigen::Index kBlock = 256;
-  const Eigen::Index nb = (n + kBlock - 1) / kBlock;
   double lbest = -1.0;
   std::int32_t lslot = -1;
-#pragma omp for schedule(static) reduction(+ : ke_acc_) nowait
-  for (Eigen::Index blk = 0; blk < nb; ++blk) {
-    const Eigen::Index b = blk * kBlock, e = std::min(n, (blk + 1) * kBlock);
+  // One sweep over each thread's rows, block by block: a block's pairs (its upper entries),
+  // then its sums, its wall contacts and its half kick, while its pair results are in cache.
+  // A row's sum needs its pairs with lower particles: those of the same thread were evaluated
+  // in earlier blocks (or this one); those with another thread's particles are evaluated
+  // before one barrier, by the thread of the lower particle (its "export" rows, the rows from
+  // reach_ on). Every pair still sees the velocities before any kick of the step: a block's
+  // pairs read particles of that block and later ones of the same thread only, and the kick
+  // of a block comes after them. Rows go to threads in blocks as schedule(static) would.
+  const int nth = omp_get_num_threads(), th = omp_get_thread_num();
+  DB_CHECK(reach_.size() == static_cast<std::size_t>(n) + 1 && ke_part_.size() >= static_cast<std::size_t>(nth),
+           "compute_pairs: lists not derived, or more threads than partial sums");
+  constexpr Eigen::Index kBlock = 256;
+  const Eigen::Index nb = (n + kBlock - 1) / kBlock;
+  const auto first_row = [&](int t) {
+    const Eigen::Index q = nb / nth, r = nb % nth;
+    return std::min(n, (q * t + std::min<Eigen::Index>(t, r)) * kBlock);
+  };
+  const auto export_row = [&](int t) {  // rows [export_row, end) pair with later threads
+    const Eigen::Index b = first_row(t), e = first_row(t + 1);
+    if (t + 1 >= nth) return e;
+    return std::clamp<Eigen::Index>(reach_[static_cast<std::size_t>(e)], b, e);
+  };
+  const auto U = [&](Eigen::Index r) { return urow_[static_cast<std::size_t>(r)]; };
+  // before the barrier: the export rows, and enough leading rows that every thread evaluates
+  // about as many pairs as the busiest exporter (the barrier then waits for nobody)
+  std::int64_t most = 0;
+  for (int t = 0; t < nth; ++t) most = std::max(most, U(first_row(t + 1)) - U(export_row(t)));
+  const Eigen::Index rb = first_row(th), re = first_row(th + 1), ea = export_row(th);
+  const std::int64_t want = most - (U(re) - U(ea));
+  const Eigen::Index lead = static_cast<Eigen::Index>(
+      std::lower_bound(urow_.begin() + rb, urow_.begin() + ea, U(rb) + want) - urow_.begin());
+  pair_evaluate(kernel, P, dt, a, U(ea), U(re));
+  pair_evaluate(kernel, P, dt, a, U(rb), U(lead));
+#pragma omp barrier
+  double ke = 0.0;
+  for (Eigen::Index b = rb; b < re; b += kBlock) {
+    const Eigen::Index e = std::min(re, b + kBlock);
+    const Eigen::Index eb = std::max(b, lead), ee = std::min(e, ea);
+    if (eb < ee) pair_evaluate(kernel, P, dt, a, U(eb), U(ee));
     pair_gather(kernel, P, a, b, e);
-    integrate_final(b, e, ke_acc_, lbest, lslot);
+    integrate_final(b, e, ke, lbest, lslot);
   }
+  ke_part_[static_cast<std::size_t>(th)] = ke;
 #pragma omp critical(dem_argmax)
   {
     if (lslot >= 0 && (lbest > best_v2_ || (lbest == best_v2_ && lslot < best_slot_))) {
@@ -775,6 +812,8 @@ void Engine::integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double&
 }
 
 void Engine::finish_final() {
+  ke_acc_ = 0.0;
+  for (double k : ke_part_) ke_acc_ += k;
   ke_ = 0.5 * ke_acc_;
   max_v2_ = best_v2_;
   max_v2_slot_ = best_slot_;

@@ -260,6 +260,8 @@ class Engine {
   // derived from the lists at each build and restore (not part of the state)
   std::vector<std::int32_t> pi_, pj_;     // the two particles of pair q
   std::vector<std::int32_t> slot_;        // pair q of each entry
+  std::vector<std::int32_t> reach_;       // N+1: reach_[r] = the lowest particle paired with
+                                          // a particle ≥ r (min of r and their first entries)
   bool derive_ok_ = true;                 // shared flag of derive_pairs()
   // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
@@ -288,6 +290,7 @@ class Engine {
   // shared accumulators of the parallel region of a step (members: shared by the team)
   double md2_ = 0;          // max squared displacement since the build (inf = rebuild)
   double ke_acc_ = 0;       // Σ m v²
+  std::vector<double> ke_part_;  // Σ m v² of each thread's rows (summed in thread order)
   double best_v2_ = -1;     // max v² and its slot
   std::int32_t best_slot_ = -1;
 };

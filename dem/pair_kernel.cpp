@@ -347,46 +347,56 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
 }
 
 DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e) {
+  // Entry k of a row goes to lane k mod 8, as in the scalar kernel; here a lane is a whole
+  // result line {f, tor, 0, 0} times a scale line {±1, ±1, ±1, −r_i, −r_i, −r_i, 0, 0} (−1 for
+  // a lower entry: −f exactly), so lane l's accumulator holds all six sums of lane l, and the
+  // fixed lane tree is 7 additions of lines. A dead lane reads a line of zeros: it adds +0 or
+  // −0, which leaves its lane as it is. Element for element the scalar kernel's operations.
   constexpr Eigen::Index kRowAhead = 8;  // rows (the results of their entries prefetched)
   constexpr std::int64_t kAhead = 512;   // entries (neighbour and slot streams)
+  alignas(64) static const double kZeroLine[kPairResult] = {};
   const __m512d zero = _mm512_setzero_pd();
+  const __m512i res_base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(a.res)));
+  const __m512i zero_line = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(kZeroLine)));
+  alignas(64) double scale[2][kPairResult];
+  for (int k = 0; k < 3; ++k) { scale[0][k] = 1.0; scale[1][k] = -1.0; }
+  for (int k = 6; k < 8; ++k) scale[0][k] = scale[1][k] = 0.0;
   for (Eigen::Index i = b; i < e; ++i) {
     const std::int64_t start = a.row[i], end = a.row[i + 1];
     if (i + kRowAhead < e)
       for (std::int64_t p = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1]; p < pe; ++p)
         prefetch(a.res, kPairResult * static_cast<std::int64_t>(a.slot[p]));
     prefetch(a.row, i + 64);
-    const __m512d nri = neg(_mm512_set1_pd(a.R[i]));
+    const double nr = -a.R[i];
+    scale[0][3] = scale[0][4] = scale[0][5] = scale[1][3] = scale[1][4] = scale[1][5] = nr;
     const __m256i vi_idx = _mm256_set1_epi32(static_cast<int>(i));
-    __m512d af0 = zero, af1 = zero, af2 = zero, at0 = zero, at1 = zero, at2 = zero;
+    __m512d acc[8] = {zero, zero, zero, zero, zero, zero, zero, zero};
     for (std::int64_t p = start; p < end; p += 8) {
       const std::int64_t left = end - p;
       const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
       prefetch(a.nbr, p + kAhead);
       prefetch(a.slot, p + kAhead);
       const __m256i jv = _mm256_maskz_loadu_epi32(live, a.nbr + p);
-      const __mmask8 upper = _mm256_mask_cmpgt_epi32_mask(live, jv, vi_idx);  // j > i
-      // dead lanes read the row's first pair: valid, and masked off
-      alignas(32) int qq[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(qq),
-                         _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.slot[start]), live, a.slot + p));
-      __m512d lines[8], c[8];
-      for (int l = 0; l < 8; ++l)
-        lines[l] = _mm512_load_pd(a.res + kPairResult * static_cast<std::int64_t>(qq[l]));
-      transpose8x8(lines, c);
-      af0 = _mm512_mask_add_pd(af0, live, af0, _mm512_mask_mov_pd(neg(c[0]), upper, c[0]));
-      af1 = _mm512_mask_add_pd(af1, live, af1, _mm512_mask_mov_pd(neg(c[1]), upper, c[1]));
-      af2 = _mm512_mask_add_pd(af2, live, af2, _mm512_mask_mov_pd(neg(c[2]), upper, c[2]));
-      at0 = _mm512_mask_add_pd(at0, live, at0, _mm512_mul_pd(nri, c[3]));
-      at1 = _mm512_mask_add_pd(at1, live, at1, _mm512_mul_pd(nri, c[4]));
-      at2 = _mm512_mask_add_pd(at2, live, at2, _mm512_mul_pd(nri, c[5]));
+      const __mmask8 lower = _mm256_mask_cmpgt_epi32_mask(live, vi_idx, jv);  // j < i
+      const __m512i qv = _mm512_cvtepi32_epi64(_mm256_maskz_loadu_epi32(live, a.slot + p));
+      alignas(64) std::uintptr_t src[8];
+      alignas(64) std::int64_t sel[8];
+      _mm512_store_si512(src, _mm512_mask_mov_epi64(
+                                  zero_line, live,
+                                  _mm512_add_epi64(res_base, _mm512_slli_epi64(qv, 6))));  // 64 B per line
+      _mm512_store_si512(sel, _mm512_maskz_mov_epi64(lower, _mm512_set1_epi64(kPairResult)));
+      for (int l = 0; l < 8; ++l) {
+        const __m512d line = _mm512_load_pd(reinterpret_cast<const double*>(src[l]));
+        acc[l] = _mm512_add_pd(acc[l], _mm512_mul_pd(_mm512_load_pd(scale[0] + sel[l]), line));
+      }
     }
-    a.F[3 * i] = lane_sum_v(af0);
-    a.F[3 * i + 1] = lane_sum_v(af1);
-    a.F[3 * i + 2] = lane_sum_v(af2);
-    a.T[3 * i] = lane_sum_v(at0);
-    a.T[3 * i + 1] = lane_sum_v(at1);
-    a.T[3 * i + 2] = lane_sum_v(at2);
+    const __m512d sum = _mm512_add_pd(
+        _mm512_add_pd(_mm512_add_pd(acc[0], acc[4]), _mm512_add_pd(acc[2], acc[6])),
+        _mm512_add_pd(_mm512_add_pd(acc[1], acc[5]), _mm512_add_pd(acc[3], acc[7])));
+    _mm512_mask_storeu_pd(a.F + 3 * i, 0x07, sum);
+    _mm512_mask_storeu_pd(a.T + 3 * i, 0x07,
+                          _mm512_castsi512_pd(_mm512_alignr_epi64(_mm512_castpd_si512(sum),
+                                                                  _mm512_castpd_si512(sum), 3)));
   }
 }
 

@@ -8,7 +8,7 @@
 //     one (scalar): the law (contact_force_t), the history at q updated (zeroed when not
 //     touching), the results at q written: the force on i and the torque vector tor (the
 //     torque on particle k of the pair is −r_k tor), zero when not touching.
-//  2. pair_gather (after every pair of the step is evaluated): each row i adds the results of
+//  2. pair_gather (once every pair of its rows is evaluated): each row i adds the results of
 //     its entries (slot[p] = q of entry p) in row order: +f for upper entries, −f for lower
 //     ones, −r_i tor for both. One thread per row, writing only its own particle: no
 //     scatter, no atomics, no per-thread partial sums.

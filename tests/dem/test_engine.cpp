@@ -142,7 +142,7 @@ TEST_CASE("energy with friction: tangential springs never create energy", "[dem]
   CHECK(emin / e0 > 0.8);
 }
 
-TEST_CASE("thread-count invariance: bit-identical for 1 and 2 threads", "[dem][determinism]") {
+TEST_CASE("thread-count invariance: bit-identical for 1, 2 and 5 threads", "[dem][determinism]") {
   ContactSpec c = frictional(0.3);
   c.gamma_n = 50;
   EngineSpec e = base(2e-5);
@@ -157,10 +157,14 @@ TEST_CASE("thread-count invariance: bit-identical for 1 and 2 threads", "[dem][d
     return eng;
   };
   auto a = run(1), b = run(2), a2 = run(1), b2 = run(2);
+  // 5 threads on 4 blocks of rows: one thread has no rows, and the pairs of a row reach back
+  // over several threads' rows (compute_pairs: the export rows before the barrier)
+  auto c5 = run(5);
   CHECK(a->counters().rebuilds > 1);
   CHECK(same_state(*a, *a2));  // same thread count: bit-identical
   CHECK(same_state(*b, *b2));
   CHECK(same_state(*a, *b));   // across thread counts: bit-identical too (no reduction order)
+  CHECK(same_state(*a, *c5));
   CHECK(a->planes()[4].force == b->planes()[4].force);
 }
 
