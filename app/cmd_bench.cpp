@@ -174,33 +174,45 @@ void bench_dem(const BenchOptions& o) {
   std::cout << "# dembeam bench dem: reference scene of " << (dir / "README.md").string() << "\n"
             << "# gran/hooke/history kn=kt=1e6 N/m, gn=1e4 1/s, mu=0.25, frictionless box walls,"
                " g=9.81, dt=1e-5 s, skin 1 mm, warm " << o.warm << " untimed + " << o.steps
-            << " timed steps, median of " << o.repeats << "\n";
+            << " timed steps, median of " << o.repeats
+            << " (repetitions go round all sizes: LAMMPS then ours at each)\n";
   struct Row { int n, t; double ours, ns, peer; double p_ours, p_all, p_peer; double z; std::int64_t rb; double ppp; };
   std::vector<Row> rows;
   struct CpuRow { int n, t; double ours, peer; };
   std::vector<CpuRow> cpu_rows;
-  for (int n : o.sizes) {
-    const fs::path file = dir / "packings" / ("packing_" + std::to_string(n) + ".txt.gz");
-    const dem::PackingFile pack = dem::read_packing(file);
-    // repetitions alternate: LAMMPS (each thread count once), then ours (each thread count
-    // once), o.repeats times; medians per thread count
-    Peer peer;
-    std::map<int, std::vector<double>> peer_rates, peer_cpu, our_rates;
-    std::map<int, dem::SceneRun> last_run;
-    for (int k = 0; k < o.repeats; ++k) {
+  // Repetitions go round every size: repetition k runs, for each size in turn, LAMMPS (each
+  // thread count once) and then ours (each thread count once). Every configuration so samples
+  // the same phases of a shared machine (their speed drifts by up to 2x over minutes), which
+  // the ratios between sizes and thread counts need as much as the ratios between the codes.
+  std::map<int, dem::PackingFile> packs;
+  for (int n : o.sizes)
+    packs.emplace(n, dem::read_packing(dir / "packings" / ("packing_" + std::to_string(n) + ".txt.gz")));
+  std::map<int, Peer> peers;
+  std::map<int, std::map<int, std::vector<double>>> peer_rates_n, peer_cpu_n, our_rates_n;
+  std::map<int, std::map<int, dem::SceneRun>> last_run_n;
+  for (int k = 0; k < o.repeats; ++k) {
+    for (int n : o.sizes) {
       if (lammps) {
         const Peer pk = run_lammps(dir, n, o, o.peer_stress && k == 0);
-        if (k == 0) { peer.pressure = pk.pressure; peer.have_pressure = pk.have_pressure; }
-        for (const auto& [t, y] : pk.rate) peer_rates[t].push_back(y);
-        for (const auto& [t, y] : pk.cpu_rate) peer_cpu[t].push_back(y);
+        if (k == 0) { peers[n].pressure = pk.pressure; peers[n].have_pressure = pk.have_pressure; }
+        for (const auto& [t, y] : pk.rate) peer_rates_n[n][t].push_back(y);
+        for (const auto& [t, y] : pk.cpu_rate) peer_cpu_n[n][t].push_back(y);
       }
       for (int t : o.threads) {
-        const dem::SceneRun r = dem::run_reference_scene(pack, t, o.warm, o.steps);
+        const dem::SceneRun r = dem::run_reference_scene(packs.at(n), t, o.warm, o.steps);
         if (!r.ok) throw UserError("bench scene N=" + std::to_string(n) + ": " + r.cause, exit_code::kNumericalFault);
-        our_rates[t].push_back(r.particle_steps_per_s);
-        last_run[t] = r;
+        our_rates_n[n][t].push_back(r.particle_steps_per_s);
+        last_run_n[n][t] = r;
       }
     }
+  }
+  for (int n : o.sizes) {
+    const dem::PackingFile& pack = packs.at(n);
+    Peer& peer = peers[n];
+    auto& peer_rates = peer_rates_n[n];
+    auto& peer_cpu = peer_cpu_n[n];
+    auto& our_rates = our_rates_n[n];
+    auto& last_run = last_run_n[n];
     for (const auto& [t, v] : peer_rates) peer.rate[t] = median(v);
     for (const auto& [t, v] : peer_cpu) peer.cpu_rate[t] = median(v);
     for (int t : o.threads) {
