@@ -204,6 +204,14 @@ void bench_dem(const BenchOptions& o) {
         our_rates_n[n][t].push_back(r.particle_steps_per_s);
         last_run_n[n][t] = r;
       }
+      std::cout << "# repetition " << k + 1 << "/" << o.repeats << " N=" << n << ":";
+      for (int t : o.threads) {
+        std::cout << " ours " << t << "t " << our_rates_n[n][t].back() / 1e6;
+        const auto pr = peer_rates_n[n].find(t);
+        if (pr != peer_rates_n[n].end() && !pr->second.empty())
+          std::cout << ", LAMMPS " << t << "t " << pr->second.back() / 1e6;
+      }
+      std::cout << " M particle-steps/s" << std::endl;
     }
   }
   for (int n : o.sizes) {
