@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include "app/commands.hpp"
+#include "dembeam_git_revision.hpp"  // generated at build time (cmake/GitRevision.cmake)
 
 namespace dembeam::app {
 
