@@ -205,8 +205,9 @@ void bench_dem(const BenchOptions& o) {
         last_run_n[n][t] = r;
       }
       std::cout << "# repetition " << k + 1 << "/" << o.repeats << " N=" << n << ":";
-      for (int t : o.threads) {
-        std::cout << " ours " << t << "t " << our_rates_n[n][t].back() / 1e6;
+      for (std::size_t ti = 0; ti < o.threads.size(); ++ti) {
+        const int t = o.threads[ti];
+        std::cout << (ti ? ";" : "") << " ours " << t << "t " << our_rates_n[n][t].back() / 1e6;
         const auto pr = peer_rates_n[n].find(t);
         if (pr != peer_rates_n[n].end() && !pr->second.empty())
           std::cout << ", LAMMPS " << t << "t " << pr->second.back() / 1e6;

@@ -1,0 +1,64 @@
+// dem_cost_by_size: the cost per particle-step of the peers' reference scene at 20k, 50k and
+// 100k grains, measured at the same moments. One engine per size, run in turn (a turn is about
+// 2e6 particle-steps: 100, 40 and 20 steps), ROUNDS times after 100 warm steps each; prints
+// the median per size and the spread around the mean of the three. The shared machine's speed
+// drifts by up to 2x over minutes, so sizes run minutes apart cannot be compared; sizes run in
+// turn can. A measurement, not a test:
+//   build/tests/dem/dem_cost_by_size 1 30      # THREADS ROUNDS
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/engine.hpp"
+#include "dem/reference_scene.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: dem_cost_by_size THREADS ROUNDS\n");
+    return 2;
+  }
+  using namespace dembeam::dem;
+  const int threads = std::atoi(argv[1]), rounds = std::atoi(argv[2]);
+  const std::vector<int> sizes = {20000, 50000, 100000};
+  std::vector<std::unique_ptr<Engine>> engines;
+  for (int n : sizes) {
+    const PackingFile pack =
+        read_packing(std::string(DEMBEAM_PEERS_DIR) + "/packings/packing_" + std::to_string(n) + ".txt.gz");
+    engines.push_back(make_reference_scene(pack, threads, true));
+    if (const StepReport r = engines.back()->advance(100); !r.ok()) {
+      std::fprintf(stderr, "N=%d: %s\n", n, r.cause.c_str());
+      return 1;
+    }
+  }
+  std::vector<std::vector<double>> ns(sizes.size());
+  for (int round = 0; round < rounds; ++round)
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      const int steps = 2000000 / sizes[k];
+      const auto a = std::chrono::steady_clock::now();
+      if (const StepReport r = engines[k]->advance(steps); !r.ok()) {
+        std::fprintf(stderr, "N=%d: %s\n", sizes[k], r.cause.c_str());
+        return 1;
+      }
+      const auto b = std::chrono::steady_clock::now();
+      ns[k].push_back(std::chrono::duration<double>(b - a).count() / steps / sizes[k] * 1e9);
+    }
+  std::vector<double> med;
+  double mean = 0;
+  for (auto& v : ns) {
+    std::sort(v.begin(), v.end());
+    med.push_back(v[v.size() / 2]);
+    mean += med.back() / static_cast<double>(sizes.size());
+  }
+  std::printf("threads=%d rounds=%d ns per particle-step (median):", threads, rounds);
+  for (std::size_t k = 0; k < sizes.size(); ++k)
+    std::printf(" N=%d %.1f (rebuilds %lld)", sizes[k], med[k],
+                static_cast<long long>(engines[k]->counters().rebuilds));
+  std::printf("; spread %+.1f%% / %+.1f%% of the mean %.1f ns\n",
+              100 * (*std::min_element(med.begin(), med.end()) / mean - 1),
+              100 * (*std::max_element(med.begin(), med.end()) / mean - 1), mean);
+  return 0;
+}
