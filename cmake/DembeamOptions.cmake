@@ -27,6 +27,8 @@ function(dembeam_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} Catch2::Catch2WithMain dembeam_options)
   target_compile_definitions(${name} PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(${name} TEST_SPEC "~[slow]" PROPERTIES LABELS "unit" TIMEOUT 600
-                       DISCOVERY_TIMEOUT 60)
+  # --warn NoTests: a ctest entry whose name matches no test case fails instead of passing
+  # with nothing run (catch_discover_tests splits a name at ';' into two such entries)
+  catch_discover_tests(${name} TEST_SPEC "~[slow]" EXTRA_ARGS --warn NoTests
+                       PROPERTIES LABELS "unit" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endfunction()

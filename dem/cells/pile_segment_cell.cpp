@@ -94,8 +94,9 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
 // ---------------------------------------------------------------- engine
 std::unique_ptr<Engine> make_cell_engine(const GravelSpec& gravel, double p_Pa,
                                          double local_damping, double skin_m, int threads,
-                                         bool spatial_sort) {
+                                         bool spatial_sort, double overlap_tolerance) {
   EngineSpec es;
+  es.initial_overlap_tolerance = overlap_tolerance;
   es.skin = skin_m;
   es.local_damping = local_damping;
   es.threads = threads;
@@ -193,7 +194,7 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
     PileSegmentCell c;
     c.spec_ = spec;
     c.engine_ = make_cell_engine(spec.gravel, spec.packing_stress_Pa, spec.local_damping,
-                                 0.2 * dmin, spec.threads, spec.spatial_sort);
+                                 0.2 * dmin, spec.threads, spec.spatial_sort, kGrownOverlapTolerance);
     int idx[6];
     add_cell_walls(*c.engine_, box, spec, idx);
     c.bottom_ = idx[0]; c.top_ = idx[1]; c.front_ = idx[2]; c.back_ = idx[3];

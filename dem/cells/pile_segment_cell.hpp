@@ -220,9 +220,15 @@ class PileSegmentCell {
   int top_ = -1, bottom_ = -1, front_ = -1, back_ = -1, left_ = -1, right_ = -1;  // planes
 };
 
+/// Overlap (fraction of the smaller radius) accepted at initialize() for grains this code
+/// grew itself (the porosity trials restart from a growth's end state, which a DEM run already
+/// integrated; near jamming it can exceed the 0.25 refused in a user's packing). A centre
+/// inside the other grain is still refused.
+inline constexpr double kGrownOverlapTolerance = 1.0;
+
 /// Engine for a cell: contact law of `gravel` at stress p, numerics of the spec.
 std::unique_ptr<Engine> make_cell_engine(const GravelSpec& gravel, double p_Pa,
                                          double local_damping, double skin_m, int threads,
-                                         bool spatial_sort);
+                                         bool spatial_sort, double overlap_tolerance = 0.25);
 
 }  // namespace dembeam::dem

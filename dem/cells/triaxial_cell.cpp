@@ -126,7 +126,8 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       gs.friction = f;
       gs.table_p = {s3};
       gs.table_k = {spec.kn_at(0)};
-      auto te = make_cell_engine(gs, s3, spec.local_damping, 0.2 * dmin, spec.threads, true);
+      auto te = make_cell_engine(gs, s3, spec.local_damping, 0.2 * dmin, spec.threads, true,
+                                 kGrownOverlapTolerance);
       te->add_box_walls(box, 0.0);
       te->particles().add(gx, gr, gs.density);
       StepReport sr = set_stable_dt(*te, spec.dt_factor);

@@ -135,7 +135,7 @@ std::string tiny_cell() {
 
 // ---- bad input: refused at load, before any step, nothing written (exit 2) ------------------
 
-TEST_CASE("non-finite input numbers are refused with file, line, key and value; exit 2", "[cli][faults]") {
+TEST_CASE("non-finite input numbers are refused with file, line, key and value - exit 2", "[cli][faults]") {
   fs::path d = scratch("nonfinite");
   std::string t = replaced(kPile, "youngs_modulus_Pa = 2.1e11", "youngs_modulus_Pa = nan");
   t = replaced(t, "max_head_shear_N = 10.0e3", "max_head_shear_N = inf");
@@ -149,7 +149,7 @@ TEST_CASE("non-finite input numbers are refused with file, line, key and value; 
   fs::remove_all(d);
 }
 
-TEST_CASE("zero or negative stiffness is refused with key, value and rule; exit 2", "[cli][faults]") {
+TEST_CASE("zero or negative stiffness is refused with key, value and rule - exit 2", "[cli][faults]") {
   fs::path d = scratch("stiffness");
   spit(d / "zero.toml", replaced(kPile, "youngs_modulus_Pa = 2.1e11", "youngs_modulus_Pa = 0.0"));
   Run z = dembeam({"run", (d / "zero.toml").string(), "-o", (d / "out").string(), "-q"});
@@ -170,7 +170,7 @@ TEST_CASE("zero or negative stiffness is refused with key, value and rule; exit 
   fs::remove_all(d);
 }
 
-TEST_CASE("a DEM time step above critical is refused at load; exit 2", "[cli][faults]") {
+TEST_CASE("a DEM time step above critical is refused at load - exit 2", "[cli][faults]") {
   // dt = dt_factor x dt_safety x sqrt(m_min/k_max): dt_factor > 1 is above the stable step.
   // (The engine's own refusal, at initialize() and set_dt(), is tested in tests/dem and
   // tests/hybrid: "a time step above the stable one is refused with a message".)
@@ -303,7 +303,7 @@ TEST_CASE("coupling divergence (Scheme B without relaxation): step named, residu
 
 // ---- checkpoints and output folders (exit 3) ------------------------------------------------
 
-TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on --resume; exit 3",
+TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on --resume - exit 3",
           "[cli][faults][resume]") {
   // A tiny py-cell run (one depth, two samples, a checkpoint after each), then --resume with its
   // checkpoint damaged three ways. Each refusal names the file and the fault; the summary says
@@ -354,7 +354,7 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
   fs::remove_all(d);
 }
 
-TEST_CASE("an output folder holding another run is refused (py-cell, run); exit 3", "[cli][faults]") {
+TEST_CASE("an output folder holding another run is refused (py-cell, run) - exit 3", "[cli][faults]") {
   fs::path d = scratch("other_run");
   fs::create_directories(d / "out");
   spit(d / "out" / "resolved_case.toml", "# another case\n[case]\nname = \"x\"\n");
@@ -408,7 +408,7 @@ TEST_CASE("a full disk (file-size limit) ends with the file named, exit 3, summa
   fs::remove_all(d);
 }
 
-TEST_CASE("an unwritable output folder is refused with the folder named; exit 3", "[cli][faults]") {
+TEST_CASE("an unwritable output folder is refused with the folder named - exit 3", "[cli][faults]") {
   // As root, permissions do not stop writes: the child drops to user/group nobody (65534).
   fs::path d = scratch("unwritable");
   ::chmod(d.c_str(), 0755);

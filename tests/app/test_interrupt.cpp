@@ -177,12 +177,12 @@ TEST_CASE("SIGTERM stops a pile run at the next load step: converged steps writt
   pile_interrupted_by(SIGTERM, "SIGTERM");
 }
 
-TEST_CASE("SIGINT stops a Scheme A hybrid run (exit 6, checkpoint); --resume ends as the uninterrupted run",
+TEST_CASE("SIGINT stops a Scheme A hybrid run (exit 6, checkpoint) - --resume ends as the uninterrupted run",
           "[cli][interrupt][resume][hybrid]") {
   hybrid_interrupt_and_resume("monotonic");
 }
 
-TEST_CASE("SIGINT stops a Scheme B hybrid run (exit 6, checkpoint); --resume ends as the uninterrupted run",
+TEST_CASE("SIGINT stops a Scheme B hybrid run (exit 6, checkpoint) - --resume ends as the uninterrupted run",
           "[cli][interrupt][resume][hybrid]") {
   hybrid_interrupt_and_resume("partitioned");
 }

@@ -216,7 +216,7 @@ TEST_CASE("sieve curve by mass: sampled gradation follows the curve, determinist
   CHECK(bad.validate().size() == 1);
 }
 
-TEST_CASE("pile cylinder: force and moment of a pressed grain; kinematic push", "[dem][walls]") {
+TEST_CASE("pile cylinder: force and moment of a pressed grain - kinematic push", "[dem][walls]") {
   ContactSpec c;
   c.kn = 1e6;
   c.kt = 1e6;
@@ -245,7 +245,7 @@ TEST_CASE("pile cylinder: force and moment of a pressed grain; kinematic push", 
   CHECK(eng.pile().force[0] == Approx(-1e6 * (delta + 5e-6)).epsilon(1e-6));
 }
 
-TEST_CASE("rolling resistance (optional) stops a spinning grain; off by default it spins on", "[dem][contact]") {
+TEST_CASE("rolling resistance (optional) stops a spinning grain - off by default it spins on", "[dem][contact]") {
   // two grains held in place with a fixed overlap (Fn = kn δ), frictionless, the upper one
   // spinning about a tangent axis: only the rolling resistance M = μ_r R_eff |Fn| can stop it
   auto spin = [](double mu_r) {

@@ -168,7 +168,7 @@ TEST_CASE("porosity control: the search brackets and meets a monotone n(x)", "[c
   CHECK(c.generation_porosity_at(1.0, 0.43) == Approx(0.43 - c.prestress_offset));
 }
 
-TEST_CASE("porosity control: a small cell reaches its target porosity; one out of reach is reported",
+TEST_CASE("porosity control: a small cell reaches its target porosity - one out of reach is reported",
           "[cells][packing]") {
   // The shared packing (target 0.43) and a denser target: both within the control tolerance,
   // the denser with less compaction friction (the knob's direction).
