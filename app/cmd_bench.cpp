@@ -290,6 +290,63 @@ void bench_dem(const BenchOptions& o) {
   for (const Row& r : rows) if (r.n == 50000) { best_peer_50k = std::max(best_peer_50k, r.peer); if (r.t == 2) ours_50k_2 = r.ours; }
   if (best_peer_50k > 0 && ours_50k_2 > 0)
     std::printf("N=50000: ours (2 threads) / best LAMMPS configuration = %.2f\n", ours_50k_2 / best_peer_50k);
+  // The same figures from paired samples: within a repetition the two codes, the thread counts
+  // and the sizes run minutes apart at most (LAMMPS right before ours), so a ratio taken inside
+  // one repetition cancels most of the machine's drift; the median over the repetitions is
+  // printed. (Above: the ratio of medians taken separately.)
+  const int K = o.repeats;
+  const auto full = [&](const std::map<int, std::map<int, std::vector<double>>>& m, int n, int t) {
+    const auto a = m.find(n);
+    if (a == m.end()) return false;
+    const auto b = a->second.find(t);
+    return b != a->second.end() && static_cast<int>(b->second.size()) == K;
+  };
+  if (K < 2) return;
+  std::printf("\npaired (ratios inside each repetition, median over the %d repetitions):\n", K);
+  for (int n : o.sizes) {
+    for (int t : o.threads) {
+      if (!full(our_rates_n, n, t) || !full(peer_rates_n, n, t)) continue;
+      std::vector<double> q;
+      for (int k = 0; k < K; ++k) q.push_back(our_rates_n[n][t][k] / peer_rates_n[n][t][k]);
+      std::printf("paired N=%d threads=%d: ours / LAMMPS = %.2f\n", n, t, median(q));
+    }
+    if (full(our_rates_n, n, 1) && full(our_rates_n, n, 2)) {
+      std::vector<double> q;
+      for (int k = 0; k < K; ++k) q.push_back(our_rates_n[n][2][k] / our_rates_n[n][1][k]);
+      std::printf("paired speedup N=%d: 2 threads / 1 thread = %.2f\n", n, median(q));
+    }
+  }
+  for (int t : o.threads) {
+    bool all = o.sizes.size() > 1;
+    for (int n : o.sizes) all = all && full(our_rates_n, n, t);
+    if (!all) continue;
+    std::map<int, std::vector<double>> rel;  // cost / the repetition's mean cost over the sizes
+    for (int k = 0; k < K; ++k) {
+      double mean = 0;
+      for (int n : o.sizes) mean += 1.0 / our_rates_n[n][t][k] / static_cast<double>(o.sizes.size());
+      for (int n : o.sizes) rel[n].push_back(1.0 / our_rates_n[n][t][k] / mean);
+    }
+    double lo = 1e300, hi = 0;
+    std::printf("paired cost per particle-step, %d thread(s), relative to the repetition's mean:", t);
+    for (int n : o.sizes) {
+      const double m = median(rel[n]);
+      lo = std::min(lo, m);
+      hi = std::max(hi, m);
+      std::printf(" N=%d %+.1f%%", n, 100 * (m - 1));
+    }
+    std::printf(" (spread %+.1f%% / %+.1f%%)\n", 100 * (lo - 1), 100 * (hi - 1));
+  }
+  if (full(our_rates_n, 50000, 2)) {
+    std::vector<double> q;
+    for (int k = 0; k < K; ++k) {
+      double best = 0;
+      for (int t : o.threads)
+        if (full(peer_rates_n, 50000, t)) best = std::max(best, peer_rates_n[50000][t][k]);
+      if (best > 0) q.push_back(our_rates_n[50000][2][k] / best);
+    }
+    if (static_cast<int>(q.size()) == K)
+      std::printf("paired N=50000: ours (2 threads) / best LAMMPS configuration = %.2f\n", median(q));
+  }
 }
 
 }  // namespace
