@@ -262,7 +262,6 @@ void Engine::move_walls() {
   }
   const double half = 0.5 * spec_.skin;
   md2_ = (rebuild_pending_ || wd2 > half * half) ? std::numeric_limits<double>::infinity() : 0.0;
-  ke_acc_ = 0.0;
   ke_part_.assign(static_cast<std::size_t>(effective_threads(spec_.threads)), 0.0);
   best_v2_ = -1.0;
   best_slot_ = -1;
@@ -812,12 +811,12 @@ void Engine::integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double&
 }
 
 void Engine::finish_final() {
-  ke_acc_ = 0.0;
-  for (double k : ke_part_) ke_acc_ += k;
-  ke_ = 0.5 * ke_acc_;
+  double mv2 = 0.0;  // Σ m v², the threads' partial sums in thread order
+  for (double k : ke_part_) mv2 += k;
+  ke_ = 0.5 * mv2;
   max_v2_ = best_v2_;
   max_v2_slot_ = best_slot_;
-  nonfinite_ = !std::isfinite(ke_acc_) || !std::isfinite(best_v2_);
+  nonfinite_ = !std::isfinite(mv2) || !std::isfinite(best_v2_);
 }
 
 // ------------------------------------------------------------------ phase 6: guards, servo

@@ -289,7 +289,6 @@ class Engine {
   bool nonfinite_ = false;
   // shared accumulators of the parallel region of a step (members: shared by the team)
   double md2_ = 0;          // max squared displacement since the build (inf = rebuild)
-  double ke_acc_ = 0;       // Σ m v²
   std::vector<double> ke_part_;  // Σ m v² of each thread's rows (summed in thread order)
   double best_v2_ = -1;     // max v² and its slot
   std::int32_t best_slot_ = -1;
