@@ -229,6 +229,7 @@ inline constexpr double kGrownOverlapTolerance = 1.0;
 /// Engine for a cell: contact law of `gravel` at stress p, numerics of the spec.
 std::unique_ptr<Engine> make_cell_engine(const GravelSpec& gravel, double p_Pa,
                                          double local_damping, double skin_m, int threads,
-                                         bool spatial_sort, double overlap_tolerance = 0.25);
+                                         bool spatial_sort,
+                                         double overlap_tolerance = EngineSpec{}.initial_overlap_tolerance);
 
 }  // namespace dembeam::dem
