@@ -166,7 +166,7 @@ StepReport Engine::initialize() {
   if (use_aos_)
     for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
-  compute_pairs();  // (with the wall contacts and the kick, integrate_final)
+  compute_pairs(false, false);  // (with the wall contacts and the kick, integrate_final)
   finish_final();
   compute_walls();
   spec_.dt = dt;
@@ -202,24 +202,50 @@ StepReport Engine::check_initial_overlaps() const {
   return r;
 }
 
-StepReport Engine::step() {
+StepReport Engine::step() { return step_once(false); }
+
+StepReport Engine::advance(std::int64_t n) {
+  StepReport r;
+  next_known_ = false;
+  for (std::int64_t s = 0; s < n; ++s) {
+    r = step_once(s + 1 < n);
+    if (!r.ok()) return r;
+  }
+  r.step = counters_.steps;
+  return r;
+}
+
+StepReport Engine::step_once(bool another) {
   DB_CHECK(initialized_, "step() before initialize()");
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   move_walls();
   use_aos_ = prepare_aos();
-  // One parallel region per step; the phases below contain orphaned `omp for` loops bound to
-  // it (4 synchronisation points per step: fork, 2 barriers, join). Outside a region (tiny
-  // systems) the same code runs serially.
-  clock::time_point t1;
+  // The first halves run inside the sweep (`ahead`) when the previous step of this advance()
+  // has shown that this step cannot rebuild: next_md2_ bounds every particle's squared
+  // displacement since the build after this step's drift. Otherwise integrate_first runs and
+  // decides exactly (so the rebuilds, and the bits, are those of step() after step()).
+  // Only on one thread: there it saves 6–12 % of a step at 50k–100k grains (in-process A/B),
+  // while on two it was 3–4 % slower at 50k (dem/README.md, "Performance notes", session 6).
   const int nt = effective_threads(spec_.threads);
+  const bool one = nt == 1 || p_.size() < spec_.parallel_min;
+  another = another && one;
+  const double half = 0.5 * spec_.skin;
+  const bool ahead = one && next_known_ && !(std::max(md2_, next_md2_) > half * half);
+  const std::int64_t builds = counters_.rebuilds;
+  if (ahead) ++counters_.ahead_steps;
+  next_known_ = false;
+  // One parallel region per step; the phases below contain orphaned worksharing and barriers
+  // bound to it (fork, 2 barriers, join). Outside a region (tiny systems) the same code runs
+  // serially.
+  clock::time_point t1;
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   {
     const bool master = omp_get_thread_num() == 0;
-    integrate_first();
+    if (!ahead) integrate_first();
     update_neighbors();
     if (master) t1 = clock::now();
-    compute_pairs();  // pairs, sums, and per block of rows the wall contacts and the kick
+    compute_pairs(ahead, another);  // pairs, sums, and per block of rows the wall contacts and the kick
   }
   const auto t3 = clock::now();
   finish_final();
@@ -228,21 +254,26 @@ StepReport Engine::step() {
   time_ += spec_.dt;
   StepReport r = check_guards();
   if (r.ok()) update_servos();
+  if (another && r.ok()) {
+    // |x' − x_build| <= |x − x_build| + dt |v'|, |v'| <= |v| + dt/2 (1 + α) |F|/m (local
+    // damping changes each component by at most α of it); 0.1 % of the half skin covers
+    // the rounding
+    double md2 = ahead ? 0.0 : md2_, a2 = 0.0;
+    if (ahead)
+      for (double m : md2_part_) md2 = std::max(md2, m);
+    if (counters_.rebuilds != builds) md2 = 0.0;  // x_build_ = x after the drift
+    for (double m : acc_part_) a2 = std::max(a2, m);
+    const double dt = spec_.dt;
+    const double bound = std::sqrt(md2) + dt * (std::sqrt(std::max(max_v2_, 0.0)) +
+                                                 0.5 * dt * (1.0 + spec_.local_damping) * std::sqrt(a2));
+    next_md2_ = bound * bound / (0.999 * 0.999);
+    next_known_ = true;
+  }
   const auto t4 = clock::now();
   const auto sec = [](auto x, auto y) { return std::chrono::duration<double>(y - x).count(); };
   counters_.phase_s[0] += sec(t0, t1);  // walls moved + integrate_first + update_neighbors
-  counters_.phase_s[2] += sec(t1, t3);  // compute_pairs incl. integrate_final
+  counters_.phase_s[2] += sec(t1, t3);  // compute_pairs incl. first halves (ahead) and integrate_final
   counters_.phase_s[4] += sec(t3, t4);
-  return r;
-}
-
-StepReport Engine::advance(std::int64_t n) {
-  StepReport r;
-  for (std::int64_t s = 0; s < n; ++s) {
-    r = step();
-    if (!r.ok()) return r;
-  }
-  r.step = counters_.steps;
   return r;
 }
 
@@ -263,12 +294,15 @@ void Engine::move_walls() {
   const double half = 0.5 * spec_.skin;
   md2_ = (rebuild_pending_ || wd2 > half * half) ? std::numeric_limits<double>::infinity() : 0.0;
   ke_part_.assign(static_cast<std::size_t>(effective_threads(spec_.threads)), 0.0);
+  md2_part_.assign(ke_part_.size(), 0.0);
+  acc_part_.assign(ke_part_.size(), 0.0);
   best_v2_ = -1.0;
   best_slot_ = -1;
 }
 
-void Engine::integrate_first() {
-  const Eigen::Index n = p_.size();
+void Engine::first_half(Eigen::Index b, Eigen::Index e, double& md2) {
+  // rows [b, e): local damping, the first half kick and the drift; the kernel records packed
+  // from registers; the largest squared displacement since the build into md2
   const double dt = spec_.dt, dtf = 0.5 * dt, alpha = spec_.local_damping;
   double* X = p_.x.data();
   double* V = p_.v.data();
@@ -283,8 +317,7 @@ void Engine::integrate_first() {
   const double* R = p_.r.data();
   const double* M = p_.m.data();
   const bool damp = alpha > 0.0;
-#pragma omp for schedule(static) reduction(max : md2_)
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = b; i < e; ++i) {
     const double mi = im[i], ji = ii[i];
     double d2 = 0.0;
     double x[3], v[3], w[3];
@@ -299,10 +332,23 @@ void Engine::integrate_first() {
       const double d = x[k] - XB[a];
       d2 += d * d;
     }
-    md2_ = std::max(md2_, d2);
+    md2 = std::max(md2, d2);
     if (pack) write_record(S + 12 * i, x, R[i], v, M[i], w);  // pack_aos, from registers
   }
-  // (implicit barrier: md2_ and the packed records are final for every thread from here on)
+}
+
+void Engine::integrate_first() {
+  // the whole assembly, in the rows of `omp for schedule(static)`
+  const Eigen::Index n = p_.size();
+  const int nth = omp_get_num_threads(), th = omp_get_thread_num();
+  const Eigen::Index q = n / nth, r = n % nth;
+  const Eigen::Index b = q * th + std::min<Eigen::Index>(th, r), e = b + q + (th < r ? 1 : 0);
+  double md2 = 0.0;
+  first_half(b, e, md2);
+#pragma omp critical(dem_md2)
+  md2_ = std::max(md2_, md2);
+#pragma omp barrier
+  // (md2_ and the packed records are final for every thread from here on)
 }
 
 void Engine::pack_aos(Eigen::Index i) {
@@ -537,6 +583,14 @@ bool Engine::derive_pairs() {
       if (row_[rr] != row_[rr + 1]) lo = std::min(lo, nbr_[static_cast<std::size_t>(row_[rr])]);
       reach_[rr] = std::min(lo, reach_[rr + 1]);
     }
+    fwd_.resize(static_cast<std::size_t>(n));
+    std::int32_t hi = -1;
+    for (Eigen::Index r = 0; r < n; ++r) {
+      const std::size_t rr = static_cast<std::size_t>(r);
+      hi = std::max(hi, static_cast<std::int32_t>(r));
+      if (row_[rr] != row_[rr + 1]) hi = std::max(hi, nbr_[static_cast<std::size_t>(row_[rr + 1] - 1)]);
+      fwd_[rr] = hi;
+    }
   }  // implicit barrier
   return derive_ok_;
 }
@@ -605,7 +659,7 @@ void Engine::build_wall_candidates() {
 }
 
 // ------------------------------------------------------------------ phase 3: grain–grain
-void Engine::compute_pairs() {
+void Engine::compute_pairs(bool ahead, bool next) {
   const Eigen::Index n = p_.size();
   const std::int64_t nu = static_cast<std::int64_t>(pi_.size());
   PairArrays a;
@@ -631,7 +685,9 @@ void Engine::compute_pairs() {
   // pairs read particles of that block and later ones of the same thread only, and the kick
   // of a block comes after them. Rows go to threads in blocks as schedule(static) would.
   const int nth = omp_get_num_threads(), th = omp_get_thread_num();
-  DB_CHECK(reach_.size() == static_cast<std::size_t>(n) + 1 && ke_part_.size() >= static_cast<std::size_t>(nth),
+  DB_CHECK(reach_.size() == static_cast<std::size_t>(n) + 1 && fwd_.size() == static_cast<std::size_t>(n) &&
+               ke_part_.size() >= static_cast<std::size_t>(nth) && md2_part_.size() >= static_cast<std::size_t>(nth) &&
+               acc_part_.size() >= static_cast<std::size_t>(nth),
            "compute_pairs: lists not derived, or more threads than partial sums");
   constexpr Eigen::Index kBlock = 256;
   const Eigen::Index nb = (n + kBlock - 1) / kBlock;
@@ -653,18 +709,37 @@ void Engine::compute_pairs() {
   const std::int64_t want = most - (U(re) - U(ea));
   const Eigen::Index lead = static_cast<Eigen::Index>(
       std::lower_bound(urow_.begin() + rb, urow_.begin() + ea, U(rb) + want) - urow_.begin());
+  // With `ahead` (one thread only; integrate_first was not run) the rows get their first half
+  // (first_half) just before a pair reads them, in runs of at least kAheadRows rows, some
+  // blocks ahead of their sums, so that a row's data is still in cache for its sums and kick
+  // (fwd_: the furthest particle paired with a row up to r).
+  DB_CHECK(!ahead || nth == 1, "compute_pairs: first halves inside the sweep on more than one thread");
+  constexpr Eigen::Index kAheadRows = 1024;
+  Eigen::Index front = rb;  // rows [rb, front) have had their first half
+  double cur_md2 = 0.0;     // their largest squared displacement since the build
+  const auto first_half_to = [&](Eigen::Index upto) {
+    if (front < upto) {
+      upto = std::min(re, std::max(upto, front + kAheadRows));
+      first_half(front, upto, cur_md2);
+      front = upto;
+    }
+  };
+  const auto furthest = [&](Eigen::Index r) { return static_cast<Eigen::Index>(fwd_[static_cast<std::size_t>(r)]) + 1; };
   pair_evaluate(kernel, P, dt, a, U(ea), U(re));
   pair_evaluate(kernel, P, dt, a, U(rb), U(lead));
 #pragma omp barrier
-  double ke = 0.0;
+  double ke = 0.0, a2max = 0.0;
   for (Eigen::Index b = rb; b < re; b += kBlock) {
     const Eigen::Index e = std::min(re, b + kBlock);
     const Eigen::Index eb = std::max(b, lead), ee = std::min(e, ea);
+    if (ahead) first_half_to(std::max(e, furthest(e - 1)));
     if (eb < ee) pair_evaluate(kernel, P, dt, a, U(eb), U(ee));
     pair_gather(kernel, P, a, b, e);
-    integrate_final(b, e, ke, lbest, lslot);
+    integrate_final(b, e, ke, lbest, lslot, next ? &a2max : nullptr);
   }
   ke_part_[static_cast<std::size_t>(th)] = ke;
+  md2_part_[static_cast<std::size_t>(th)] = cur_md2;
+  acc_part_[static_cast<std::size_t>(th)] = a2max;
 #pragma omp critical(dem_argmax)
   {
     if (lslot >= 0 && (lbest > best_v2_ || (lbest == best_v2_ && lslot < best_slot_))) {
@@ -768,10 +843,13 @@ void Engine::compute_walls() {
 
 // ------------------------------------------------------------------ phase 5: walls + kick
 void Engine::integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double& lbest,
-                             std::int32_t& lslot) {
+                             std::int32_t& lslot, double* amax2) {
   // rows [b, e), right after their pair sums (compute_pairs): wall contacts, gravity, local
-  // damping, the second half kick; Σ m v² into ke and the fastest particle into lbest/lslot
+  // damping, the second half kick; Σ m v² into ke and the fastest particle into lbest/lslot.
+  // With amax2: also the largest |F|² / m² of the rows (total force, before local damping),
+  // which bounds the next step's first half kick (step_once)
   const double dtf = 0.5 * spec_.dt, alpha = spec_.local_damping;
+  double a2max = amax2 ? *amax2 : 0.0;
   const double g0 = spec_.gravity[0], g1 = spec_.gravity[1], g2 = spec_.gravity[2];
   double* F = p_.f.data();
   double* T = p_.t.data();
@@ -807,7 +885,12 @@ void Engine::integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double&
       lbest = std::isnan(v2) ? std::numeric_limits<double>::infinity() : v2;
       lslot = static_cast<std::int32_t>(i);
     }
+    if (amax2) {
+      const double a2 = (F[3 * i] * F[3 * i] + F[3 * i + 1] * F[3 * i + 1] + F[3 * i + 2] * F[3 * i + 2]) * (im[i] * im[i]);
+      if (!(a2 <= a2max)) a2max = std::isnan(a2) ? std::numeric_limits<double>::infinity() : a2;
+    }
   }
+  if (amax2) *amax2 = a2max;
 }
 
 void Engine::finish_final() {

@@ -96,6 +96,7 @@ struct EngineCounters {
   std::int64_t steps = 0;        ///< steps taken
   std::int64_t rebuilds = 0;     ///< neighbour-list builds (the first one included)
   std::int64_t listed_pairs = 0; ///< pairs in the current list (each pair counted once)
+  std::int64_t ahead_steps = 0;  ///< steps whose first halves ran inside the sweep (one thread)
   double phase_s[5] = {0, 0, 0, 0, 0};  ///< wall time per phase [s]: integrate_first +
                                         ///< update_neighbors, (unused), compute_pairs with
                                         ///< integrate_final, (unused: integrate_final runs
@@ -213,13 +214,16 @@ class Engine {
  private:
   // phases of step()
   void move_walls();
+  StepReport step_once(bool another);  // `another`: a step of this advance() follows
+  void first_half(Eigen::Index b, Eigen::Index e, double& md2);  // rows [b, e): kick + drift
   void integrate_first();
   void finish_final();
   void update_neighbors();
-  void compute_pairs();
+  void compute_pairs(bool ahead, bool next);  // ahead: first halves inside the sweep; next:
+                                              // the bound of the next step's kick (acc_part_)
   void compute_walls();
   void integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double& lbest,
-                       std::int32_t& lslot);
+                       std::int32_t& lslot, double* amax2);
   StepReport check_guards();
   // helpers
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
@@ -262,6 +266,8 @@ class Engine {
   std::vector<std::int32_t> slot_;        // pair q of each entry
   std::vector<std::int32_t> reach_;       // N+1: reach_[r] = the lowest particle paired with
                                           // a particle ≥ r (min of r and their first entries)
+  std::vector<std::int32_t> fwd_;         // N: fwd_[r] = the highest particle paired with a
+                                          // particle ≤ r (max of r and their last entries)
   bool derive_ok_ = true;                 // shared flag of derive_pairs()
   // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
@@ -290,6 +296,10 @@ class Engine {
   // shared accumulators of the parallel region of a step (members: shared by the team)
   double md2_ = 0;          // max squared displacement since the build (inf = rebuild)
   std::vector<double> ke_part_;  // Σ m v² of each thread's rows (summed in thread order)
+  std::vector<double> md2_part_; // each thread's largest displacement² of its first halves (ahead)
+  std::vector<double> acc_part_; // each thread's largest |F|²/m² (next)
+  double next_md2_ = 0;          // a bound of the next step's md2_ (step_once)
+  bool next_known_ = false;      // next_md2_ is valid (between the steps of one advance())
   double best_v2_ = -1;     // max v² and its slot
   std::int32_t best_slot_ = -1;
 };

@@ -168,6 +168,47 @@ TEST_CASE("thread-count invariance: bit-identical for 1, 2 and 5 threads", "[dem
   CHECK(a->planes()[4].force == b->planes()[4].force);
 }
 
+TEST_CASE("advance(n) on one thread equals n calls of step() bit for bit", "[dem][determinism]") {
+  // On one thread, advance() runs each step's first half inside the previous sweep's wake
+  // (compute_pairs `ahead`) when the step before has bounded every displacement below the
+  // half skin; otherwise integrate_first decides the rebuild exactly. step() always takes
+  // the plain path. Rattling grains, local damping, gravity and a servo wall (which moves,
+  // and so forces rebuilds) exercise both paths and their switches; both kernels.
+  for (bool vec : {false, true}) {
+    ContactSpec c = frictional(0.3);
+    c.gamma_n = 50;
+    EngineSpec e = base(2e-5);
+    e.gravity[2] = -9.81;
+    e.local_damping = 0.3;
+    e.vector_kernel = vec;
+    e.threads = 1;
+    auto make = [&] {
+      auto eng = small_box(c, e, 1000, 11, 0.12, 0.5, 0.04);
+      PlaneWall& top = eng->planes()[5];
+      top.motion = WallMotion::kServo;
+      top.target_stress = 2e3;
+      top.area = 0.12 * 0.12;
+      top.servo_max_velocity = 0.05;
+      return eng;
+    };
+    auto a = make(), b = make();
+    REQUIRE(a->initialize().ok());
+    REQUIRE(b->initialize().ok());
+    REQUIRE(a->advance(1500).ok());
+    for (int k = 0; k < 1500; ++k) REQUIRE(b->step().ok());
+    INFO((vec ? "AVX-512" : "scalar") << " kernel: " << a->counters().ahead_steps << " steps ahead, "
+                                       << a->counters().rebuilds << " builds");
+    CHECK(a->counters().rebuilds > 3);
+    CHECK(a->counters().rebuilds == b->counters().rebuilds);
+    CHECK(a->counters().ahead_steps > 500);     // the fast path was taken ...
+    CHECK(a->counters().ahead_steps < 1500 - 3);  // ... and left before every rebuild
+    CHECK(b->counters().ahead_steps == 0);
+    CHECK(same_state(*a, *b));
+    CHECK(a->planes()[5].point == b->planes()[5].point);
+    CHECK(a->planes()[5].force == b->planes()[5].force);
+  }
+}
+
 TEST_CASE("engines initialized and run inside an outer parallel region equal serial ones", "[dem][determinism]") {
   // The hybrid builds its cells on several threads: initialize() is then called inside the
   // caller's OpenMP region, and its neighbour build must bind to a team of its own (it crashed
