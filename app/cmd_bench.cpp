@@ -238,7 +238,7 @@ void bench_dem(const BenchOptions& o) {
       }
       std::cout << "ours threads=" << t << " N=" << n << " steps=" << o.steps
                 << " particle_steps_per_s=" << rate << " ns_per_particle_step=" << 1e9 / rate
-                << " cpu_s=" << last.cpu_s << " wall_s=" << last.wall_s << " phases_s=" << last.phase_s[0] << "/" << last.phase_s[1] << "/" << last.phase_s[2] << "/" << last.phase_s[3] << "/" << last.phase_s[4] << " rebuilds=" << last.rebuilds << " pairs_per_particle=" << last.pairs_per_particle
+                << " cpu_s=" << last.cpu_s << " wall_s=" << last.wall_s << " phases_s=" << last.phase_s[0] << "/" << last.phase_s[1] << "/" << last.phase_s[2] << "/" << last.phase_s[3] << "/" << last.phase_s[4] << " rebuilds=" << last.rebuilds << " ahead_steps=" << last.ahead_steps << " pairs_per_particle=" << last.pairs_per_particle
                 << " Z=" << last.coordination << " p_pair=" << last.mean_stress_pair
                 << " p_total=" << last.mean_stress << std::endl;
       const double pr = peer.rate.count(t) ? peer.rate[t] : 0.0;

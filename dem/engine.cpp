@@ -166,7 +166,7 @@ StepReport Engine::initialize() {
   if (use_aos_)
     for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
-  compute_pairs(false, false);  // (with the wall contacts and the kick, integrate_final)
+  compute_pairs(false, false, false);  // (with the wall contacts and the kick, integrate_final)
   finish_final();
   compute_walls();
   spec_.dt = dt;
@@ -229,11 +229,15 @@ StepReport Engine::step_once(bool another) {
   // while on two it was 3–4 % slower at 50k (dem/README.md, "Performance notes", session 6).
   const int nt = effective_threads(spec_.threads);
   const bool one = nt == 1 || p_.size() < spec_.parallel_min;
-  another = another && one;
+  const bool bound_next = another && one;  // bound the next step's displacements (for `ahead`)
   const double half = 0.5 * spec_.skin;
   const bool ahead = one && next_known_ && !(std::max(md2_, next_md2_) > half * half);
   const std::int64_t builds = counters_.rebuilds;
   if (ahead) ++counters_.ahead_steps;
+  // the rings for the team compute_pairs last ran on (after a restore, or a new thread count;
+  // a build prepares them itself, in derive_pairs)
+  if (another && ring_team_ > 0 && !row_.empty() && (ring_threads_ != ring_team_ || ring_lists_ != lists_gen_))
+    prepare_ring(ring_team_);
   next_known_ = false;
   // One parallel region per step; the phases below contain orphaned worksharing and barriers
   // bound to it (fork, 2 barriers, join). Outside a region (tiny systems) the same code runs
@@ -245,7 +249,7 @@ StepReport Engine::step_once(bool another) {
     if (!ahead) integrate_first();
     update_neighbors();
     if (master) t1 = clock::now();
-    compute_pairs(ahead, another);  // pairs, sums, and per block of rows the wall contacts and the kick
+    compute_pairs(ahead, bound_next, another);  // pairs, sums, and per block of rows the wall contacts and the kick
   }
   const auto t3 = clock::now();
   finish_final();
@@ -254,7 +258,7 @@ StepReport Engine::step_once(bool another) {
   time_ += spec_.dt;
   StepReport r = check_guards();
   if (r.ok()) update_servos();
-  if (another && r.ok()) {
+  if (bound_next && r.ok()) {
     // |x' − x_build| <= |x − x_build| + dt |v'|, |v'| <= |v| + dt/2 (1 + α) |F|/m (local
     // damping changes each component by at most α of it); 0.1 % of the half skin covers
     // the rounding
@@ -544,6 +548,7 @@ bool Engine::derive_pairs() {
 #pragma omp single
   {
     derive_ok_ = true;
+    ++lists_gen_;
     const std::size_t nu = urow_.empty() ? 0 : static_cast<std::size_t>(urow_.back());
     pi_.resize(nu);
     pj_.resize(nu);
@@ -591,6 +596,7 @@ bool Engine::derive_pairs() {
       if (row_[rr] != row_[rr + 1]) hi = std::max(hi, nbr_[static_cast<std::size_t>(row_[rr + 1] - 1)]);
       fwd_[rr] = hi;
     }
+    if (derive_ok_ && n > 0) prepare_ring(omp_get_num_threads());
   }  // implicit barrier
   return derive_ok_;
 }
@@ -659,7 +665,79 @@ void Engine::build_wall_candidates() {
 }
 
 // ------------------------------------------------------------------ phase 3: grain–grain
-void Engine::compute_pairs(bool ahead, bool next) {
+Engine::RowSplit Engine::row_split(int nth, int t) const {
+  // Rows go to threads in blocks of kRowBlock as schedule(static) would. Rows [ea, re) pair
+  // with later threads' particles (export rows); before the barrier of compute_pairs each
+  // thread evaluates them, and its leading rows [rb, lead) so that every thread evaluates
+  // about as many pairs as the busiest exporter (the barrier then waits for nobody).
+  const Eigen::Index n = p_.size();
+  const Eigen::Index nb = (n + kRowBlock - 1) / kRowBlock;
+  const auto first_row = [&](int k) {
+    const Eigen::Index q = nb / nth, r = nb % nth;
+    return std::min(n, (q * k + std::min<Eigen::Index>(k, r)) * kRowBlock);
+  };
+  const auto export_row = [&](int k) {
+    const Eigen::Index b = first_row(k), e = first_row(k + 1);
+    if (k + 1 >= nth) return e;
+    return std::clamp<Eigen::Index>(reach_[static_cast<std::size_t>(e)], b, e);
+  };
+  const auto U = [&](Eigen::Index r) { return urow_[static_cast<std::size_t>(r)]; };
+  std::int64_t most = 0;
+  for (int k = 0; k < nth; ++k) most = std::max(most, U(first_row(k + 1)) - U(export_row(k)));
+  RowSplit s;
+  s.rb = first_row(t);
+  s.re = first_row(t + 1);
+  s.ea = export_row(t);
+  const std::int64_t want = most - (U(s.re) - U(s.ea));
+  s.lead = static_cast<Eigen::Index>(
+      std::lower_bound(urow_.begin() + s.rb, urow_.begin() + s.ea, U(s.rb) + want) - urow_.begin());
+  return s;
+}
+
+void Engine::prepare_ring(int nth) {
+  // Serial, once per list and thread count. Thread t evaluates its ring pairs
+  // [U(rb), U(ea)) in increasing q (the leading ones before the barrier, then block by block),
+  // and the sums of block B = [b, e) run when the pairs up to qw(B) = U(min(max(e, lead), ea))
+  // are written. Pair q sits at (q − U(rb)) mod R, so R > qw(B) − q for every entry of B that
+  // reads a ring pair q keeps every line until its last reader. Export pairs (read by later
+  // threads too) get a line each after the ring.
+  const std::size_t nt = static_cast<std::size_t>(nth);
+  std::vector<RowSplit> sp(nt);
+  for (int t = 0; t < nth; ++t) sp[static_cast<std::size_t>(t)] = row_split(nth, t);
+  const auto U = [&](Eigen::Index r) { return urow_[static_cast<std::size_t>(r)]; };
+  ring_len_.assign(nt, 1);
+  ring_seg_.assign(nt + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const RowSplit& s = sp[t];
+    std::int64_t R = 1;
+    for (Eigen::Index b = s.rb; b < s.re; b += kRowBlock) {
+      const Eigen::Index e = std::min(s.re, b + kRowBlock);
+      const std::int64_t qw = U(std::min(std::max(e, s.lead), s.ea)) - 1;
+      for (std::int64_t p = row_[static_cast<std::size_t>(b)]; p < row_[static_cast<std::size_t>(e)]; ++p) {
+        const std::int64_t q = slot_[static_cast<std::size_t>(p)];
+        if (q >= U(s.rb) && q < U(s.ea)) R = std::max(R, qw - q + 1);
+      }
+    }
+    ring_len_[t] = R;
+    ring_seg_[t + 1] = ring_seg_[t] + R + (U(s.re) - U(s.ea));
+  }
+  ring_.resize(kPairResult * static_cast<std::size_t>(ring_seg_[nt]));
+  rslot_.resize(slot_.size());
+  for (std::size_t p = 0; p < slot_.size(); ++p) {
+    const std::int64_t q = slot_[p];  // a pair of the last thread t with U(rb_t) <= q
+    const std::size_t owner = static_cast<std::size_t>(
+        std::upper_bound(sp.begin(), sp.end(), q, [&](std::int64_t v, const RowSplit& s) { return v < U(s.rb); }) -
+        sp.begin()) - 1;
+    const RowSplit& s = sp[owner];
+    const std::int64_t line = q < U(s.ea) ? (q - U(s.rb)) % ring_len_[owner]
+                                          : ring_len_[owner] + (q - U(s.ea));
+    rslot_[p] = static_cast<std::int32_t>(ring_seg_[owner] + line);
+  }
+  ring_threads_ = nth;
+  ring_lists_ = lists_gen_;
+}
+
+void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
   const Eigen::Index n = p_.size();
   const std::int64_t nu = static_cast<std::int64_t>(pi_.size());
   PairArrays a;
@@ -689,26 +767,43 @@ void Engine::compute_pairs(bool ahead, bool next) {
                ke_part_.size() >= static_cast<std::size_t>(nth) && md2_part_.size() >= static_cast<std::size_t>(nth) &&
                acc_part_.size() >= static_cast<std::size_t>(nth),
            "compute_pairs: lists not derived, or more threads than partial sums");
-  constexpr Eigen::Index kBlock = 256;
-  const Eigen::Index nb = (n + kBlock - 1) / kBlock;
-  const auto first_row = [&](int t) {
-    const Eigen::Index q = nb / nth, r = nb % nth;
-    return std::min(n, (q * t + std::min<Eigen::Index>(t, r)) * kBlock);
-  };
-  const auto export_row = [&](int t) {  // rows [export_row, end) pair with later threads
-    const Eigen::Index b = first_row(t), e = first_row(t + 1);
-    if (t + 1 >= nth) return e;
-    return std::clamp<Eigen::Index>(reach_[static_cast<std::size_t>(e)], b, e);
-  };
+  const RowSplit sp = row_split(nth, th);
+  const Eigen::Index rb = sp.rb, re = sp.re, ea = sp.ea, lead = sp.lead;
   const auto U = [&](Eigen::Index r) { return urow_[static_cast<std::size_t>(r)]; };
-  // before the barrier: the export rows, and enough leading rows that every thread evaluates
-  // about as many pairs as the busiest exporter (the barrier then waits for nobody)
-  std::int64_t most = 0;
-  for (int t = 0; t < nth; ++t) most = std::max(most, U(first_row(t + 1)) - U(export_row(t)));
-  const Eigen::Index rb = first_row(th), re = first_row(th + 1), ea = export_row(th);
-  const std::int64_t want = most - (U(re) - U(ea));
-  const Eigen::Index lead = static_cast<Eigen::Index>(
-      std::lower_bound(urow_.begin() + rb, urow_.begin() + ea, U(rb) + want) - urow_.begin());
+  // With `unread` (another step of this advance() follows, so nobody reads this step's pair
+  // results after it), the results go to ring_ instead of res_: each thread's pairs of rows
+  // below its export rows into a ring of its own, long enough that no line is overwritten
+  // before the last sum that reads it; its export pairs to a region of their own
+  // (prepare_ring). The rings stay in cache where res_ would not.
+  // (not with rolling resistance: the scalar gather finds a pair's rolling moment by its slot)
+  const bool ring = unread && a.roll == nullptr && ring_threads_ == nth && ring_lists_ == lists_gen_;
+  if (th == 0) ring_team_ = nth;  // (read by step_once only, after the region)
+  if (ring) {
+    a.res = ring_.data();
+    a.slot = rslot_.data();
+  }
+  const std::int64_t seg = ring ? ring_seg_[static_cast<std::size_t>(th)] : 0;
+  const std::int64_t rlen = ring ? ring_len_[static_cast<std::size_t>(th)] : 0;
+  const auto evaluate = [&](std::int64_t qb, std::int64_t qe) {
+    if (!ring || qb >= qe) {
+      if (qb < qe) pair_evaluate(kernel, P, dt, a, qb, qe);
+      return;
+    }
+    PairArrays ar = a;
+    if (qb >= U(ea)) {  // export pairs
+      ar.res = ring_.data() + kPairResult * (seg + rlen);
+      ar.res_q0 = U(ea);
+      pair_evaluate(kernel, P, dt, ar, qb, qe);
+      return;
+    }
+    while (qb < qe) {  // ring pairs, in runs that do not wrap
+      const std::int64_t off = (qb - U(rb)) % rlen, len = std::min(qe - qb, rlen - off);
+      ar.res = ring_.data() + kPairResult * (seg + off);
+      ar.res_q0 = qb;
+      pair_evaluate(kernel, P, dt, ar, qb, qb + len);
+      qb += len;
+    }
+  };
   // With `ahead` (one thread only; integrate_first was not run) the rows get their first half
   // (first_half) just before a pair reads them, in runs of at least kAheadRows rows, some
   // blocks ahead of their sums, so that a row's data is still in cache for its sums and kick
@@ -725,17 +820,17 @@ void Engine::compute_pairs(bool ahead, bool next) {
     }
   };
   const auto furthest = [&](Eigen::Index r) { return static_cast<Eigen::Index>(fwd_[static_cast<std::size_t>(r)]) + 1; };
-  pair_evaluate(kernel, P, dt, a, U(ea), U(re));
-  pair_evaluate(kernel, P, dt, a, U(rb), U(lead));
+  evaluate(U(ea), U(re));
+  evaluate(U(rb), U(lead));
 #pragma omp barrier
   double ke = 0.0, a2max = 0.0;
-  for (Eigen::Index b = rb; b < re; b += kBlock) {
-    const Eigen::Index e = std::min(re, b + kBlock);
+  for (Eigen::Index b = rb; b < re; b += kRowBlock) {
+    const Eigen::Index e = std::min(re, b + kRowBlock);
     const Eigen::Index eb = std::max(b, lead), ee = std::min(e, ea);
     if (ahead) first_half_to(std::max(e, furthest(e - 1)));
-    if (eb < ee) pair_evaluate(kernel, P, dt, a, U(eb), U(ee));
+    if (eb < ee) evaluate(U(eb), U(ee));
     pair_gather(kernel, P, a, b, e);
-    integrate_final(b, e, ke, lbest, lslot, next ? &a2max : nullptr);
+    integrate_final(b, e, ke, lbest, lslot, bound ? &a2max : nullptr);
   }
   ke_part_[static_cast<std::size_t>(th)] = ke;
   md2_part_[static_cast<std::size_t>(th)] = cur_md2;

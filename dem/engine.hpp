@@ -219,8 +219,9 @@ class Engine {
   void integrate_first();
   void finish_final();
   void update_neighbors();
-  void compute_pairs(bool ahead, bool next);  // ahead: first halves inside the sweep; next:
-                                              // the bound of the next step's kick (acc_part_)
+  // ahead: first halves inside the sweep (one thread); bound: the bound of the next step's
+  // kick (acc_part_); unread: nobody reads this step's pair results (ring_ instead of res_)
+  void compute_pairs(bool ahead, bool bound, bool unread);
   void compute_walls();
   void integrate_final(Eigen::Index b, Eigen::Index e, double& ke, double& lbest,
                        std::int32_t& lslot, double* amax2);
@@ -229,6 +230,14 @@ class Engine {
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
   Eigen::Vector3d pair_force(std::int64_t entry) const;  // of an upper entry of row i: force on i
   bool derive_pairs();  // pi_, pj_, slot_ from the lists; false: the full list is not symmetric
+  static constexpr Eigen::Index kRowBlock = 256;  // rows per block of compute_pairs
+  struct RowSplit {
+    Eigen::Index rb = 0, re = 0;  // the thread's rows [rb, re)
+    Eigen::Index ea = 0;          // [ea, re): its export rows (pairs with later threads)
+    Eigen::Index lead = 0;        // [rb, lead): its rows evaluated before the barrier
+  };
+  RowSplit row_split(int nth, int t) const;  // thread t of nth in compute_pairs
+  void prepare_ring(int nth);                // ring_, rslot_ for nth threads (serial)
   StepReport check_initial_overlaps() const;  // initialize(): overlaps above the tolerance
   void check_consistent() const;  // restore(): array sizes and indices agree (UserError kIo)
   void build_lists();
@@ -269,6 +278,16 @@ class Engine {
   std::vector<std::int32_t> fwd_;         // N: fwd_[r] = the highest particle paired with a
                                           // particle ≤ r (max of r and their last entries)
   bool derive_ok_ = true;                 // shared flag of derive_pairs()
+  std::int64_t lists_gen_ = 0;            // derive_pairs() calls (a new list or a restore)
+  // pair results of the steps whose results nobody reads (compute_pairs `next`): per thread a
+  // ring of ring_len_ lines then one line per export pair, from line ring_seg_[t]; rslot_ is
+  // the line of each entry (derived data, not part of the state)
+  AlignedDoubles ring_;
+  std::vector<std::int32_t> rslot_;
+  std::vector<std::int64_t> ring_len_, ring_seg_;
+  int ring_threads_ = 0;                  // the team ring_ is laid out for
+  int ring_team_ = 0;                     // the team of the last compute_pairs
+  std::int64_t ring_lists_ = -1;
   // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
   std::vector<double> aos_;

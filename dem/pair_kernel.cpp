@@ -35,7 +35,7 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
   const bool rolling = kFull && P.mu_roll > 0.0;
   for (std::int64_t q = qb; q < qe; ++q) {
     const std::int32_t i = a.pi[q], j = a.pj[q];
-    double* res = a.res + kPairResult * q;
+    double* res = a.res + kPairResult * (q - a.res_q0);
     const double* xi = X + 3 * i;
     const double* xj = X + 3 * j;
     const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
@@ -308,7 +308,7 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
     // touching = !(rsq >= radsum²): NaN counts as touching, as in the scalar kernel
     const __mmask8 touch =
         _mm512_mask_cmp_pd_mask(live, rsq, _mm512_mul_pd(radsum, radsum), _CMP_NGE_UQ);
-    double* const res = a.res + kPairResult * q;
+    double* const res = a.res + kPairResult * (q - a.res_q0);
     if (touch == 0) {
       _mm512_mask_storeu_pd(a.hist[0] + q, live, zero);
       _mm512_mask_storeu_pd(a.hist[1] + q, live, zero);

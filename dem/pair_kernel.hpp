@@ -51,7 +51,10 @@ struct PairArrays {
   const std::int32_t* pi = nullptr;   ///< i of pair q (i < j)
   const std::int32_t* pj = nullptr;   ///< j of pair q
   double* hist[3] = {nullptr, nullptr, nullptr};  ///< ξ of pair q, seen from i [m], in/out
-  double* res = nullptr;              ///< out: kPairResult doubles per pair (see above)
+  double* res = nullptr;              ///< out: kPairResult doubles per pair (see above);
+                                      ///< pair_evaluate writes pair q at res + kPairResult (q − res_q0),
+                                      ///< pair_gather reads entry p at res + kPairResult slot[p]
+  std::int64_t res_q0 = 0;            ///< the pair written at res (pair_evaluate)
   double* roll = nullptr;             ///< out: rolling moment m ω̂ of pair q, 3 per pair
                                       ///< (scalar kernel with rolling resistance only)
   double* F = nullptr;                ///< out: Σ pair forces per particle [N]

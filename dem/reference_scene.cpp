@@ -112,6 +112,7 @@ SceneRun run_reference_scene(const PackingFile& pack, int threads, int warm, int
   out.coordination = m.coordination;
   out.kinetic_energy = m.kinetic_energy;
   out.rebuilds = eng->counters().rebuilds;
+  out.ahead_steps = eng->counters().ahead_steps - before.ahead_steps;
   for (int k = 0; k < 5; ++k) out.phase_s[k] = eng->counters().phase_s[k] - before.phase_s[k];
   out.pairs_per_particle = static_cast<double>(eng->counters().listed_pairs) / out.n;
   return out;

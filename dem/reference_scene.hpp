@@ -45,6 +45,7 @@ struct SceneRun {
   double kinetic_energy = 0;     ///< [J]
   double phase_s[5] = {0, 0, 0, 0, 0};  ///< timed steps per phase (EngineCounters::phase_s)
   std::int64_t rebuilds = 0;     ///< neighbour builds during warm-up + timed steps
+  std::int64_t ahead_steps = 0;  ///< timed steps whose first halves ran inside the sweep
   double pairs_per_particle = 0; ///< listed pairs (each once) / N
   bool ok = true;                ///< no guard fired
   std::string cause;             ///< guard message if !ok

@@ -173,10 +173,13 @@ TEST_CASE("advance(n) on one thread equals n calls of step() bit for bit", "[dem
   // (compute_pairs `ahead`) when the step before has bounded every displacement below the
   // half skin; otherwise integrate_first decides the rebuild exactly. step() always takes
   // the plain path. Rattling grains, local damping, gravity and a servo wall (which moves,
-  // and so forces rebuilds) exercise both paths and their switches; both kernels.
-  for (bool vec : {false, true}) {
+  // and so forces rebuilds) exercise both paths and their switches; both kernels, and the
+  // scalar one with rolling resistance (whose moments are found by pair, not by result line).
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool vec = variant == 1;
     ContactSpec c = frictional(0.3);
     c.gamma_n = 50;
+    if (variant == 2) c.rolling_friction = 0.1;
     EngineSpec e = base(2e-5);
     e.gravity[2] = -9.81;
     e.local_damping = 0.3;
@@ -196,7 +199,7 @@ TEST_CASE("advance(n) on one thread equals n calls of step() bit for bit", "[dem
     REQUIRE(b->initialize().ok());
     REQUIRE(a->advance(1500).ok());
     for (int k = 0; k < 1500; ++k) REQUIRE(b->step().ok());
-    INFO((vec ? "AVX-512" : "scalar") << " kernel: " << a->counters().ahead_steps << " steps ahead, "
+    INFO((vec ? "AVX-512" : "scalar") << " kernel" << (variant == 2 ? " with rolling resistance" : "") << ": " << a->counters().ahead_steps << " steps ahead, "
                                        << a->counters().rebuilds << " builds");
     CHECK(a->counters().rebuilds > 3);
     CHECK(a->counters().rebuilds == b->counters().rebuilds);
@@ -348,6 +351,8 @@ TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identi
   c.gamma_n = 50;
   EngineSpec e = base(2e-5);
   e.gravity[2] = -9.81;
+  e.parallel_min = 0;  // the threads below are real
+  e.threads = 1;
   auto ref = small_box(c, e, 500, 5, 0.1);
   ref->planes()[5].motion = WallMotion::kServo;  // servo state is part of the checkpoint
   ref->planes()[5].target_stress = 2e3;
@@ -362,6 +367,13 @@ TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identi
   CHECK(same_state(*ref, restored));
   CHECK(restored.planes()[5].point == ref->planes()[5].point);
   CHECK(restored.counters().steps == ref->counters().steps);
+  // restored, then run on 2 threads: the pair-result rings are laid out for the new team
+  // (after one step that writes res_) and the run still equals the 1-thread one
+  Engine restored2(ContactSpec{}, EngineSpec{});
+  restored2.restore(blob);
+  restored2.set_threads(2);
+  REQUIRE(restored2.advance(600).ok());
+  CHECK(same_state(*ref, restored2));
 
   // also through a file
   const auto file = std::filesystem::temp_directory_path() / ("dembeam_test_ckpt_" + std::to_string(::getpid()) + ".bin");
