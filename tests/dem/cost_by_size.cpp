@@ -4,7 +4,12 @@
 // the median per size and the spread around the mean of the three. The shared machine's speed
 // drifts by up to 2x over minutes, so sizes run minutes apart cannot be compared; sizes run in
 // turn can. A measurement, not a test:
-//   build/tests/dem/dem_cost_by_size 1 30      # THREADS ROUNDS
+//   build/tests/dem/dem_cost_by_size 1 30          # THREADS ROUNDS
+//   build/tests/dem/dem_cost_by_size 1 30 plain    # also, in every turn, the same number of
+//                                                  # single step() calls (the plain path)
+// With `plain` each turn runs both ways, in alternating order, on the same engine (they give
+// the same bits, so they share one trajectory): an in-process A/B of what advance() does
+// differently (the pair-result rings; on one thread, the first halves inside the sweep).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,10 +22,11 @@
 #include "dem/reference_scene.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: dem_cost_by_size THREADS ROUNDS\n");
+  if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "plain")) {
+    std::fprintf(stderr, "usage: dem_cost_by_size THREADS ROUNDS [plain]\n");
     return 2;
   }
+  const bool plain = argc == 4;
   using namespace dembeam::dem;
   const int threads = std::atoi(argv[1]), rounds = std::atoi(argv[2]);
   const std::vector<int> sizes = {20000, 50000, 100000};
@@ -34,18 +40,38 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::vector<std::vector<double>> ns(sizes.size());
+  std::vector<std::vector<double>> ns(sizes.size()), ps(sizes.size());
   for (int round = 0; round < rounds; ++round)
-    for (std::size_t k = 0; k < sizes.size(); ++k) {
-      const int steps = 2000000 / sizes[k];
-      const auto a = std::chrono::steady_clock::now();
-      if (const StepReport r = engines[k]->advance(steps); !r.ok()) {
-        std::fprintf(stderr, "N=%d: %s\n", sizes[k], r.cause.c_str());
-        return 1;
+    for (std::size_t k = 0; k < sizes.size(); ++k)
+      for (int v = 0; v < (plain ? 2 : 1); ++v) {
+        const bool use_step = plain && ((v + round) % 2 == 1);  // order alternates by round
+        const int steps = 2000000 / sizes[k];
+        const auto a = std::chrono::steady_clock::now();
+        StepReport r;
+        if (use_step) {
+          for (int s = 0; s < steps && r.ok(); ++s) r = engines[k]->step();
+        } else {
+          r = engines[k]->advance(steps);
+        }
+        if (!r.ok()) {
+          std::fprintf(stderr, "N=%d: %s\n", sizes[k], r.cause.c_str());
+          return 1;
+        }
+        const auto b = std::chrono::steady_clock::now();
+        (use_step ? ps : ns)[k].push_back(std::chrono::duration<double>(b - a).count() / steps / sizes[k] * 1e9);
       }
-      const auto b = std::chrono::steady_clock::now();
-      ns[k].push_back(std::chrono::duration<double>(b - a).count() / steps / sizes[k] * 1e9);
+  if (plain) {
+    std::printf("threads=%d rounds=%d plain step() ns per particle-step (median):", threads, rounds);
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      std::vector<double> v = ps[k];
+      std::sort(v.begin(), v.end());
+      std::vector<double> ratio;
+      for (std::size_t m = 0; m < ps[k].size(); ++m) ratio.push_back(ns[k][m] / ps[k][m]);
+      std::sort(ratio.begin(), ratio.end());
+      std::printf(" N=%d %.1f (advance/step %.3f)", sizes[k], v[v.size() / 2], ratio[ratio.size() / 2]);
     }
+    std::printf("\n");
+  }
   std::vector<double> med;
   double mean = 0;
   for (auto& v : ns) {
@@ -53,7 +79,7 @@ int main(int argc, char** argv) {
     med.push_back(v[v.size() / 2]);
     mean += med.back() / static_cast<double>(sizes.size());
   }
-  std::printf("threads=%d rounds=%d ns per particle-step (median):", threads, rounds);
+  std::printf("threads=%d rounds=%d advance() ns per particle-step (median):", threads, rounds);
   for (std::size_t k = 0; k < sizes.size(); ++k)
     std::printf(" N=%d %.1f (rebuilds %lld)", sizes[k], med[k],
                 static_cast<long long>(engines[k]->counters().rebuilds));
