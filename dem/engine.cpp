@@ -225,13 +225,16 @@ StepReport Engine::step_once(bool another) {
   // has shown that this step cannot rebuild: next_md2_ bounds every particle's squared
   // displacement since the build after this step's drift. Otherwise integrate_first runs and
   // decides exactly (so the rebuilds, and the bits, are those of step() after step()).
-  // Only on one thread: there it saves 6–12 % of a step at 50k–100k grains (in-process A/B),
-  // while on two it was 3–4 % slower at 50k (dem/README.md, "Performance notes", session 6).
+  // Only when each thread has at least ahead_min_rows_ rows (its share of the data does not
+  // fit the cache): it then saves 6–14 % of a step on one thread at 50k–100k grains and 2–5 %
+  // on two at 100k, while at 20k–50k on two it cost 0–3 % (in-process A/B, dem/README.md
+  // "Performance notes", session 6).
   const int nt = effective_threads(spec_.threads);
-  const bool one = nt == 1 || p_.size() < spec_.parallel_min;
-  const bool bound_next = another && one;  // bound the next step's displacements (for `ahead`)
+  const int team = p_.size() >= spec_.parallel_min ? nt : 1;
+  const bool big = p_.size() / team >= ahead_min_rows_;
+  const bool bound_next = another && big;  // bound the next step's displacements (for `ahead`)
   const double half = 0.5 * spec_.skin;
-  const bool ahead = one && next_known_ && !(std::max(md2_, next_md2_) > half * half);
+  const bool ahead = big && next_known_ && !(std::max(md2_, next_md2_) > half * half);
   const std::int64_t builds = counters_.rebuilds;
   if (ahead) ++counters_.ahead_steps;
   // the rings for the team compute_pairs last ran on (after a restore, or a new thread count;
@@ -804,22 +807,34 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
       qb += len;
     }
   };
-  // With `ahead` (one thread only; integrate_first was not run) the rows get their first half
-  // (first_half) just before a pair reads them, in runs of at least kAheadRows rows, some
-  // blocks ahead of their sums, so that a row's data is still in cache for its sums and kick
-  // (fwd_: the furthest particle paired with a row up to r).
-  DB_CHECK(!ahead || nth == 1, "compute_pairs: first halves inside the sweep on more than one thread");
+  // With `ahead` (integrate_first was not run) the rows get their first half (first_half)
+  // just before a pair reads them, in runs of at least kAheadRows rows, some blocks ahead of
+  // their sums, so that a row's data is still in cache for its sums and kick (fwd_: the
+  // furthest particle paired with a row up to r). After the barrier a thread reads only its
+  // own rows, so each thread does its own rows' first halves.
   constexpr Eigen::Index kAheadRows = 1024;
   Eigen::Index front = rb;  // rows [rb, front) have had their first half
   double cur_md2 = 0.0;     // their largest squared displacement since the build
   const auto first_half_to = [&](Eigen::Index upto) {
     if (front < upto) {
-      upto = std::min(re, std::max(upto, front + kAheadRows));
+      upto = std::min(ea, std::max(upto, front + kAheadRows));  // [ea, re): before the barrier
       first_half(front, upto, cur_md2);
       front = upto;
     }
   };
   const auto furthest = [&](Eigen::Index r) { return static_cast<Eigen::Index>(fwd_[static_cast<std::size_t>(r)]) + 1; };
+  if (ahead) {  // before the barrier: what the export and leading pairs read
+    if (ea < re) first_half(ea, re, cur_md2);  // this thread's export rows
+    Eigen::Index need = rb;
+    if (rb > 0) need = std::max(need, furthest(rb - 1));      // read by earlier threads' exports
+    if (lead > rb) need = std::max(need, furthest(lead - 1)); // read by this thread's leading pairs
+    need = std::min(need, ea);
+    if (front < need) {
+      first_half(front, need, cur_md2);
+      front = need;
+    }
+#pragma omp barrier
+  }
   evaluate(U(ea), U(re));
   evaluate(U(rb), U(lead));
 #pragma omp barrier

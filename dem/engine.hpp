@@ -96,7 +96,7 @@ struct EngineCounters {
   std::int64_t steps = 0;        ///< steps taken
   std::int64_t rebuilds = 0;     ///< neighbour-list builds (the first one included)
   std::int64_t listed_pairs = 0; ///< pairs in the current list (each pair counted once)
-  std::int64_t ahead_steps = 0;  ///< steps whose first halves ran inside the sweep (one thread)
+  std::int64_t ahead_steps = 0;  ///< steps whose first halves ran inside the sweep
   double phase_s[5] = {0, 0, 0, 0, 0};  ///< wall time per phase [s]: integrate_first +
                                         ///< update_neighbors, (unused), compute_pairs with
                                         ///< integrate_final, (unused: integrate_final runs
@@ -177,6 +177,9 @@ class Engine {
   /// Scales all radii by `factor` (radius expansion; mass and inertia follow) and forces a
   /// neighbour rebuild at the next step.
   void scale_radii(double factor);
+  /// Rows per thread from which advance() runs a step's first halves inside the sweep
+  /// (dem/README.md; a tuning knob, not part of the state: results do not depend on it).
+  void set_ahead_min_rows(Eigen::Index rows) { ahead_min_rows_ = rows; }
   /// Forces a neighbour rebuild at the next step (histories are carried over).
   void force_rebuild() { rebuild_pending_ = true; }
 
@@ -319,6 +322,7 @@ class Engine {
   std::vector<double> acc_part_; // each thread's largest |F|²/m² (next)
   double next_md2_ = 0;          // a bound of the next step's md2_ (step_once)
   bool next_known_ = false;      // next_md2_ is valid (between the steps of one advance())
+  Eigen::Index ahead_min_rows_ = 32768;  // see set_ahead_min_rows()
   double best_v2_ = -1;     // max v² and its slot
   std::int32_t best_slot_ = -1;
 };

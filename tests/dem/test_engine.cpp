@@ -168,14 +168,17 @@ TEST_CASE("thread-count invariance: bit-identical for 1, 2 and 5 threads", "[dem
   CHECK(a->planes()[4].force == b->planes()[4].force);
 }
 
-TEST_CASE("advance(n) on one thread equals n calls of step() bit for bit", "[dem][determinism]") {
-  // On one thread, advance() runs each step's first half inside the previous sweep's wake
-  // (compute_pairs `ahead`) when the step before has bounded every displacement below the
-  // half skin; otherwise integrate_first decides the rebuild exactly. step() always takes
-  // the plain path. Rattling grains, local damping, gravity and a servo wall (which moves,
-  // and so forces rebuilds) exercise both paths and their switches; both kernels, and the
-  // scalar one with rolling resistance (whose moments are found by pair, not by result line).
-  for (int variant = 0; variant < 3; ++variant) {
+TEST_CASE("advance(n) equals n calls of step() bit for bit on 1 to 3 threads", "[dem][determinism]") {
+  // advance() runs each step's first halves inside the sweep (compute_pairs `ahead`; here
+  // from any size on) when the step before has bounded every displacement below the half
+  // skin; otherwise integrate_first decides the rebuild exactly. It also writes the pair
+  // results of all but its last step to rings. step() always takes the plain path. Rattling
+  // grains, local damping, gravity and a servo wall (which moves, and so forces rebuilds)
+  // exercise both paths and their switches; both kernels, and the scalar one with rolling
+  // resistance (whose moments are found by pair, not by result line); on 2 and 3 threads the
+  // export rows' first halves before the barrier.
+  for (int run = 0; run < 5; ++run) {
+    const int variant = run < 3 ? run : 1, threads = run < 3 ? 1 : run - 1;
     const bool vec = variant == 1;
     ContactSpec c = frictional(0.3);
     c.gamma_n = 50;
@@ -184,9 +187,11 @@ TEST_CASE("advance(n) on one thread equals n calls of step() bit for bit", "[dem
     e.gravity[2] = -9.81;
     e.local_damping = 0.3;
     e.vector_kernel = vec;
-    e.threads = 1;
+    e.threads = threads;
+    e.parallel_min = 0;
     auto make = [&] {
       auto eng = small_box(c, e, 1000, 11, 0.12, 0.5, 0.04);
+      eng->set_ahead_min_rows(0);
       PlaneWall& top = eng->planes()[5];
       top.motion = WallMotion::kServo;
       top.target_stress = 2e3;
@@ -199,7 +204,8 @@ TEST_CASE("advance(n) on one thread equals n calls of step() bit for bit", "[dem
     REQUIRE(b->initialize().ok());
     REQUIRE(a->advance(1500).ok());
     for (int k = 0; k < 1500; ++k) REQUIRE(b->step().ok());
-    INFO((vec ? "AVX-512" : "scalar") << " kernel" << (variant == 2 ? " with rolling resistance" : "") << ": " << a->counters().ahead_steps << " steps ahead, "
+    INFO((vec ? "AVX-512" : "scalar") << " kernel" << (variant == 2 ? " with rolling resistance" : "") << ", "
+                                       << threads << " thread(s): " << a->counters().ahead_steps << " steps ahead, "
                                        << a->counters().rebuilds << " builds");
     CHECK(a->counters().rebuilds > 3);
     CHECK(a->counters().rebuilds == b->counters().rebuilds);
