@@ -234,7 +234,7 @@ StepReport Engine::step_once(bool another) {
   const bool big = p_.size() / team >= ahead_min_rows_;
   const bool bound_next = another && big;  // bound the next step's displacements (for `ahead`)
   const double half = 0.5 * spec_.skin;
-  const bool ahead = big && next_known_ && !(std::max(md2_, next_md2_) > half * half);
+  const bool ahead = big && next_known_ && std::max(md2_, next_md2_) <= half * half;  // (NaN: no)
   const std::int64_t builds = counters_.rebuilds;
   if (ahead) ++counters_.ahead_steps;
   // the rings for the team compute_pairs last ran on (after a restore, or a new thread count;
@@ -261,6 +261,10 @@ StepReport Engine::step_once(bool another) {
   time_ += spec_.dt;
   StepReport r = check_guards();
   if (r.ok()) update_servos();
+  // A failed step of advance() that wrote its pair results to the rings: res_ holds an older
+  // step's, which monitors(), contacts() and checkpoint() would show as this step's. They
+  // cannot be recomputed (the histories have moved on), so they read NaN instead.
+  if (!r.ok() && another && ring_used_) std::fill(res_.begin(), res_.end(), std::numeric_limits<double>::quiet_NaN());
   if (bound_next && r.ok()) {
     // |x' − x_build| <= |x − x_build| + dt |v'|, |v'| <= |v| + dt/2 (1 + α) |F|/m (local
     // damping changes each component by at most α of it); 0.1 % of the half skin covers
@@ -271,8 +275,9 @@ StepReport Engine::step_once(bool another) {
     if (counters_.rebuilds != builds) md2 = 0.0;  // x_build_ = x after the drift
     for (double m : acc_part_) a2 = std::max(a2, m);
     const double dt = spec_.dt;
+    const double alpha = spec_.local_damping > 0.0 ? spec_.local_damping : 0.0;  // as the kick
     const double bound = std::sqrt(md2) + dt * (std::sqrt(std::max(max_v2_, 0.0)) +
-                                                 0.5 * dt * (1.0 + spec_.local_damping) * std::sqrt(a2));
+                                                 0.5 * dt * (1.0 + alpha) * std::sqrt(a2));
     next_md2_ = bound * bound / (0.999 * 0.999);
     next_known_ = true;
   }
@@ -345,17 +350,13 @@ void Engine::first_half(Eigen::Index b, Eigen::Index e, double& md2) {
 }
 
 void Engine::integrate_first() {
-  // the whole assembly, in the rows of `omp for schedule(static)`
+  // the whole assembly, in runs of 1024 rows shared out as `omp for schedule(static)` does
   const Eigen::Index n = p_.size();
-  const int nth = omp_get_num_threads(), th = omp_get_thread_num();
-  const Eigen::Index q = n / nth, r = n % nth;
-  const Eigen::Index b = q * th + std::min<Eigen::Index>(th, r), e = b + q + (th < r ? 1 : 0);
-  double md2 = 0.0;
-  first_half(b, e, md2);
-#pragma omp critical(dem_md2)
-  md2_ = std::max(md2_, md2);
-#pragma omp barrier
-  // (md2_ and the packed records are final for every thread from here on)
+  constexpr Eigen::Index kRun = 1024;
+  const Eigen::Index runs = (n + kRun - 1) / kRun;
+#pragma omp for schedule(static) reduction(max : md2_)
+  for (Eigen::Index c = 0; c < runs; ++c) first_half(c * kRun, std::min(n, (c + 1) * kRun), md2_);
+  // (implicit barrier: md2_ and the packed records are final for every thread from here on)
 }
 
 void Engine::pack_aos(Eigen::Index i) {
@@ -780,7 +781,10 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
   // (prepare_ring). The rings stay in cache where res_ would not.
   // (not with rolling resistance: the scalar gather finds a pair's rolling moment by its slot)
   const bool ring = unread && a.roll == nullptr && ring_threads_ == nth && ring_lists_ == lists_gen_;
-  if (th == 0) ring_team_ = nth;  // (read by step_once only, after the region)
+  if (th == 0) {  // (read by step_once only, after the region)
+    ring_team_ = nth;
+    ring_used_ = ring;
+  }
   if (ring) {
     a.res = ring_.data();
     a.slot = rslot_.data();

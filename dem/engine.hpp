@@ -222,7 +222,7 @@ class Engine {
   void integrate_first();
   void finish_final();
   void update_neighbors();
-  // ahead: first halves inside the sweep (one thread); bound: the bound of the next step's
+  // ahead: first halves inside the sweep; bound: the bound of the next step's
   // kick (acc_part_); unread: nobody reads this step's pair results (ring_ instead of res_)
   void compute_pairs(bool ahead, bool bound, bool unread);
   void compute_walls();
@@ -282,7 +282,7 @@ class Engine {
                                           // particle ≤ r (max of r and their last entries)
   bool derive_ok_ = true;                 // shared flag of derive_pairs()
   std::int64_t lists_gen_ = 0;            // derive_pairs() calls (a new list or a restore)
-  // pair results of the steps whose results nobody reads (compute_pairs `next`): per thread a
+  // pair results of the steps whose results nobody reads (compute_pairs `unread`): per thread a
   // ring of ring_len_ lines then one line per export pair, from line ring_seg_[t]; rslot_ is
   // the line of each entry (derived data, not part of the state)
   AlignedDoubles ring_;
@@ -290,6 +290,7 @@ class Engine {
   std::vector<std::int64_t> ring_len_, ring_seg_;
   int ring_threads_ = 0;                  // the team ring_ is laid out for
   int ring_team_ = 0;                     // the team of the last compute_pairs
+  bool ring_used_ = false;                // the last compute_pairs wrote ring_, not res_
   std::int64_t ring_lists_ = -1;
   // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
@@ -319,7 +320,7 @@ class Engine {
   double md2_ = 0;          // max squared displacement since the build (inf = rebuild)
   std::vector<double> ke_part_;  // Σ m v² of each thread's rows (summed in thread order)
   std::vector<double> md2_part_; // each thread's largest displacement² of its first halves (ahead)
-  std::vector<double> acc_part_; // each thread's largest |F|²/m² (next)
+  std::vector<double> acc_part_; // each thread's largest |F|²/m² (bound)
   double next_md2_ = 0;          // a bound of the next step's md2_ (step_once)
   bool next_known_ = false;      // next_md2_ is valid (between the steps of one advance())
   Eigen::Index ahead_min_rows_ = 32768;  // see set_ahead_min_rows()

@@ -464,6 +464,30 @@ TEST_CASE("the blow-up guard stops the run with step, particle and cause", "[dem
   CHECK_THAT(rn.cause, Catch::Contains("non-finite"));
 }
 
+TEST_CASE("a guard that fires inside advance() leaves the state step() leaves, without stale pair forces", "[dem][guard]") {
+  // a huge gravity: the free grains pass the blow-up limit (0.25 r_min per step) after a few
+  // steps of one advance(). The state and the report equal those of single steps; the pair
+  // results of the failed step went to the rings (nobody was to read them), so res_ would
+  // hold an older step's: monitors() must not present those as the failed state's stress.
+  EngineSpec e = base(1e-5);
+  e.gravity[2] = -3e6;
+  auto a = small_box(frictional(0.3), e, 27, 2);
+  auto b = small_box(frictional(0.3), e, 27, 2);
+  REQUIRE(a->initialize().ok());
+  REQUIRE(b->initialize().ok());
+  const StepReport ra = a->advance(100);
+  StepReport rb;
+  for (int k = 0; k < 100 && rb.ok(); ++k) rb = b->step();
+  REQUIRE_FALSE(ra.ok());
+  REQUIRE_FALSE(rb.ok());
+  CHECK(ra.step > 2);  // not the first step of the advance()
+  CHECK(ra.step == rb.step);
+  CHECK(ra.cause == rb.cause);
+  CHECK(same_state(*a, *b));
+  CHECK(std::isfinite(b->monitors().mean_stress_pair));
+  CHECK(std::isnan(a->monitors().mean_stress_pair));
+}
+
 TEST_CASE("invalid configuration lists every problem (key, value, rule)", "[dem][spec]") {
   ContactSpec c;
   c.kn = -1;
