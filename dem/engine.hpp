@@ -12,6 +12,10 @@
 //                        (velocity Verlet, part 2)
 //   compute_walls()    wall totals (force, moment, contacts) in a fixed order
 //   check_guards()     non-finite values, blow-up; servo gains for the next step
+// Inside one advance(n) (same bits as n step() calls): every step but the last writes its pair
+// results to per-thread rings (prepare_ring) instead of res_; and a step that the previous one
+// has shown cannot rebuild skips integrate_first, each row getting its first half inside the
+// sweep just before its pairs read it (when each thread has ahead_min_rows_ rows).
 //
 // Determinism: each pair is evaluated by one thread, which writes only that pair's history and
 // results; then each particle's row of the full list is summed by one thread, which writes

@@ -10,16 +10,13 @@
 // With `plain` each turn runs both ways, in alternating order, on the same engine (they give
 // the same bits, so they share one trajectory): an in-process A/B of what advance() does
 // differently (the pair-result rings; on one thread, the first halves inside the sweep).
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "dem/engine.hpp"
-#include "dem/reference_scene.hpp"
+#include "scene_sizes.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "plain")) {
@@ -29,17 +26,9 @@ int main(int argc, char** argv) {
   const bool plain = argc == 4;
   using namespace dembeam::dem;
   const int threads = std::atoi(argv[1]), rounds = std::atoi(argv[2]);
-  const std::vector<int> sizes = {20000, 50000, 100000};
-  std::vector<std::unique_ptr<Engine>> engines;
-  for (int n : sizes) {
-    const PackingFile pack =
-        read_packing(std::string(DEMBEAM_PEERS_DIR) + "/packings/packing_" + std::to_string(n) + ".txt.gz");
-    engines.push_back(make_reference_scene(pack, threads, true));
-    if (const StepReport r = engines.back()->advance(100); !r.ok()) {
-      std::fprintf(stderr, "N=%d: %s\n", n, r.cause.c_str());
-      return 1;
-    }
-  }
+  const std::vector<int>& sizes = tools::kSizes;
+  const auto engines = tools::warmed_engines(threads);
+  if (engines.empty()) return 1;
   std::vector<std::vector<double>> ns(sizes.size()), ps(sizes.size());
   for (int round = 0; round < rounds; ++round)
     for (std::size_t k = 0; k < sizes.size(); ++k)
@@ -63,28 +52,19 @@ int main(int argc, char** argv) {
   if (plain) {
     std::printf("threads=%d rounds=%d plain step() ns per particle-step (median):", threads, rounds);
     for (std::size_t k = 0; k < sizes.size(); ++k) {
-      std::vector<double> v = ps[k];
-      std::sort(v.begin(), v.end());
       std::vector<double> ratio;
       for (std::size_t m = 0; m < ps[k].size(); ++m) ratio.push_back(ns[k][m] / ps[k][m]);
-      std::sort(ratio.begin(), ratio.end());
-      std::printf(" N=%d %.1f (advance/step %.3f)", sizes[k], v[v.size() / 2], ratio[ratio.size() / 2]);
+      std::printf(" N=%d %.1f (advance/step %.3f)", sizes[k], tools::median(ps[k]), tools::median(ratio));
     }
     std::printf("\n");
   }
   std::vector<double> med;
-  double mean = 0;
-  for (auto& v : ns) {
-    std::sort(v.begin(), v.end());
-    med.push_back(v[v.size() / 2]);
-    mean += med.back() / static_cast<double>(sizes.size());
-  }
+  for (const auto& v : ns) med.push_back(tools::median(v));
   std::printf("threads=%d rounds=%d advance() ns per particle-step (median):", threads, rounds);
   for (std::size_t k = 0; k < sizes.size(); ++k)
     std::printf(" N=%d %.1f (rebuilds %lld)", sizes[k], med[k],
                 static_cast<long long>(engines[k]->counters().rebuilds));
-  std::printf("; spread %+.1f%% / %+.1f%% of the mean %.1f ns\n",
-              100 * (*std::min_element(med.begin(), med.end()) / mean - 1),
-              100 * (*std::max_element(med.begin(), med.end()) / mean - 1), mean);
+  std::printf("; ");
+  tools::print_spread(med);
   return 0;
 }

@@ -8,25 +8,12 @@
 // The shared machine's speed drifts by up to 2x over minutes; turns seconds apart can be
 // compared. A measurement, not a test:
 //   build/tests/dem/dem_speedup 20      # ROUNDS
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <memory>
-#include <string>
 #include <vector>
 
-#include "dem/engine.hpp"
-#include "dem/reference_scene.hpp"
-
-namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
+#include "scene_sizes.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2 || std::atoi(argv[1]) < 1) {
@@ -35,17 +22,9 @@ int main(int argc, char** argv) {
   }
   using namespace dembeam::dem;
   const int rounds = std::atoi(argv[1]);
-  const std::vector<int> sizes = {20000, 50000, 100000};
-  std::vector<std::unique_ptr<Engine>> engines;
-  for (int n : sizes) {
-    const PackingFile pack =
-        read_packing(std::string(DEMBEAM_PEERS_DIR) + "/packings/packing_" + std::to_string(n) + ".txt.gz");
-    engines.push_back(make_reference_scene(pack, 1, true));
-    if (const StepReport r = engines.back()->advance(100); !r.ok()) {
-      std::fprintf(stderr, "N=%d: %s\n", n, r.cause.c_str());
-      return 1;
-    }
-  }
+  const std::vector<int>& sizes = tools::kSizes;
+  const auto engines = tools::warmed_engines(1);
+  if (engines.empty()) return 1;
   const std::size_t ns = sizes.size();
   std::vector<std::vector<double>> cost[2] = {std::vector<std::vector<double>>(ns), std::vector<std::vector<double>>(ns)};
   std::vector<std::vector<double>> speedup(ns);
@@ -73,19 +52,14 @@ int main(int argc, char** argv) {
   std::printf("rounds=%d (medians)\n", rounds);
   for (std::size_t k = 0; k < ns; ++k)
     std::printf("N=%d: 1 thread %.1f ns, 2 threads %.1f ns per particle-step, speed-up %.2f (ahead steps %lld, rebuilds %lld)\n",
-                sizes[k], median(cost[0][k]), median(cost[1][k]), median(speedup[k]),
+                sizes[k], tools::median(cost[0][k]), tools::median(cost[1][k]), tools::median(speedup[k]),
                 static_cast<long long>(engines[k]->counters().ahead_steps),
                 static_cast<long long>(engines[k]->counters().rebuilds));
   for (int c = 0; c < 2; ++c) {
     std::vector<double> med;
-    double mean = 0;
-    for (std::size_t k = 0; k < ns; ++k) {
-      med.push_back(median(cost[c][k]));
-      mean += med.back() / static_cast<double>(ns);
-    }
-    std::printf("cost on %d thread(s): spread %+.1f%% / %+.1f%% of the mean %.1f ns\n", c + 1,
-                100 * (*std::min_element(med.begin(), med.end()) / mean - 1),
-                100 * (*std::max_element(med.begin(), med.end()) / mean - 1), mean);
+    for (std::size_t k = 0; k < ns; ++k) med.push_back(tools::median(cost[c][k]));
+    std::printf("cost on %d thread(s): ", c + 1);
+    tools::print_spread(med);
   }
   return 0;
 }
