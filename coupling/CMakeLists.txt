@@ -18,6 +18,7 @@ target_sources(dembeam_coupling PRIVATE
   cells/dem_cell.cpp
   cells/cell_cache.cpp
   cells/fitted_reference.cpp
+  cells/size_correction.cpp
   cells/mpi_ranks.cpp
   schemes/curve_interpolation.cpp
   schemes/dem_soil_reaction.cpp

@@ -183,7 +183,9 @@ std::string cell_key_text(const dem::PileCellSpec& cell, std::uint64_t seed, Cel
   toml::table t = toml::parse(resolved_cell_case_toml(cs));
   // what does not change the physics of the stage
   if (auto* c = t["case"].as_table()) c->erase("name"), c->erase("question"), c->erase("kind");
-  if (auto* g = t["gravel"].as_table()) g->erase("name"), g->erase("label");
+  // size_correction maps a curve after the DEM work (py-cell) or moves the targets (Scheme A:
+  // they are in the family, see cached_dem_cell_factory); it changes no stage's DEM physics
+  if (auto* g = t["gravel"].as_table()) g->erase("name"), g->erase("label"), g->erase("size_correction");
   if (auto* n = t["numerics"].as_table()) n->erase("threads");
   t.erase("output");
   if (auto* c = t["cell"].as_table()) c->erase("depths_m");
@@ -558,19 +560,23 @@ CellMonitors CachedDemCell::monitors() const {
 
 CellFactory cached_dem_cell_factory(std::shared_ptr<const CellCache> cache, dem::PileCellSpec base, std::uint64_t seed,
                                     PackingSource packing, DemCellOptions options, CurveGrid grid,
-                                    std::function<double(double, double)> k0_of_depth) {
+                                    std::function<double(double, double)> k0_of_depth, SizeCorrection sc) {
   return [=](int, double z, double D) -> std::unique_ptr<LateralCell> {
     dem::PileCellSpec s = base;
     s.depth_m = z;
     DB_CHECK(std::abs(D - s.pile_diameter_m) <= 1e-12 * D, "cell diameter " << s.pile_diameter_m << " vs pile " << D);
-    CachedCell c(cache, s, seed, options.push, grid_family(grid, D), packing);
-    return std::make_unique<CachedDemCell>(std::move(c), options, k0_of_depth(z, D));
+    // under a size correction the DEM cell is pushed to the grid targets x a/b: another family
+    const std::string family =
+        grid_family(grid, D) + (sc.identity() ? "" : " size_correction " + to_string(sc.law) + " targets x " + fmt(sc.a / sc.b));
+    CachedCell c(cache, s, seed, options.push, family, packing);
+    const double k0 = sc.identity() ? k0_of_depth(z, D) : k0_of_depth(z, D) / sc.a;
+    return size_corrected(std::make_unique<CachedDemCell>(std::move(c), options, k0), sc);
   };
 }
 
 CellFactory consolidated_dem_cell_factory(std::shared_ptr<const CellCache> cache, dem::PileCellSpec base,
                                           std::uint64_t seed, PackingSource packing, DemCellOptions options,
-                                          std::function<double(double, double)> k0_of_depth) {
+                                          std::function<double(double, double)> k0_of_depth, SizeCorrection sc) {
   return [=](int, double z, double D) -> std::unique_ptr<LateralCell> {
     dem::PileCellSpec s = base;
     s.depth_m = z;
@@ -578,7 +584,8 @@ CellFactory consolidated_dem_cell_factory(std::shared_ptr<const CellCache> cache
     CachedCell c(cache, s, seed, options.push, "", packing);
     c.start();
     dem::PileSegmentCell cell = std::move(c.cell());
-    return std::make_unique<DemCell>(std::move(cell), options, k0_of_depth(z, D));
+    const double k0 = sc.identity() ? k0_of_depth(z, D) : k0_of_depth(z, D) / sc.a;
+    return size_corrected(std::make_unique<DemCell>(std::move(cell), options, k0), sc);
   };
 }
 

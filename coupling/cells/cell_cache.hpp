@@ -37,6 +37,7 @@
 #include "core/cache_store.hpp"
 #include "coupling/cells/dem_cell.hpp"
 #include "coupling/cells/lateral_cell.hpp"
+#include "coupling/cells/size_correction.hpp"
 #include "coupling/schemes/scheme_a.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
 
@@ -197,13 +198,19 @@ class CachedDemCell final : public LateralCell {
 };
 
 /// Scheme A cells through the cache: each made cell has its start ready (consolidated or
-/// served), its points served from or pushed into the cache.
+/// served), its points served from or pushed into the cache. With a size correction `sc`
+/// (coupling/cells/size_correction.hpp) every cell is a SizeCorrectedCell: the DEM cell is
+/// pushed to the grid targets × a / b, a family of targets of its own in the cache.
+/// `k0_of_depth` estimates the true gravel's initial tangent (the DEM cell's is that / a).
 CellFactory cached_dem_cell_factory(std::shared_ptr<const CellCache> cache, dem::PileCellSpec base,
                                     std::uint64_t seed, PackingSource packing, DemCellOptions options,
-                                    CurveGrid grid, std::function<double(double z, double D)> k0_of_depth);
-/// Scheme B cells (path-dependent: no curve stage): DemCells from the cached consolidated state.
+                                    CurveGrid grid, std::function<double(double z, double D)> k0_of_depth,
+                                    SizeCorrection sc = {});
+/// Scheme B cells (path-dependent: no curve stage): DemCells from the cached consolidated state,
+/// each a SizeCorrectedCell under a size correction `sc` (as above).
 CellFactory consolidated_dem_cell_factory(std::shared_ptr<const CellCache> cache, dem::PileCellSpec base,
                                           std::uint64_t seed, PackingSource packing, DemCellOptions options,
-                                          std::function<double(double z, double D)> k0_of_depth);
+                                          std::function<double(double z, double D)> k0_of_depth,
+                                          SizeCorrection sc = {});
 
 }  // namespace dembeam::coupling

@@ -18,6 +18,7 @@
 #include "core/blob.hpp"
 #include "coupling/cells/dem_cell.hpp"
 #include "coupling/cells/fitted_reference.hpp"
+#include "coupling/cells/size_correction.hpp"
 #include "coupling/jobs/cell_job_blobs.hpp"
 #include "dem/cells/cell_common.hpp"
 #include "dem/cells/py_curve_fit.hpp"
@@ -273,6 +274,26 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   log_porosity_control(pk.control);
   summary["packing"] = pj;
   const int n_samples = static_cast<int>(std::llround(std::ceil(P.y_max_m / P.sample_every_m - 1e-9)));
+  // [gravel] size_correction (A21): the cell is pushed as it is and its curve mapped at the
+  // output, p -> b p, y -> y b / a (coupling/cells/size_correction.hpp). K, p_u and the Eq 5a fit
+  // are measured on the cell's own curve (its windows) and mapped, K -> a K, p_u -> b p_u: the
+  // same numbers as measuring the mapped curve over the mapped windows (exact for Eq 5a).
+  // The checkpoint keeps the cell's rows.
+  const SizeCorrection sc = size_correction(spec.size_correction, spec.cell.gravel, spec.cell.grain_multiplier);
+  {
+    Json j = Json::object();
+    j["law"] = to_string(sc.law);
+    j["K_factor_a"] = sc.a;
+    j["p_u_factor_b"] = sc.b;
+    j["definition"] = sc.law == SizeCorrectionLaw::kEq3
+                          ? "seed Eq 3 (dense branch) at the mean sieve size d and at grain_multiplier x d: a = beta(d) / "
+                            "beta(s d), b = mu(d) / mu(s d); every p (p0 too), p_u, K and E0 below and in curve.csv is "
+                            "mapped p -> b p, y -> y b / a (K -> a K, p_u -> b p_u); K and p_u are measured on the cell's "
+                            "curve over its windows (0 < y <= k_window_m, the band ending at y_max_m), which are x b / a "
+                            "on the mapped curve"
+                          : "none: the cell's curve as measured";
+    summary["size_correction"] = j;
+  }
   Progress prog("p-y sample", static_cast<long>(n_samples * spec.depths_m.size()), quiet);
   CsvTable sum({"depth_m", "sigma_v_Pa", "mean_stress_Pa", "kn_N_m", "dt_s", "particles", "porosity",
                 "k0_measured", "velocity_m_s", "inertial_bound", "inertial_max_measured", "K_slope_N_m2",
@@ -438,7 +459,13 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
       DB_WARN(dname << ": " << inertial_flagged << " sample(s) pushed above " << qs.inertial_flag_factor
                     << " x inertial_number_max = " << qs.inertial_flag_factor * P.control.inertial_number_max
                     << " (engine-measured inertial number): the curve is not quasi-static there");
-    dout.write("curve.csv", curve_csv(rows));
+    if (sc.identity()) {
+      dout.write("curve.csv", curve_csv(rows));
+    } else {
+      std::vector<CurveRow> mapped = rows;
+      for (CurveRow& r : mapped) r.y = sc.true_y(r.y), r.p = sc.true_p(r.p), r.p_mean = sc.true_p(r.p_mean);
+      dout.write("curve.csv", curve_csv(mapped));
+    }
     std::vector<double> ys, pm;
     double imax = 0;
     for (const CurveRow& r : rows) {
@@ -447,9 +474,14 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
       imax = std::max(imax, r.inertial);
     }
     const double nan0 = std::numeric_limits<double>::quiet_NaN();
-    const double K = curve_complete ? dem::initial_slope(ys, pm, P.k_window_m) : nan0;
-    const double pu = curve_complete ? dem::ultimate_resistance(ys, pm, P.y_max_m, P.pu_band_m) : nan0;
-    const dem::TanhFit tf = curve_complete ? dem::fit_tanh_curve(ys, pm) : dem::TanhFit{};
+    const double K = curve_complete ? sc.a * dem::initial_slope(ys, pm, P.k_window_m) : nan0;
+    const double pu = curve_complete ? sc.true_p(dem::ultimate_resistance(ys, pm, P.y_max_m, P.pu_band_m)) : nan0;
+    dem::TanhFit tf = curve_complete ? dem::fit_tanh_curve(ys, pm) : dem::TanhFit{};
+    if (!sc.identity()) {
+      tf.E0_N_m2 *= sc.a, tf.E0_se *= sc.a;
+      tf.pu_N_m = sc.true_p(tf.pu_N_m), tf.pu_se = sc.true_p(tf.pu_se), tf.rms_N_m = sc.true_p(tf.rms_N_m);
+      p0 = sc.true_p(p0), p0_noise = sc.true_p(p0_noise);
+    }
     // the fitted equations at this cell's consolidated porosity (like with like), and at the
     // packing's porosity: the band the comparison would move in with the porosity reading
     const auto fit_c = fitted_curve_of_cell(cs, porosity0);

@@ -101,10 +101,10 @@ CellPlan plan_cells(const HybridSpec& spec) {
     const auto k0 = [soil](double z, double d) { return k0_estimate(soil, z, d); };
     if (spec.scheme == HybridSpec::Scheme::kMonotonic)
       plan.factory = cached_dem_cell_factory(plan.cell_cache, spec.dem_cell, spec.dem_seed, plan.packing,
-                                             spec.dem_options, spec.grid, k0);
+                                             spec.dem_options, spec.grid, k0, spec.size_correction);
     else
       plan.factory = consolidated_dem_cell_factory(plan.cell_cache, spec.dem_cell, spec.dem_seed, plan.packing,
-                                                   spec.dem_options, k0);
+                                                   spec.dem_options, k0, spec.size_correction);
   } else {
     plan.factory = stand_in_factory(soil, spec.stand_in_path);
   }
@@ -136,7 +136,7 @@ CellPlan plan_cells(const HybridSpec& spec) {
 void publish_points(const std::vector<std::shared_ptr<CellCurveCache>>& caches) {
   for (const auto& cc : caches)
     if (cc)
-      if (auto* cd = dynamic_cast<CachedDemCell*>(&cc->cell())) cd->cached().publish();
+      if (auto* cd = dynamic_cast<CachedDemCell*>(&uncorrected(cc->cell()))) cd->cached().publish();
 }
 
 }  // namespace
@@ -216,7 +216,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   }
   if (spec.cell_kind == HybridSpec::CellKind::kDem) {
     // the packing's numbers: from a cell's start (kept with its cached state) or the packing
-    const CachedDemCell* c0 = dynamic_cast<const CachedDemCell*>(first_cell);
+    const CachedDemCell* c0 = first_cell ? dynamic_cast<const CachedDemCell*>(&uncorrected(*first_cell)) : nullptr;
     CellStart s0;
     if (c0) {
       s0 = const_cast<CachedDemCell*>(c0)->cached().start();
@@ -229,6 +229,9 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     S["dem_packing"]["porosity"] = s0.packing_porosity;
     S["dem_packing"]["converged"] = s0.packing_converged;
     S["dem_packing"]["wall_s"] = s0.packing_wall_s;
+    S["size_correction"]["law"] = to_string(spec.size_correction.law);
+    S["size_correction"]["K_factor_a"] = spec.size_correction.a;
+    S["size_correction"]["p_u_factor_b"] = spec.size_correction.b;
     packing_porosity = s0.packing_porosity;
   }
   phases.push_back({"cell_build", seconds_since(t)});

@@ -463,6 +463,7 @@ void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& cas
         y.dem_cell = cl.spec->cell;
         y.dem_seed = cl.spec->seed;
         y.dem_options.push = cl.spec->push.control;
+        y.size_correction = size_correction(cl.spec->size_correction, y.dem_cell.gravel, y.dem_cell.grain_multiplier);
         const auto& secs = spec.analysis.pile.sections;
         if (!secs.empty() && std::isfinite(secs.back().diameter_m)) {
           double d_max = 0, d_min = 1e300;

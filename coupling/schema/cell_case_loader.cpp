@@ -19,6 +19,7 @@ const std::vector<std::string> kDistributions = {"uniform_by_volume", "uniform_b
 const std::vector<std::string> kTopPressures = {"overburden", "calibrated_50kPa"};
 const std::vector<std::string> kCoarseGrainingLaws = {"scaled_stiffness", "constant_stiffness"};
 const std::vector<std::string> kRollingModels = {"elastic_plastic", "constant_torque"};
+const std::vector<std::string> kSizeCorrections = {"none", "eq3"};
 
 bool increasing(const std::vector<double>& v) {
   for (std::size_t i = 1; i < v.size(); ++i)
@@ -28,7 +29,7 @@ bool increasing(const std::vector<double>& v) {
 
 // ---- [gravel] -------------------------------------------------------------------------------
 void read_gravel(TomlSection g, std::string& preset, dem::GravelSpec& gs, dem::SizeDistribution& dist,
-                 double& mult) {
+                 double& mult, SizeCorrectionLaw* size_correction) {
   preset = g.choice_or("name", {"126", "532", "custom"}, "126");
   const bool custom = preset == "custom";
   if (!custom) gs = dem::named_gravel(preset);
@@ -81,14 +82,22 @@ void read_gravel(TomlSection g, std::string& preset, dem::GravelSpec& gs, dem::S
   if (gs.rolling_damping > 0 && gs.rolling_model == dem::RollingModel::kConstantTorque)
     g.problem("rolling_damping", fmt(gs.rolling_damping),
               "must be 0 with rolling_model = \"constant_torque\" (it has no rolling spring to damp)");
+  if (size_correction) {
+    const std::string sc = g.choice_or("size_correction", kSizeCorrections, "none");
+    *size_correction = sc == "eq3" ? SizeCorrectionLaw::kEq3 : SizeCorrectionLaw::kNone;
+    if (*size_correction == SizeCorrectionLaw::kEq3 && custom)
+      g.problem("size_correction", "\"eq3\"",
+                "needs name = \"126\" or \"532\" (Eq 3's coefficients belong to those gradations)");
+  }  // else (the full 3-D DEM pile) the key is unknown: finish() says so
   g.finish();
 }
 
 }  // namespace
 
 void read_gravel_table(TomlSection g, std::string& preset, dem::GravelSpec& gravel,
-                       dem::SizeDistribution& distribution, double& grain_multiplier) {
-  read_gravel(std::move(g), preset, gravel, distribution, grain_multiplier);
+                       dem::SizeDistribution& distribution, double& grain_multiplier,
+                       SizeCorrectionLaw* size_correction) {
+  read_gravel(std::move(g), preset, gravel, distribution, grain_multiplier, size_correction);
 }
 
 namespace {
@@ -293,7 +302,10 @@ CellCaseLoad load_document(TomlDocument& doc) {
     dem::GravelSpec gravel = dem::named_gravel("126");
     dem::SizeDistribution dist = dem::SizeDistribution::kUniformByVolume;
     double mult = 1.0;
-    read_gravel_table(root.section("gravel"), spec.gravel_preset, gravel, dist, mult);
+    read_gravel_table(root.section("gravel"), spec.gravel_preset, gravel, dist, mult, &spec.size_correction);
+    if (kind == "triaxial" && spec.size_correction != SizeCorrectionLaw::kNone)
+      root.section("gravel").problem("size_correction", "\"" + to_string(spec.size_correction) + "\"",
+                                     "only used with kind = \"py_cell\" (it maps p-y curves)");
     Numerics num;
     read_numerics(root.section("numerics"), num, kind == "triaxial");
     TomlSection o = root.section("output");
@@ -409,7 +421,7 @@ toml::array arr(const std::vector<double>& v) {
 }  // namespace
 
 toml::table gravel_table_toml(const std::string& preset, const dem::GravelSpec& g, dem::SizeDistribution distribution,
-                              double grain_multiplier) {
+                              double grain_multiplier, const SizeCorrectionLaw* size_correction) {
   toml::table gt{{"name", preset},
                  {"d_min_mm", g.d_min * 1e3},
                  {"d_max_mm", g.d_max * 1e3},
@@ -426,6 +438,7 @@ toml::table gravel_table_toml(const std::string& preset, const dem::GravelSpec& 
                                        ? "constant_torque" : "elastic_plastic"},
                  {"rolling_damping", g.rolling_damping}};
   if (preset == "custom") gt.insert_or_assign("label", g.name);
+  if (size_correction) gt.insert_or_assign("size_correction", to_string(*size_correction));
   return gt;
 }
 
@@ -438,7 +451,8 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
   const bool tri = spec.kind == CellCaseKind::kTriaxial;
   root.insert_or_assign("gravel", gravel_table_toml(spec.gravel_preset, tri ? spec.triaxial.gravel : spec.cell.gravel,
                                                     tri ? spec.triaxial.distribution : spec.cell.distribution,
-                                                    tri ? spec.triaxial.grain_multiplier : spec.cell.grain_multiplier));
+                                                    tri ? spec.triaxial.grain_multiplier : spec.cell.grain_multiplier,
+                                                    &spec.size_correction));
   const dem::PackingControl& pk = tri ? spec.triaxial.packing : spec.cell.packing;
   const dem::ConsolidationControl& cc = tri ? spec.triaxial.consolidation : spec.cell.consolidation;
   root.insert_or_assign(

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/toml_reader.hpp"
+#include "coupling/cells/size_correction.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
 #include "dem/cells/triaxial_cell.hpp"
 
@@ -57,6 +58,8 @@ struct CellCaseSpec {
   CellCaseKind kind = CellCaseKind::kTriaxial;  ///< [case] kind
   std::string gravel_preset = "126";  ///< [gravel] name: 126, 532 or custom
   std::uint64_t seed = 1;         ///< [case] seed of the packing
+  /// [gravel] size_correction: how a coarse-grained cell's curve is read (py_cell only; A21)
+  SizeCorrectionLaw size_correction = SizeCorrectionLaw::kNone;
   dem::TriaxialSpec triaxial;     ///< kind = triaxial
   CellCalibrationSpec calibration;///< kind = triaxial, optional
   dem::PileCellSpec cell;         ///< kind = py_cell (depth_m = depths_m.front())
@@ -79,13 +82,17 @@ CellCaseLoad load_cell_case_string(const std::string& text, const std::string& n
 std::string resolved_cell_case_toml(const CellCaseSpec& spec);
 
 /// The [gravel] table of a cell case (preset or custom grains, size distribution, grain
-/// multiplier, coarse-graining law, rolling resistance), read and checked by the one set of
-/// rules of the cell cases; the full 3-D DEM pile case reads its [gravel] with it too.
+/// multiplier, coarse-graining law, rolling resistance, size correction), read and checked by
+/// the one set of rules of the cell cases; the full 3-D DEM pile case reads its [gravel] with
+/// it too and passes no `size_correction` (the key is then unknown there: it maps p–y curves).
 void read_gravel_table(TomlSection g, std::string& preset, dem::GravelSpec& gravel,
-                       dem::SizeDistribution& distribution, double& grain_multiplier);
+                       dem::SizeDistribution& distribution, double& grain_multiplier,
+                       SizeCorrectionLaw* size_correction = nullptr);
 /// That table resolved (every default filled in): loading it again gives the same values.
+/// `size_correction` is written when given.
 toml::table gravel_table_toml(const std::string& preset, const dem::GravelSpec& gravel,
-                              dem::SizeDistribution distribution, double grain_multiplier);
+                              dem::SizeDistribution distribution, double grain_multiplier,
+                              const SizeCorrectionLaw* size_correction = nullptr);
 
 /// The radius-expansion keys packing_initial_scale, packing_stages, packing_steps_per_stage,
 /// packing_relax_steps, packing_relax_ufr, packing_friction of a table ([numerics] of a cell

@@ -11,6 +11,7 @@
 #include "beam/pile_spec.hpp"
 #include "coupling/schemes/adaptive_placement.hpp"
 #include "coupling/cells/dem_cell.hpp"
+#include "coupling/cells/size_correction.hpp"
 #include "coupling/schemes/scheme_a.hpp"
 #include "coupling/schemes/scheme_b.hpp"
 #include "coupling/cells/stand_in_cell.hpp"
@@ -47,6 +48,9 @@ struct HybridSpec {
   dem::PileCellSpec dem_cell;        ///< kDem: base cell (depth_m set per cell); pile_diameter_m = the pile's D
   std::uint64_t dem_seed = 1;        ///< kDem: packing seed
   DemCellOptions dem_options;        ///< kDem: push control, inertial-number flag
+  /// kDem: the cell case's [gravel] size_correction, read as the map of every cell (both
+  /// schemes: SizeCorrectedCell around each DEM cell, coupling/cells/size_correction.hpp)
+  SizeCorrection size_correction;
 
   CurveGrid grid;                    ///< Scheme A: cached-point grid and push limit (in D)
   SchemeBSpec partitioned;           ///< Scheme B: acceleration, tolerances, interface stiffness

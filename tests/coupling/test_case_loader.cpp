@@ -331,6 +331,39 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
             "must be one of"));
 }
 
+TEST_CASE("hybrid cases: the cells' size correction comes from their cell case", "[io][case][hybrid]") {
+  const fs::path dir = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126";
+  auto read = [](const fs::path& f) {
+    std::ifstream in(f);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  CaseLoad plain = load_case_file(dir / "case.toml");
+  REQUIRE(plain.report.ok());
+  CHECK(plain.spec->hybrid.size_correction.identity());
+  std::string cells = read(dir / "cells.toml");
+  const std::string g = "grain_multiplier = 2.5\n";
+  REQUIRE(cells.find(g) != std::string::npos);
+  cells.replace(cells.find(g), g.size(), g + "size_correction = \"eq3\"\n");
+  std::string text = read(dir / "case.toml");
+  const std::string from = "cell_case = \"cells.toml\"";
+  REQUIRE(text.find(from) != std::string::npos);
+  text.replace(text.find(from), from.size(), "cell_case = \"cells_eq3_under_test.toml\"");
+  { std::ofstream(dir / "cells_eq3_under_test.toml") << cells; }
+  { std::ofstream(dir / "case_eq3_under_test.toml") << text; }
+  CaseLoad r = load_case_file(dir / "case_eq3_under_test.toml");
+  fs::remove(dir / "cells_eq3_under_test.toml");
+  fs::remove(dir / "case_eq3_under_test.toml");
+  INFO(r.report.str());
+  REQUIRE(r.report.ok());
+  const SizeCorrection& c = r.spec->hybrid.size_correction;
+  CHECK(c.law == SizeCorrectionLaw::kEq3);
+  // Eq 3 for soil 126 (d = 14.25 mm) at grains x 2.5
+  CHECK(c.a == Approx((0.00526 * 14.25 + 0.925) / (0.00526 * 2.5 * 14.25 + 0.925)).epsilon(1e-14));
+  CHECK(c.b == Approx((0.00935 * 14.25 + 0.867) / (0.00935 * 2.5 * 14.25 + 0.867)).epsilon(1e-14));
+}
+
 TEST_CASE("inputs beyond what the solver can resolve are refused with the rule", "[io][case][validation]") {
   const std::string g = kGood;
   SECTION("E above any material (1e35 converged at u = 0, 1e308 ended in an internal error)") {

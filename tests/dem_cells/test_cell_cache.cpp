@@ -60,7 +60,7 @@ std::vector<std::function<void(toml::node&)>> changes(const toml::node& n) {
   } else if (n.is_string()) {
     for (const char* alt : {"uniform_by_number", "uniform_by_volume", "constant_stiffness", "scaled_stiffness",
                             "calibrated_50kPa", "overburden", "constant_torque", "elastic_plastic", "equilibrium", "energy",
-                            "532", "other text"})
+                            "eq3", "none", "532", "other text"})
       out.push_back([alt](toml::node& m) { *m.as_string() = std::string(alt); });
   } else if (n.is_array()) {
     for (double f : {1.1, 0.9})
@@ -99,9 +99,12 @@ TEST_CASE("cell cache keys: each key of a resolved cell case moves exactly the s
   CHECK(k0.packing != k0.consolidated);
   CHECK(k0.consolidated != k0.curve);
 
-  const std::set<std::string> no_stage = {"case.name", "case.question", "gravel.name", "numerics.threads",
-                                          "output.plots", "output.vtk", "output.vtk_every", "push.y_max_m",
-                                          "push.k_window_m", "push.pu_band_m", "push.checkpoint_every"};
+  // gravel.size_correction: a py-cell maps its curve after the push; Scheme A's cells push to
+  // other targets, which are in the family (cached_dem_cell_factory), not in the case text
+  const std::set<std::string> no_stage = {"case.name", "case.question", "gravel.name", "gravel.size_correction",
+                                          "numerics.threads", "output.plots", "output.vtk", "output.vtk_every",
+                                          "push.y_max_m", "push.k_window_m", "push.pu_band_m",
+                                          "push.checkpoint_every"};
   const std::set<std::string> not_packing = {"cell.depths_m"};
   const std::set<std::string> curve_only = {"push.sample_every_m", "push.inertial_number_max", "push.velocity_m_s",
                                             "push.relax", "push.relax_ufr", "push.relax_max_steps"};

@@ -87,6 +87,23 @@ table_kn_N_m = [3e5, 7e5]
   CHECK(b.spec->triaxial.gravel.name == "mine");
 }
 
+TEST_CASE("cell loader: size_correction is named in the resolved case", "[cells][loader]") {
+  CellCaseLoad a = load_cell_case_string(kPy, "a.toml");
+  REQUIRE(a.report.ok());
+  CHECK(a.spec->size_correction == SizeCorrectionLaw::kNone);
+  CHECK(resolved_cell_case_toml(*a.spec).find("size_correction = 'none'") != std::string::npos);
+  const std::string text = std::string(kPy) + "[gravel]\ngrain_multiplier = 2\nsize_correction = \"eq3\"\n";
+  CellCaseLoad b = load_cell_case_string(text, "b.toml");
+  INFO(all_problems(b));
+  REQUIRE(b.report.ok());
+  CHECK(b.spec->size_correction == SizeCorrectionLaw::kEq3);
+  const std::string r = resolved_cell_case_toml(*b.spec);
+  CHECK(r.find("size_correction = 'eq3'") != std::string::npos);
+  CellCaseLoad c = load_cell_case_string(r, "resolved.toml");
+  REQUIRE(c.report.ok());
+  CHECK(c.spec->size_correction == SizeCorrectionLaw::kEq3);
+}
+
 TEST_CASE("cell loader: shipped cases load", "[cells][loader]") {
   for (const char* c : {"cases/triaxial_126/case.toml", "cases/triaxial_532/case.toml",
                         "cases/py_cell_126/case.toml", "cases/py_cell_532/case.toml",
@@ -121,6 +138,11 @@ TEST_CASE("cell loader: every bad-input rule has its message", "[cells][loader]"
       {T, "[gravel]\ndistribution = \"fuller\"\n", "gravel.distribution", "one of"},
       {T, "[gravel]\ngrain_multiplier = 0\n", "gravel.grain_multiplier", ""},
       {T, "[gravel]\ncolour = \"grey\"\n", "gravel.colour", "unknown"},
+      {P, "[gravel]\nsize_correction = \"eq4\"\n", "gravel.size_correction", "one of"},
+      {P, "[gravel]\nname = \"custom\"\nd_min_mm = 5\nd_max_mm = 6\nfriction = 0.2\nexponent_a = 1\n"
+          "table_stress_Pa = [5e4]\ntable_kn_N_m = [1e5]\nsize_correction = \"eq3\"\n",
+       "gravel.size_correction", "needs name = \"126\" or \"532\""},
+      {T, "[gravel]\nsize_correction = \"eq3\"\n", "gravel.size_correction", "only used with kind = \"py_cell\""},
       {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nconfining_Pa = []\n", "", "triaxial.confining_Pa",
        "at least one"},
       {"[case]\nname = \"t\"\nkind = \"triaxial\"\n[triaxial]\nconfining_Pa = [100e3, 50e3]\n", "",
