@@ -4,6 +4,11 @@ stiffness law and packing seed, all at 1.5 m with the hybrid's cell geometry and
 porosity, so that only the coarse graining differs.
 
     make_cases.py OUTDIR [--multipliers 4,3,2,1.5,1] [--seeds 1,2,3] [--laws scaled_stiffness,constant_stiffness]
+                         [--size-correction none|eq3]
+
+--size-correction eq3 names the cases cg_s<s>_<law>_eq3_seed<n>: the same cells with their curves
+mapped to the true grain size by Eq 3 ([gravel] size_correction; report.py checks them against
+the post-mapped uncorrected runs).
 """
 import argparse
 import os
@@ -18,7 +23,7 @@ seed = {seed}
 name = "126"
 grain_multiplier = {s}
 coarse_graining = "{law}"
-
+{sc}
 [cell]
 pile_diameter_m = 0.25
 front_m = 0.75
@@ -55,6 +60,7 @@ def main():
     ap.add_argument("--laws", default="scaled_stiffness,constant_stiffness")
     ap.add_argument("--porosity", type=float, default=0.40)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--size-correction", default="none", choices=["none", "eq3"])
     a = ap.parse_args()
     os.makedirs(a.outdir, exist_ok=True)
     names = []
@@ -63,9 +69,10 @@ def main():
             if s == 1.0 and law != "scaled_stiffness":
                 continue  # s = 1: both laws are the same cell
             for seed in [int(x) for x in a.seeds.split(",")]:
-                name = "cg_s%g_%s_seed%d" % (s, law.split("_")[0], seed)
+                tag = "" if a.size_correction == "none" else "_" + a.size_correction
+                name = "cg_s%g_%s%s_seed%d" % (s, law.split("_")[0], tag, seed)
                 with open(os.path.join(a.outdir, name + ".toml"), "w") as f:
-                    f.write(CELL.format(name=name, s=s, law=law, seed=seed,
+                    f.write(CELL.format(name=name, s=s, law=law, seed=seed, sc=('size_correction = "%s"\n' % a.size_correction) if tag else "",
                                         porosity=a.porosity, threads=a.threads))
                 names.append(name)
     print("\n".join(names))

@@ -2,7 +2,14 @@
 """Report of the coarse-graining convergence study (run.sh): per grain multiplier s and
 stiffness law, the mean and sample standard deviation over packing seeds of K (initial slope,
 p0 removed), p_u (p at 0.1 m) and the consolidated porosity, the ratio of each mean to the
-s = 1 mean, and a plot.
+s = 1 mean with its standard error, and a plot.
+
+Rows of law "scaled_eq3" are the kn ∝ s cells read at the true grain size ([gravel]
+size_correction = "eq3", docs/gravel_py.md A21): each run's K × a(s) and p_u × b(s) with Eq 3's
+a = β(d)/β(s d), b = μ(d)/μ(s d) (soil 126, d = 14.25 mm). The correction is a map of the
+measured curve, so it is applied here to the uncorrected runs; runs made with
+size_correction = "eq3" (make_cases.py --size-correction eq3: cg_s<s>_scaled_eq3_seed<n>) are
+checked against it (REPORT.md, "eq3 runs").
 
     report.py OUT                       # reads OUT/runs/*/summary.csv
     report.py --table TABLE.csv OUT     # redraws OUT/convergence.png from a table
@@ -15,6 +22,14 @@ import re
 import sys
 
 FIELDS = ["K_slope_N_m2", "p_u_N_m", "porosity"]
+D_MM = 0.5 * (12.5 + 16.0)  # soil 126, docs/gravel_py.md A3
+
+
+def eq3_factors(s):
+    """a = β(d)/β(s d), b = μ(d)/μ(s d) of Eq 3 (dense branch, homogeneous: soil 126)."""
+    beta = lambda d: 0.00526 * d + 0.925
+    mu = lambda d: 0.00935 * d + 0.867
+    return beta(D_MM) / beta(s * D_MM), mu(D_MM) / mu(s * D_MM)
 
 
 def stats(v):
@@ -25,19 +40,34 @@ def stats(v):
 
 
 def collect(out):
-    rows = []
+    """The runs under OUT/runs: (uncorrected rows, rows of runs made with size_correction = eq3)."""
+    rows, eq3_runs = [], []
     for f in sorted(glob.glob(os.path.join(out, "runs", "*", "summary.csv"))):
         name = os.path.basename(os.path.dirname(f))
-        m = re.match(r"cg_s([0-9.]+)_(scaled|constant)_seed(\d+)$", name)
+        m = re.match(r"cg_s([0-9.]+)_(scaled|constant)(_eq3)?_seed(\d+)$", name)
         if not m:
             continue
         with open(f) as fh:
             r = next(csv.DictReader(fh))
-        row = {"run": name, "s": float(m.group(1)), "law": m.group(2), "seed": int(m.group(3))}
+        if not r.get("K_slope_N_m2"):
+            continue  # a curve cut short
+        row = {"run": name, "s": float(m.group(1)), "law": m.group(2), "seed": int(m.group(4))}
         for k in FIELDS + ["particles", "wall_s", "kn_N_m", "push_steps"]:
             row[k] = float(r[k])
-        rows.append(row)
-    return rows
+        (eq3_runs if m.group(3) else rows).append(row)
+    return rows, eq3_runs
+
+
+def corrected(rows):
+    """The kn ∝ s runs with Eq 3's size correction applied (law "scaled_eq3")."""
+    out = []
+    for r in rows:
+        if r["law"] != "scaled":
+            continue
+        a, b = eq3_factors(r["s"])
+        c = dict(r, law="scaled_eq3", K_slope_N_m2=a * r["K_slope_N_m2"], p_u_N_m=b * r["p_u_N_m"])
+        out.append(c)
+    return out
 
 
 def table(rows):
@@ -46,8 +76,11 @@ def table(rows):
         groups.setdefault((r["s"], r["law"]), []).append(r)
     ref = groups.get((1.0, "scaled"), [])
     ref_mean = {k: stats([r[k] for r in ref])[0] for k in FIELDS} if ref else {}
+    ref_se2 = {k: (stats([r[k] for r in ref])[1] / ref_mean[k]) ** 2 / len(ref) if len(ref) > 1 else float("nan")
+               for k in FIELDS} if ref else {}
     out = []
-    for (s, law), g in sorted(groups.items(), key=lambda t: (t[0][1], -t[0][0])):
+    order = {"constant": 0, "scaled": 1, "scaled_eq3": 2}
+    for (s, law), g in sorted(groups.items(), key=lambda t: (order[t[0][1]], -t[0][0])):
         t = {"s": s, "law": law, "seeds": len(g), "particles": stats([r["particles"] for r in g])[0],
              "wall_s": stats([r["wall_s"] for r in g])[0]}
         for k in FIELDS:
@@ -55,6 +88,12 @@ def table(rows):
             t[k + "_mean"], t[k + "_sd"] = m, sd
             if k in ("K_slope_N_m2", "p_u_N_m") and ref_mean:
                 t[k + "_ratio"] = m / ref_mean[k]
+                # standard error of the ratio of two independent means (first order); 0 at s = 1
+                if s == 1.0:
+                    t[k + "_ratio_se"] = 0.0
+                else:
+                    se2 = (sd / m) ** 2 / len(g) if len(g) > 1 else float("nan")
+                    t[k + "_ratio_se"] = t[k + "_ratio"] * math.sqrt(se2 + ref_se2[k])
         out.append(t)
     return out
 
@@ -91,15 +130,18 @@ def plot(tab, png):
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, k, lab, scale in ((axes[0], "K_slope_N_m2", "K (initial slope) [kN/m²]", 1e-3),
                               (axes[1], "p_u_N_m", "p_u = p(0.1 m) [kN/m]", 1e-3)):
-        for law, mk, col in (("scaled", "o-", "C0"), ("constant", "s--", "C3")):
+        labels = {"scaled": "kn ∝ s (default)", "constant": "kn constant",
+                  "scaled_eq3": "kn ∝ s, size_correction = \"eq3\""}
+        for law, mk, col, dx in (("scaled", "o-", "C0", 0.0), ("constant", "s--", "C3", 0.0),
+                                 ("scaled_eq3", "^-", "C2", 0.04)):
             g = sorted([t for t in tab if t["law"] == law or (t["s"] == 1.0 and t["law"] == "scaled")],
                        key=lambda t: t["s"])
+            g = [t for t in g if not (law == "scaled_eq3" and t["s"] == 1.0)]  # s = 1: the same cell
             if not g:
                 continue
-            ax.errorbar([t["s"] for t in g], [t[k + "_mean"] * scale for t in g],
+            ax.errorbar([t["s"] + dx for t in g], [t[k + "_mean"] * scale for t in g],
                         yerr=[(t[k + "_sd"] if t[k + "_sd"] == t[k + "_sd"] else 0) * scale for t in g],
-                        fmt=mk, color=col, capsize=3,
-                        label="kn ∝ s (default)" if law == "scaled" else "kn constant")
+                        fmt=mk, color=col, capsize=3, label=labels[law])
         ref = [t for t in tab if t["s"] == 1.0]
         if ref:
             m = ref[0][k + "_mean"] * scale
@@ -122,28 +164,41 @@ def main():
         plot(tab, os.path.join(out, "convergence.png"))
         return
     out = args[0]
-    rows = collect(out)
+    rows, eq3_runs = collect(out)
     if not rows:
         sys.exit("report.py: no runs under " + out)
+    rows += corrected(rows)
     write_csv(os.path.join(out, "convergence.csv"), rows,
               ["run", "s", "law", "seed", "particles", "kn_N_m"] + FIELDS + ["push_steps", "wall_s"])
     tab = table(rows)
     keys = ["s", "law", "seeds", "particles", "wall_s"]
     for k in FIELDS:
-        keys += [k + "_mean", k + "_sd"] + ([k + "_ratio"] if k in ("K_slope_N_m2", "p_u_N_m") else [])
+        keys += [k + "_mean", k + "_sd"] + ([k + "_ratio", k + "_ratio_se"] if k in ("K_slope_N_m2", "p_u_N_m") else [])
     write_csv(os.path.join(out, "convergence_table.csv"), tab, keys)
     plot(tab, os.path.join(out, "convergence.png"))
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("| s | law | seeds | grains | porosity | K [kN/m²] | K / K(s=1) | p_u [kN/m] | p_u / p_u(s=1) | wall [s] |\n")
         f.write("|---|---|---|---|---|---|---|---|---|---|\n")
+        ratio = lambda t, k: ("%.3f ± %.3f" % (t[k + "_ratio"], t[k + "_ratio_se"])) if k + "_ratio" in t else "-"
         for t in tab:
             f.write("| %g | %s | %d | %.0f | %.3f ± %.3f | %.0f ± %.0f | %s | %.2f ± %.2f | %s | %.0f |\n" % (
                 t["s"], t["law"], t["seeds"], t["particles"], t["porosity_mean"], t["porosity_sd"],
-                t["K_slope_N_m2_mean"] / 1e3, t["K_slope_N_m2_sd"] / 1e3,
-                "%.3f" % t["K_slope_N_m2_ratio"] if "K_slope_N_m2_ratio" in t else "-",
-                t["p_u_N_m_mean"] / 1e3, t["p_u_N_m_sd"] / 1e3,
-                "%.3f" % t["p_u_N_m_ratio"] if "p_u_N_m_ratio" in t else "-",
+                t["K_slope_N_m2_mean"] / 1e3, t["K_slope_N_m2_sd"] / 1e3, ratio(t, "K_slope_N_m2"),
+                t["p_u_N_m_mean"] / 1e3, t["p_u_N_m_sd"] / 1e3, ratio(t, "p_u_N_m"),
                 t["wall_s"]))
+        f.write("\n(ratio ± its standard error: the two means' relative standard errors added in quadrature)\n")
+        if eq3_runs:
+            by_run = {(r["s"], r["law"], r["seed"]): r for r in rows if r["law"] != "scaled_eq3"}
+            f.write("\neq3 runs (size_correction = \"eq3\") against a(s) K and b(s) p_u of the same cell run "
+                    "without it:\n\n| run | K | a K | rel. diff | p_u | b p_u | rel. diff |\n|---|---|---|---|---|---|---|\n")
+            for r in eq3_runs:
+                u = by_run.get((r["s"], r["law"], r["seed"]))
+                if not u:
+                    continue
+                a, b = eq3_factors(r["s"])
+                f.write("| %s | %.10g | %.10g | %.1e | %.10g | %.10g | %.1e |\n" % (
+                    r["run"], r["K_slope_N_m2"], a * u["K_slope_N_m2"], r["K_slope_N_m2"] / (a * u["K_slope_N_m2"]) - 1,
+                    r["p_u_N_m"], b * u["p_u_N_m"], r["p_u_N_m"] / (b * u["p_u_N_m"]) - 1))
     print(open(os.path.join(out, "REPORT.md")).read())
 
 
