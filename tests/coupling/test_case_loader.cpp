@@ -300,8 +300,12 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  // The loader resolves cell_case relative to the case file; keep the folder for the copies.
-  fs::path dir = f.parent_path();
+  // The loader resolves cell_case relative to the case file: the variants go to a folder of
+  // this process's own with a copy of the cell case (never into cases/, which other tests walk
+  // and which a second build of the same tree may be testing at the same time).
+  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_hybrid_rules_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(f.parent_path() / "cells.toml", dir / "cells.toml", fs::copy_options::overwrite_existing);
   auto load_variant = [&](const std::string& from, const std::string& to) {
     std::string t = text;
     auto pos = t.find(from);
@@ -329,6 +333,7 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
             "hybrid.cell_case", "does not load"));
   CHECK(has(load_variant("scheme = \"monotonic\"", "scheme = \"monotone\""), "hybrid.scheme",
             "must be one of"));
+  fs::remove_all(dir);
 }
 
 TEST_CASE("hybrid cases: the cells' size correction comes from their cell case", "[io][case][hybrid]") {
