@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "core/cache_store.hpp"
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
 #include "core/log.hpp"
@@ -30,14 +31,14 @@ coupling::CellCaseSpec load_cell_or_fail(const std::string& file, coupling::Cell
 }
 
 struct CellOpts {
-  std::string case_file, out_dir, resume;
-  bool quiet = false, no_plots = false, force = false;
+  std::string case_file, out_dir, resume, cache_dir;
+  bool quiet = false, no_plots = false, force = false, no_cache = false;
 };
 
 using CellJob = int (*)(const coupling::CellCaseSpec&, const OutputDir&, const coupling::RunOptions&, Json*);
 
 void register_cell_command(CLI::App& root, const char* name, const char* kind, const char* about,
-                           coupling::CellCaseKind want, CellJob job) {
+                           coupling::CellCaseKind want, CellJob job, bool uses_cache) {
   auto* cmd = root.add_subcommand(name, about);
   auto o = std::make_shared<CellOpts>();
   cmd->add_option("case", o->case_file, "Cell case file (TOML)")->required();
@@ -46,7 +47,8 @@ void register_cell_command(CLI::App& root, const char* name, const char* kind, c
   cmd->add_flag("-q,--quiet", o->quiet, "No progress display");
   cmd->add_flag("--no-plots", o->no_plots, "Do not draw PNG plots");
   cmd->add_flag("--force", o->force, "Write into an output folder that holds another run");
-  cmd->callback([o, name, kind, want, job]() {
+  if (uses_cache) add_cache_options(cmd, o->cache_dir, o->no_cache);
+  cmd->callback([o, name, kind, want, job, uses_cache]() {
     const coupling::CellCaseSpec spec = load_cell_or_fail(o->case_file, want);
     if (coupling::mpi_ranks::size() > 1)
       throw UserError(std::string("dembeam ") + name + " runs in one process: run it without mpirun (a hybrid " +
@@ -59,6 +61,7 @@ void register_cell_command(CLI::App& root, const char* name, const char* kind, c
     ro.plots = spec.output.plots && !o->no_plots;
     ro.case_name = spec.name;
     ro.resume = f.resume();
+    if (uses_cache) ro.cache_dir = cache::resolve_dir(o->cache_dir, o->no_cache).string();
     Json summary = Json::object();
     summary["case"] = spec.name;
     summary["kind"] = kind;
@@ -87,14 +90,14 @@ void register_triaxial(CLI::App& root) {
   register_cell_command(root, "triaxial", "triaxial",
                         "Triaxial calibration cell (seed §2.2): stress-strain, modulus, peak, porosity; "
                         "optional kn/f calibration",
-                        coupling::CellCaseKind::kTriaxial, &coupling::run_triaxial_job);
+                        coupling::CellCaseKind::kTriaxial, &coupling::run_triaxial_job, false);
 }
 
 void register_py_cell(CLI::App& root) {
   register_cell_command(root, "py-cell", "py_cell",
                         "Pile-segment cells (seed §3.1): p-y curves at one or several depths, K and p_u, "
                         "VTK snapshots, checkpoints",
-                        coupling::CellCaseKind::kPyCell, &coupling::run_py_cell_job);
+                        coupling::CellCaseKind::kPyCell, &coupling::run_py_cell_job, true);
 }
 
 }  // namespace dembeam::app

@@ -401,6 +401,18 @@ dem::PileSegmentCell& CachedCell::cell() {
   return *cell_;
 }
 
+void CachedCell::with_start_cell(const std::function<void(const dem::PileSegmentCell&)>& f) {
+  load_start();
+  if (cell_ && points_.empty()) {
+    f(*cell_);
+    return;
+  }
+  std::unique_ptr<dem::PileSegmentCell> keep = std::move(cell_);
+  consolidate_or_restore_start();
+  f(*cell_);
+  cell_ = std::move(keep);
+}
+
 CellPoint CachedCell::advance(double target, dem::StepReport* fault) {
   load_start();
   const std::size_t k = points_.size();

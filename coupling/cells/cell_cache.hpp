@@ -133,6 +133,10 @@ class CachedCell {
   /// The DEM cell at the current point (restored from the cached end state, or replayed from
   /// the consolidated state when the current point is inside the cached curve).
   dem::PileSegmentCell& cell();
+  /// Call `f` with the DEM cell at y = 0 (for a snapshot): the cell itself while it is there and
+  /// not yet moved, else a cell restored from the consolidated entry (consolidated again when
+  /// the cache has lost it) that is dropped afterwards; this cell's points are left as they are.
+  void with_start_cell(const std::function<void(const dem::PileSegmentCell&)>& f);
   /// True when the DEM cell exists (pushed or restored); false while points are served.
   bool materialized() const { return cell_ != nullptr; }
   /// Store the curve entry when this cell knows more points than the cache holds.

@@ -16,6 +16,8 @@
 #include "core/progress.hpp"
 #include "core/run_frame.hpp"
 #include "core/blob.hpp"
+#include "core/cache_store.hpp"
+#include "coupling/cells/cell_cache.hpp"
 #include "coupling/cells/dem_cell.hpp"
 #include "coupling/cells/fitted_reference.hpp"
 #include "coupling/cells/size_correction.hpp"
@@ -251,18 +253,25 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   const auto& P = spec.push;
   const std::uint64_t hash = blob::case_hash({resolved_cell_case_toml(spec)});
   const blob::Expect pk_frame{blob::Kind::kPacking, 1, hash}, st_frame{blob::Kind::kPyCellCurve, 1, hash};
-  dem::CellPacking pk;
+  // The cell cache (coupling/cells/cell_cache.hpp): the packing, each depth's consolidated
+  // cell and its pushed curve are taken from it when it holds them and added when made; the
+  // outputs are those of a run without it, bit for bit.
+  const auto cache = std::make_shared<const CellCache>(
+      options.cache_dir.empty() ? nullptr : std::make_shared<const cache::Store>(options.cache_dir));
+  std::shared_ptr<const dem::CellPacking> pkp;
   if (has(dir, "packing.bin")) {
-    pk = dem::packing_from_blob(blob::read_file(dir / "packing.bin", pk_frame));
-    DB_INFO("packing read back: " << pk.r.size() << " grains, porosity " << pk.porosity);
+    pkp = std::make_shared<const dem::CellPacking>(
+        dem::packing_from_blob(blob::read_file(dir / "packing.bin", pk_frame)));
+    DB_INFO("packing read back: " << pkp->r.size() << " grains, porosity " << pkp->porosity);
   } else {
     DB_INFO("packing: radius expansion, porosity target " << spec.cell.porosity << ", isotropic "
                                                          << spec.cell.packing_stress_Pa << " Pa");
-    pk = dem::PileSegmentCell::make_packing(spec.cell, spec.seed);
-    out.write("packing.bin", blob::seal(pk_frame, dem::packing_to_blob(pk)));
-    DB_INFO("packing: " << pk.r.size() << " grains, porosity " << pk.porosity << ", " << pk.steps
-                        << " steps, " << pk.wall_s << " s, converged " << pk.converged);
+    pkp = cached_packing(*cache, spec.cell, spec.seed);
+    out.write("packing.bin", blob::seal(pk_frame, dem::packing_to_blob(*pkp)));
+    DB_INFO("packing: " << pkp->r.size() << " grains, porosity " << pkp->porosity << ", " << pkp->steps
+                        << " steps, " << pkp->wall_s << " s, converged " << pkp->converged);
   }
+  const dem::CellPacking& pk = *pkp;
   Json pj = Json::object();
   pj["particles"] = static_cast<long>(pk.r.size());
   pj["porosity"] = pk.porosity;
@@ -321,8 +330,15 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
     int inertial_flagged = 0;  // samples above the quasi-static bound (this run's samples)
     double wall0 = 0;
     const auto t0 = std::chrono::steady_clock::now();
+    // The depth's cell: restored from its checkpoint on --resume, else through the cache
+    // (served points need no DEM cell; `real()` makes it when a snapshot or a checkpoint needs it).
     std::unique_ptr<dem::PileSegmentCell> cell;
+    std::optional<CachedCell> cached;
+    auto real = [&]() -> dem::PileSegmentCell& { return cell ? *cell : cached->cell(); };
     dem::CellMonitors m0;
+    dem::CellMonitors mi;
+    bool consolidated = false;
+    std::int64_t consolidation_steps = 0;
     double p0 = 0.0, p0_noise = 0.0;
     // Porosity and K0 of the consolidated state (before the push): read back on --resume, so
     // that a resumed run reports the same numbers as an uninterrupted one.
@@ -355,7 +371,9 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
       }
     } else {
       try {
-        cell = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_packing(cs, pk));
+        cached.emplace(cache, cs, spec.seed, P.control, py_cell_family(P.sample_every_m),
+                       [pkp] { return pkp; });
+        cached->start();  // consolidated (or served): polls the stop hook
       } catch (const UserError& e) {
         if (e.exit_code() != exit_code::kInterrupted || di == 0) throw;
         // the earlier depths are complete: their rows stay in summary.csv
@@ -365,36 +383,46 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
         rc = exit_code::kInterrupted;
         break;
       }
-      m0 = cell->monitors();
-      p0 = cell->p0_N_m();
-      p0_noise = cell->p0_noise_N_m();
+      const CellStart& s0 = cached->start();
+      m0 = s0.monitors;
+      mi = m0;
+      p0 = s0.p0_N_m;
+      p0_noise = s0.p0_noise_N_m;
       porosity0 = m0.porosity;
       k0_0 = m0.k0_measured;
+      consolidated = s0.consolidated;
+      consolidation_steps = s0.consolidation_steps;
       Json ij = Json::object();
       ij["sigma_v_target_Pa"] = m0.sigma_v_target_Pa;
       ij["sigma_top_Pa"] = m0.sigma_top_Pa;
       ij["k0_measured"] = m0.k0_measured;
       ij["porosity"] = m0.porosity;
-      ij["p0_N_m"] = cell->p0_N_m();  // residual at y = 0, removed from every p below
-      ij["p0_noise_sigma_N_m"] = cell->p0_noise_N_m();
+      ij["p0_N_m"] = p0;  // residual at y = 0, removed from every p below
+      ij["p0_noise_sigma_N_m"] = p0_noise;
       ij["pile_servo"] = cs.pile_servo;
-      ij["pile_rest_x_m"] = cell->engine().pile().centre[0];
-      ij["pile_force_error"] = cell->consolidation().pile_force_error;
-      ij["consolidated"] = cell->consolidation().converged;
-      ij["consolidation_steps"] = static_cast<long>(cell->consolidation().steps);
+      ij["pile_rest_x_m"] = s0.pile_rest_x_m;
+      ij["pile_force_error"] = s0.pile_force_error;
+      ij["consolidated"] = consolidated;
+      ij["consolidation_steps"] = static_cast<long>(consolidation_steps);
       dout.write("initial.json", ij.dump());
-      if (spec.output.vtk) {
-        dout.write("vtk/particles_0000.vtu", dem::vtu_particles(cell->engine()));
-        dout.write("vtk/contacts_0000.vtu", dem::vtu_contacts(cell->engine()));
-      }
-      DB_INFO(dname << ": consolidated (" << cell->consolidation().converged << ") sigma_top " << m0.sigma_top_Pa
-                    << " Pa, K0 " << m0.k0_measured << ", porosity " << m0.porosity << ", kn " << m0.kn_N_m
-                    << " N/m, dt " << m0.dt_s << " s, p0 " << cell->p0_N_m() << " N/m (noise sigma "
-                    << cell->p0_noise_N_m() << "; removed from p)");
+      if (spec.output.vtk)  // a snapshot needs the DEM cell: at y = 0 a restored copy when served
+        cached->with_start_cell([&](const dem::PileSegmentCell& c) {
+          dout.write("vtk/particles_0000.vtu", dem::vtu_particles(c.engine()));
+          dout.write("vtk/contacts_0000.vtu", dem::vtu_contacts(c.engine()));
+        });
+      DB_INFO(dname << ": consolidated (" << consolidated << ") sigma_top " << m0.sigma_top_Pa << " Pa, K0 "
+                    << m0.k0_measured << ", porosity " << m0.porosity << ", kn " << m0.kn_N_m << " N/m, dt "
+                    << m0.dt_s << " s, p0 " << p0 << " N/m (noise sigma " << p0_noise << "; removed from p)"
+                    << (cached->start_source() == "made" ? "" : " [cell cache: " + cached->start_source() + "]"));
     }
-    const dem::CellMonitors mi = cell->monitors();
-    const double v = P.control.velocity_m_s > 0 ? P.control.velocity_m_s
-                                               : cell->velocity_for_inertial_number(P.control.inertial_number_max);
+    if (cell) {
+      mi = cell->monitors();
+      consolidated = cell->consolidation().converged;
+      consolidation_steps = cell->consolidation().steps;
+    }
+    const double v = P.control.velocity_m_s > 0
+                         ? P.control.velocity_m_s
+                         : dem::PileSegmentCell::velocity_for_inertial_number(cs, P.control.inertial_number_max);
     std::int64_t push_steps = rows.empty() ? 0 : static_cast<std::int64_t>(rows.back().steps);
     // The hybrid's quasi-static rule (coupling/dem_cell check_push): a sample whose push ends
     // with an engine-measured inertial number above inertial_flag_factor x inertial_number_max
@@ -403,13 +431,25 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
     qs.push = P.control;
     std::string stop_reason;
     int saved = static_cast<int>(rows.size());  // samples in the depth's checkpoint
+    bool push_cut = false;
     for (int k = static_cast<int>(rows.size()) + 1; k <= n_samples; ++k) {
       const double y = std::min(P.y_max_m, k * P.sample_every_m);
       dem::PushReport r;
+      double sigma_top = 0;
       try {
-        r = cell->push_to(y, P.control);  // polls the stop hook every 200 steps
+        if (cell) {
+          r = cell->push_to(y, P.control);  // polls the stop hook every 200 steps
+          sigma_top = cell->engine().planes()[1].normal_stress();
+        } else {  // served from the cached curve, or pushed
+          dem::StepReport fault;
+          const CellPoint pt = cached->advance(y, &fault);
+          r = pt.report();
+          if (!fault.ok()) r.step = fault;
+          sigma_top = pt.after.sigma_top_Pa;
+        }
       } catch (const UserError& e) {
         if (e.exit_code() != exit_code::kInterrupted) throw;
+        push_cut = true;  // the cell is mid-push: nothing of it goes to the cache
         stop_reason = interrupt_reason() + ": " + e.what() + " of sample " + std::to_string(k) + " of " + dname +
                       " (--resume " + dir.string() + " continues from sample " + std::to_string(saved + 1) + ")";
         DB_WARN(stop_reason);
@@ -417,7 +457,7 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
         break;
       }
       if (!r.ok()) {
-        stop_reason = dname + ": push stopped at y = " + format_double(cell->y_m()) + " m: " + r.step.cause;
+        stop_reason = dname + ": push stopped at y = " + format_double(r.y_m) + " m: " + r.step.cause;
         DB_WARN(stop_reason);
         rc = exit_code::kNumericalFault;
         break;
@@ -427,17 +467,20 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
       }
       push_steps += r.steps;
       const double wall = wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      rows.push_back({r.y_m, r.p_N_m, r.p_mean_N_m, r.inertial_number, r.ufr,
-                      cell->engine().planes()[1].normal_stress(), double(push_steps), wall});
+      rows.push_back({r.y_m, r.p_N_m, r.p_mean_N_m, r.inertial_number, r.ufr, sigma_top, double(push_steps), wall});
       const bool last = k == n_samples;
       if (spec.output.vtk && (last || (spec.output.vtk_every > 0 && k % spec.output.vtk_every == 0))) {
         char nm[64];
         std::snprintf(nm, sizeof nm, "%04d", k);
-        dout.write(std::string("vtk/particles_") + nm + ".vtu", dem::vtu_particles(cell->engine()));
-        dout.write(std::string("vtk/contacts_") + nm + ".vtu", dem::vtu_contacts(cell->engine()));
+        dout.write(std::string("vtk/particles_") + nm + ".vtu", dem::vtu_particles(real().engine()));
+        dout.write(std::string("vtk/contacts_") + nm + ".vtu", dem::vtu_contacts(real().engine()));
       }
-      if (last || interrupt_requested() || (P.checkpoint_every > 0 && k % P.checkpoint_every == 0)) {
-        dout.write("checkpoint.bin", blob::seal(st_frame, py_cell_state_to_blob(cell->checkpoint(), rows, wall)));
+      // A served point has no DEM cell behind it: the checkpoint is written where the cell
+      // exists or is the cached end state (cheap to restore); a run that stops among served
+      // points redoes them from the cache on --resume.
+      const bool can_save = cell || cached->materialized() || cached->points().size() == cached->cached_points();
+      if (can_save && (last || interrupt_requested() || (P.checkpoint_every > 0 && k % P.checkpoint_every == 0))) {
+        dout.write("checkpoint.bin", blob::seal(st_frame, py_cell_state_to_blob(real().checkpoint(), rows, wall)));
         saved = k;
       }
       prog.update(static_cast<long>(di * n_samples + k),
@@ -445,13 +488,15 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
                       std::to_string(static_cast<long>(r.p_mean_N_m)) + " N/m, I " + std::to_string(r.inertial_number));
       if (interrupt_requested() && k < n_samples) {
         stop_reason = interrupt_reason() + ": after sample " + std::to_string(k) + " of " + std::to_string(n_samples) +
-                      " of " + dname + "; checkpoint written; continue with --resume " + dir.string();
+                      " of " + dname + (saved == k ? "; checkpoint written" : "") + "; continue with --resume " +
+                      dir.string();
         DB_WARN(stop_reason);
         rc = exit_code::kInterrupted;
         break;
       }
     }
     (void)done_before;
+    if (cached && !push_cut) cached->publish();  // the curve pushed so far, for later runs
     // A truncated curve (interrupted, or a push that failed) gives no K, p_u or fit: its rows
     // are written, its summary values are empty and it is marked incomplete.
     const bool curve_complete = static_cast<int>(rows.size()) >= n_samples;
@@ -503,7 +548,7 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
                  porosity0, fit_c ? fit_c->E0_N_m2 : nan, fit_c ? fit_c->p_u_N_m : nan,
                  fit_c ? beam::py::backbone(*fit_c, P.y_max_m).p : nan,
                  p0, p0_noise,
-                 double(cell->consolidation().converged), double(cell->consolidation().steps), double(push_steps), wall,
+                 double(consolidated), double(consolidation_steps), double(push_steps), wall,
                  double(rows.size()), double(n_samples), double(curve_complete), double(inertial_flagged)});
     Json dj = Json::object();
     dj["depth_m"] = cs.depth_m;
@@ -551,6 +596,16 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   prog.finish();
   out.write("summary.csv", sum.str());
   summary["depths"] = depths;
+  {
+    const CellCache::Counters k = cache->counters();
+    Json cj = Json::object();
+    cj["folder"] = options.cache_dir.empty() ? std::string("none (--no-cache)") : options.cache_dir;
+    cj["packings_served"] = k.packings_served, cj["packings_made"] = k.packings_made;
+    cj["cell_starts_served"] = k.starts_served, cj["cell_starts_made"] = k.starts_made;
+    cj["points_served"] = k.points_served, cj["points_pushed"] = k.points_pushed;
+    cj["points_replayed"] = k.points_replayed, cj["curves_written"] = k.curves_written;
+    summary["cell_cache"] = cj;
+  }
   if (!stop_reason_all.empty()) summary["status_reason"] = stop_reason_all;
   if (options.plots && rc == exit_code::kOk) run_plot_script("plot_cells.py", dir);
   return rc;

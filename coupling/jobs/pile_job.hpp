@@ -29,6 +29,7 @@ struct RunOptions {
   bool critical_length = true;   ///< run the critical-length study
   std::string case_name;         ///< for plot titles and the summary
   bool resume = false;           ///< cell jobs: continue from the saved objects in the folder
+  std::string cache_dir;         ///< py-cell: the cell cache folder ("" = no cache)
 };
 
 /// Run the pile analysis `spec`, write its outputs into `out` and add the results to

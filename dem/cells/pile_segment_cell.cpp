@@ -452,11 +452,14 @@ CellPacking packing_from_blob(const std::string& blob) {
   return p;
 }
 
-double PileSegmentCell::velocity_for_inertial_number(double inertial_number) const {
+double PileSegmentCell::velocity_for_inertial_number(const PileCellSpec& s, double inertial_number) {
   // I = γ̇ d / sqrt(p/ρ_s) with γ̇ = v / D (docs/gravel_py.md §5)
-  const double d = 0.5 * (spec_.gravel.d_min + spec_.gravel.d_max) * spec_.grain_multiplier;
-  return inertial_number * spec_.pile_diameter_m *
-         std::sqrt(spec_.mean_stress_Pa() / spec_.gravel.density) / d;
+  const double d = 0.5 * (s.gravel.d_min + s.gravel.d_max) * s.grain_multiplier;
+  return inertial_number * s.pile_diameter_m * std::sqrt(s.mean_stress_Pa() / s.gravel.density) / d;
+}
+
+double PileSegmentCell::velocity_for_inertial_number(double inertial_number) const {
+  return velocity_for_inertial_number(spec_, inertial_number);
 }
 
 double PileSegmentCell::y_m() const {

@@ -199,6 +199,8 @@ class PileSegmentCell {
   PushReport push_to(double y_m, const PushControl& ctrl);
   /// Pile speed [m/s] that gives inertial number I at this depth: v = I D sqrt(p/ρ_s)/d_mean.
   double velocity_for_inertial_number(double inertial_number) const;
+  /// The same for a cell of `spec` (no cell needed).
+  static double velocity_for_inertial_number(const PileCellSpec& spec, double inertial_number);
   /// Current soil reaction p [N/m] (≥ 0 when the soil resists the push): the force of the
   /// grains on the pile per metre less its residual p0 at y = 0 after the consolidation.
   double p_N_m() const;

@@ -142,3 +142,79 @@ TEST_CASE("cell cache: concurrent fills, a damaged entry rebuilt, another load p
   CHECK(slurp(root / "list3.log").find(": 0 entries") != std::string::npos);
   fs::remove_all(root);
 }
+
+TEST_CASE("cell cache: py-cell runs served from it, a longer push continued, a shorter one served - the outputs "
+          "of fresh runs",
+          "[cli][cache][py_cell]") {
+  const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "py_cell_small" / "case.toml";
+  const fs::path root = fs::temp_directory_path() / ("dembeam_test_py_cell_cache_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const fs::path cache = root / "cache";
+  const std::string base = slurp(src);
+  REQUIRE(base.find("y_max_m = 0.04 ") != std::string::npos);
+  auto with_y_max = [&](const std::string& y) {
+    const fs::path f = root / ("case_" + y + ".toml");
+    std::ofstream(f) << std::regex_replace(base, std::regex("y_max_m = 0\\.04 "), "y_max_m = " + y + " ");
+    return f;
+  };
+  const fs::path short_case = with_y_max("0.006"), long_case = with_y_max("0.010");
+  auto py = [&](const fs::path& kase, const std::string& out, bool use_cache) {
+    std::vector<std::string> a = {"py-cell", kase.string(), "-o", (root / out).string(), "-q", "--no-plots"};
+    if (use_cache) a.insert(a.end(), {"--cache", cache.string()});
+    else a.push_back("--no-cache");
+    return run(a, root / (out + ".log"));
+  };
+  const std::set<std::string> timing = {"wall_s"};
+  auto same = [&](const std::string& a, const std::string& b) {
+    for (const char* f : {"summary.csv", "depth_1m/curve.csv", "depth_3m/curve.csv", "depth_1m/initial.json"}) {
+      INFO(a << " vs " << b << ": " << f);
+      const fs::path fa = root / a / f, fb = root / b / f;
+      if (fa.extension() == ".csv") CHECK(dembeam::test::csv_without(fa, timing) == dembeam::test::csv_without(fb, timing));
+      else CHECK(slurp(fa) == slurp(fb));
+    }
+  };
+  // into an empty cache, and without one: the same outputs
+  REQUIRE(py(long_case, "long_fill", true) == 0);
+  REQUIRE(py(long_case, "long_fresh", false) == 0);
+  same("long_fill", "long_fresh");
+  const std::string fill = slurp(root / "long_fill" / "summary.json");
+  CHECK(json_int(fill, "packings_made") == 1);
+  CHECK(json_int(fill, "cell_starts_made") == 2);
+  CHECK(json_int(fill, "curves_written") == 2);
+  CHECK(json_int(fill, "points_served") == 0);
+  CHECK(slurp(root / "long_fresh" / "summary.json").find("none (--no-cache)") != std::string::npos);
+
+  // again: every point served, no DEM work
+  REQUIRE(py(long_case, "long_served", true) == 0);
+  same("long_fill", "long_served");
+  for (const char* f : {"vtk/particles_0000.vtu", "vtk/contacts_0000.vtu", "vtk/particles_0010.vtu"}) {
+    INFO(f);  // the snapshots of a served cell: restored from the consolidated and the end state
+    REQUIRE(fs::file_size(root / "long_served" / "depth_3m" / f) > 1000);
+    CHECK(slurp(root / "long_fill" / "depth_3m" / f) == slurp(root / "long_served" / "depth_3m" / f));
+  }
+  const std::string served = slurp(root / "long_served" / "summary.json");
+  CHECK(json_int(served, "packings_served") == 1);
+  CHECK(json_int(served, "cell_starts_made") == 0);
+  CHECK(json_int(served, "points_served") == 20);  // 10 samples at each of 2 depths
+  CHECK(json_int(served, "points_pushed") == 0);
+  CHECK(json_int(served, "curves_written") == 0);
+
+  // a shorter push: served, equal to a fresh short run
+  REQUIRE(py(short_case, "short_served", true) == 0);
+  REQUIRE(py(short_case, "short_fresh", false) == 0);
+  same("short_served", "short_fresh");
+  CHECK(json_int(slurp(root / "short_served" / "summary.json"), "points_pushed") == 0);
+
+  // a longer push than the cache holds: served, then the cached end state pushed on
+  const fs::path longer = with_y_max("0.014");
+  REQUIRE(py(longer, "longer_cached", true) == 0);
+  REQUIRE(py(longer, "longer_fresh", false) == 0);
+  same("longer_cached", "longer_fresh");
+  const std::string on = slurp(root / "longer_cached" / "summary.json");
+  CHECK(json_int(on, "points_served") == 20);
+  CHECK(json_int(on, "points_pushed") == 8);
+  CHECK(json_int(on, "cell_starts_made") == 0);
+  CHECK(json_int(on, "curves_written") == 2);
+  fs::remove_all(root);
+}
