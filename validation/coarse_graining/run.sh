@@ -45,7 +45,7 @@ t0=$(date +%s)
 sort -t_ -k2.2,2g "$out/cases.txt" | xargs -P "$jobs" -I{} sh -c \
   'if [ -f "$2/runs/$1/summary.json" ] && grep -q "\"status\": *\"complete\"" "$2/runs/$1/summary.json"; then exit 0; fi;
    if [ -d "$2/runs/$1" ]; then where="--resume $2/runs/$1"; else where="-o $2/runs/$1"; fi;
-   "$0" py-cell "$2/cases/$1.toml" $where -q --no-plots > "$2/runs/$1.log" 2>&1 || echo "FAILED $1 (see $2/runs/$1.log)"' \
+   "$0" py-cell "$2/cases/$1.toml" $where -q --no-plots --no-cache > "$2/runs/$1.log" 2>&1 || echo "FAILED $1 (see $2/runs/$1.log)"' \
   "$DB" {} "$out"
 echo "runs done in $(( $(date +%s) - t0 )) s"
 python3 "$here/report.py" "$out"

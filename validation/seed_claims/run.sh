@@ -44,15 +44,16 @@ for c in "$out"/cases/*.toml; do
   name="$(basename "$c" .toml)"
   kind="$(sed -n 's/^kind = "\(.*\)"/\1/p' "$c" | head -1)"
   cmd=py-cell; [[ "$kind" == triaxial ]] && cmd=triaxial
+  nocache=(); [[ "$cmd" == py-cell ]] && nocache=(--no-cache)  # timed runs: never served from the cell cache
   if [[ -f "$out/$name/summary.json" ]] && grep -q '"status": "complete"' "$out/$name/summary.json"; then
     echo "== $name: done before"; continue
   fi
   echo "== $name ($cmd)"
   t0=$(date +%s)
   if [[ -d "$out/$name" ]]; then
-    nice -n 10 "$DEMBEAM" "$cmd" "$c" --resume "$out/$name" -q --no-plots || echo "   $name: exit $?"
+    nice -n 10 "$DEMBEAM" "$cmd" "$c" --resume "$out/$name" -q --no-plots "${nocache[@]}" || echo "   $name: exit $?"
   else
-    nice -n 10 "$DEMBEAM" "$cmd" "$c" -o "$out/$name" -q --no-plots || echo "   $name: exit $?"
+    nice -n 10 "$DEMBEAM" "$cmd" "$c" -o "$out/$name" -q --no-plots "${nocache[@]}" || echo "   $name: exit $?"
   fi
   echo "   $(( $(date +%s) - t0 )) s"
 done

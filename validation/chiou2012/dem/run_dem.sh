@@ -37,9 +37,9 @@ t0=$(date +%s)
 if [[ -f "$out/summary.json" ]] && grep -q '"status": "complete"' "$out/summary.json"; then
   echo "cells done before: $out"
 elif [[ -d "$out" ]]; then
-  nice -n 10 "$DEMBEAM" py-cell "$case_file" --resume "$out" -q --no-plots
+  nice -n 10 "$DEMBEAM" py-cell "$case_file" --resume "$out" -q --no-plots --no-cache
 else
-  nice -n 10 "$DEMBEAM" py-cell "$case_file" -o "$out" -q --no-plots
+  nice -n 10 "$DEMBEAM" py-cell "$case_file" -o "$out" -q --no-plots --no-cache
 fi
 "$PY" "$here/dem_report.py" "$out" "$out" --title "$title"
 echo "total $(( $(date +%s) - t0 )) s; table $out/dem_table.md"
