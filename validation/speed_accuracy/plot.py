@@ -5,6 +5,10 @@
     python3 plot.py CSV [OUTDIR]      writes OUTDIR/speed_accuracy.png and OUTDIR/REPORT.md
                                       (OUTDIR defaults to the CSV's folder)
 
+The cell cache's effect: cache_effect.csv beside this script (a point, the CPU time of a fresh run
+and of a run of the same cells served from the cache, measured one after the other) draws that
+point again at its wall time × served / fresh, with an arrow (same answer, bit for bit).
+
 Every point is the mean over its packing seeds; error = mean y_head / mean y_head(reference) − 1
 (signed: + = softer than the reference), its error bar the standard error of that ratio.
 """
@@ -76,6 +80,19 @@ def main(argv):
         lines.append("\n**Seed-to-seed scatter** (sd / mean of y_head over the packings, W / L): " +
                      ", ".join("%s %.0f / %.0f %%" % (n, 100 * a, 100 * b) for n, a, b in sds) +
                      ". An error below about twice its standard error is not resolved by this sweep.")
+    cache_rows = []
+    cache_csv = os.path.join(os.path.dirname(os.path.abspath(__file__)), "cache_effect.csv")
+    if os.path.exists(cache_csv):
+        by_name = {r["name"]: r for r in rows}
+        for c in csv.DictReader(open(cache_csv, newline="")):
+            if c["point"] in by_name:
+                ratio = f(c["served_cpu_s"]) / f(c["fresh_cpu_s"])
+                cache_rows.append((by_name[c["point"]], ratio, c))
+                lines.append("\n**Cell cache** (`cache_effect.csv`): `%s` served from the cache (another load path of "
+                             "the same cells, %s points served, %s pushed) costs %.3f of a fresh run (CPU %.2f s "
+                             "against %.2f s, measured one after the other: %s); the answer is the same bit for bit."
+                             % (c["point"], c["points_served"], c["points_pushed"], ratio, f(c["served_cpu_s"]),
+                                f(c["fresh_cpu_s"]), c["command"]))
     lines.append("\nCaveat: the reference is itself coarse-grained; errors are relative to it, not to a "
                  "paper-fidelity cell (≈ 1.8e5 grains).")
     with open(os.path.join(out, "REPORT.md"), "w", encoding="utf-8") as fh:
@@ -109,6 +126,15 @@ def main(argv):
         if not math.isnan(r["err_max"]):
             ax.annotate(r["name"], (r["wall_s"], max(r["err_max"], floor)), fontsize=6, xytext=(5, 3),
                         textcoords="offset points")
+    for r, ratio, _ in cache_rows:
+        y = max(r["err_max"], floor)
+        ax.annotate("", xy=(r["wall_s"] * ratio, y), xytext=(r["wall_s"], y),
+                    arrowprops=dict(arrowstyle="->", color="k", lw=0.9))
+        ax.scatter([r["wall_s"] * ratio], [y], marker="*", s=110, color=colors[r["knob"]], edgecolors="k", zorder=4)
+        ax.annotate("%s, cells from the cache" % r["name"], (r["wall_s"] * ratio, y), fontsize=6, xytext=(5, -9),
+                    textcoords="offset points")
+    if cache_rows:
+        ax.scatter([], [], marker="*", s=80, color="grey", edgecolors="k", label="served from the cell cache (same answer)")
     if front:
         ax.step([r["wall_s"] for r in front], [max(r["err_max"], floor) for r in front], where="post", color="k",
                 lw=1.2, ls="--", label="Pareto front (max of W, L errors)")
