@@ -127,7 +127,7 @@ def plot(tab, png):
     except ImportError:
         print("report.py: matplotlib missing, no plot")
         return
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, k, lab, scale in ((axes[0], "K_slope_N_m2", "K (initial slope) [kN/m²]", 1e-3),
                               (axes[1], "p_u_N_m", "p_u = p(0.1 m) [kN/m]", 1e-3)):
         labels = {"scaled": "kn ∝ s (default)", "constant": "kn constant",
@@ -150,7 +150,26 @@ def plot(tab, png):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle("Pile-segment cell at 1.5 m, soil 126, target porosity 0.40: mean ± sd over packing seeds")
+    # the goal: mean / mean(s = 1) within ±10 %, with the standard error of the ratio
+    ax = axes[2]
+    for law, k, mk, col, dx, lab in (("scaled", "K_slope_N_m2", "o", "C0", -0.03, "K, kn ∝ s"),
+                                     ("scaled", "p_u_N_m", "s", "C9", -0.01, "p_u, kn ∝ s"),
+                                     ("scaled_eq3", "K_slope_N_m2", "^", "C2", 0.01, "K, eq3"),
+                                     ("scaled_eq3", "p_u_N_m", "v", "C8", 0.03, "p_u, eq3")):
+        g = sorted([t for t in tab if t["law"] == law and t["s"] != 1.0 and k + "_ratio_se" in t
+                    and t[k + "_ratio_se"] == t[k + "_ratio_se"]], key=lambda t: t["s"])
+        if g:
+            ax.errorbar([t["s"] + dx for t in g], [t[k + "_ratio"] for t in g],
+                        yerr=[t[k + "_ratio_se"] for t in g], fmt=mk, color=col, capsize=3, label=lab,
+                        linestyle="-" if law == "scaled_eq3" else ":")
+    ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="±10 %")
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    ax.set_xlabel("grain multiplier s")
+    ax.set_ylabel("mean / mean at s = 1 (± standard error)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    fig.suptitle("Pile-segment cell at 1.5 m, soil 126, target porosity 0.40: mean ± sd over packing seeds "
+                 "(left, middle), ratio to s = 1 ± its standard error (right)")
     fig.tight_layout()
     fig.savefig(png, dpi=120)
 
