@@ -337,29 +337,31 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
 }
 
 TEST_CASE("hybrid cases: the cells' size correction comes from their cell case", "[io][case][hybrid]") {
-  const fs::path dir = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126";
+  const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126";
+  // the variants go to a folder of this process's own, never into cases/ (see above)
+  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_hybrid_eq3_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
   auto read = [](const fs::path& f) {
     std::ifstream in(f);
     std::stringstream ss;
     ss << in.rdbuf();
     return ss.str();
   };
-  CaseLoad plain = load_case_file(dir / "case.toml");
+  CaseLoad plain = load_case_file(src / "case.toml");
   REQUIRE(plain.report.ok());
   CHECK(plain.spec->hybrid.size_correction.identity());
-  std::string cells = read(dir / "cells.toml");
+  std::string cells = read(src / "cells.toml");
   const std::string g = "grain_multiplier = 2.5\n";
   REQUIRE(cells.find(g) != std::string::npos);
   cells.replace(cells.find(g), g.size(), g + "size_correction = \"eq3\"\n");
-  std::string text = read(dir / "case.toml");
+  std::string text = read(src / "case.toml");
   const std::string from = "cell_case = \"cells.toml\"";
   REQUIRE(text.find(from) != std::string::npos);
   text.replace(text.find(from), from.size(), "cell_case = \"cells_eq3_under_test.toml\"");
   { std::ofstream(dir / "cells_eq3_under_test.toml") << cells; }
   { std::ofstream(dir / "case_eq3_under_test.toml") << text; }
   CaseLoad r = load_case_file(dir / "case_eq3_under_test.toml");
-  fs::remove(dir / "cells_eq3_under_test.toml");
-  fs::remove(dir / "case_eq3_under_test.toml");
+  fs::remove_all(dir);
   INFO(r.report.str());
   REQUIRE(r.report.ok());
   const SizeCorrection& c = r.spec->hybrid.size_correction;
