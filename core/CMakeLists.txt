@@ -7,6 +7,7 @@ add_library(dembeam_core STATIC
   table_writer.cpp
   output_dir.cpp
   progress.cpp
+  problem.cpp
   toml_reader.cpp
   interrupt.cpp
   plot_script.cpp

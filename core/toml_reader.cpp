@@ -9,20 +9,6 @@
 namespace dembeam {
 namespace fs = std::filesystem;
 
-std::string Problem::str() const {
-  std::ostringstream os;
-  os << file;
-  if (line > 0) os << ":" << line;
-  os << ": ";
-  if (!key.empty()) {
-    os << "key '" << key << "'";
-    if (!value.empty()) os << " = " << value;
-    os << ": ";
-  }
-  os << rule;
-  return os.str();
-}
-
 std::string ValidationReport::str() const {
   std::ostringstream os;
   os << problems_.size() << (problems_.size() == 1 ? " problem" : " problems")

@@ -19,18 +19,10 @@
 
 #include <toml++/toml.h>
 
+#include "core/problem.hpp"
+
 
 namespace dembeam {
-
-/// One problem found in an input file.
-struct Problem {
-  std::string file;   ///< path as given
-  int line = 0;       ///< 1-based; 0 when unknown (e.g. a missing key: the table's line)
-  std::string key;    ///< dotted key path, e.g. "pile.sections[1].diameter_m"
-  std::string value;  ///< the offending value as text ("" when missing)
-  std::string rule;   ///< the rule broken, e.g. "must be > 0"
-  std::string str() const;
-};
 
 /// All problems of one input, in the order found.
 class ValidationReport {

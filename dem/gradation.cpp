@@ -19,19 +19,19 @@ SieveCurve SieveCurve::uniform(double d_min, double d_max) {
 std::vector<Problem> SieveCurve::validate(const std::string& prefix) const {
   std::vector<Problem> out;
   if (diameter.size() < 2 || diameter.size() != passing.size())
-    out.push_back({prefix + ".diameter", std::to_string(diameter.size()),
-                   "needs >= 2 sieves and as many passing fractions"});
+    out.push_back(Problem::of(prefix + ".diameter", std::to_string(diameter.size()),
+                              "needs >= 2 sieves and as many passing fractions"));
   for (std::size_t k = 0; k < diameter.size(); ++k) {
     if (!(diameter[k] > 0) || (k > 0 && !(diameter[k] > diameter[k - 1])))
-      out.push_back({prefix + ".diameter[" + std::to_string(k) + "]", std::to_string(diameter[k]),
-                     "must be > 0 and strictly increasing"});
+      out.push_back(Problem::of(prefix + ".diameter[" + std::to_string(k) + "]", std::to_string(diameter[k]),
+                                "must be > 0 and strictly increasing"));
     if (k < passing.size() && (passing[k] < 0 || passing[k] > 1 || (k > 0 && passing[k] < passing[k - 1])))
-      out.push_back({prefix + ".passing[" + std::to_string(k) + "]", std::to_string(passing[k]),
-                     "must be in [0, 1] and non-decreasing"});
+      out.push_back(Problem::of(prefix + ".passing[" + std::to_string(k) + "]", std::to_string(passing[k]),
+                                "must be in [0, 1] and non-decreasing"));
   }
   if (!passing.empty() && (passing.front() != 0.0 || passing.back() != 1.0))
-    out.push_back({prefix + ".passing", "", "must start at 0 and end at 1"});
-  if (!(multiplier > 0)) out.push_back({prefix + ".multiplier", std::to_string(multiplier), "must be > 0"});
+    out.push_back(Problem::of(prefix + ".passing", "", "must start at 0 and end at 1"));
+  if (!(multiplier > 0)) out.push_back(Problem::of(prefix + ".multiplier", std::to_string(multiplier), "must be > 0"));
   return out;
 }
 

@@ -16,18 +16,18 @@ std::vector<Problem> SegmentedPileSpec::validate(const std::string& prefix) cons
     return os.str();
   };
   if (!(radius > 0 && std::isfinite(radius)))
-    out.push_back({prefix + ".radius", num(radius), "must be finite and > 0 [m]"});
+    out.push_back(Problem::of(prefix + ".radius", num(radius), "must be finite and > 0 [m]"));
   if (!(std::isfinite(x) && std::isfinite(y)))
-    out.push_back({prefix + ".axis", num(x) + ", " + num(y), "must be finite [m]"});
+    out.push_back(Problem::of(prefix + ".axis", num(x) + ", " + num(y), "must be finite [m]"));
   if (z_edges.size() < 2)
-    out.push_back({prefix + ".z_edges", std::to_string(z_edges.size()) + " levels",
-                   "needs at least 2 (one segment)"});
+    out.push_back(Problem::of(prefix + ".z_edges", std::to_string(z_edges.size()) + " levels",
+                              "needs at least 2 (one segment)"));
   for (std::size_t k = 0; k + 1 < z_edges.size(); ++k)
     if (!(z_edges[k] < z_edges[k + 1]) || !std::isfinite(z_edges[k]) || !std::isfinite(z_edges[k + 1]))
-      out.push_back({prefix + ".z_edges[" + std::to_string(k + 1) + "]", num(z_edges[k + 1]),
-                     "levels must be finite and strictly increasing"});
+      out.push_back(Problem::of(prefix + ".z_edges[" + std::to_string(k + 1) + "]", num(z_edges[k + 1]),
+                                "levels must be finite and strictly increasing"));
   if (!(friction >= 0 && std::isfinite(friction)))
-    out.push_back({prefix + ".friction", num(friction), "must be finite and >= 0"});
+    out.push_back(Problem::of(prefix + ".friction", num(friction), "must be finite and >= 0"));
   return out;
 }
 

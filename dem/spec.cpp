@@ -18,16 +18,10 @@ std::string num(double v) {
 
 void require(std::vector<Problem>& out, bool ok, const std::string& key, double v,
              const std::string& rule) {
-  if (!ok || std::isnan(v)) out.push_back({key, num(v), rule});
+  if (!ok || std::isnan(v)) out.push_back(Problem::of(key, num(v), rule));
 }
 
 }  // namespace
-
-std::string format_problems(const std::vector<Problem>& problems) {
-  std::ostringstream os;
-  for (const Problem& p : problems) os << "  " << p.key << " = " << p.value << ": " << p.rule << "\n";
-  return os.str();
-}
 
 std::vector<Problem> ContactSpec::validate(const std::string& prefix) const {
   std::vector<Problem> out;
@@ -55,12 +49,12 @@ std::vector<Problem> ContactSpec::validate(const std::string& prefix) const {
   require(out, rolling_damping >= 0 && rolling_damping <= 1, k + "rolling_damping",
           rolling_damping, "must be in [0, 1]");
   if (rolling_damping > 0 && rolling_model == RollingModel::kConstantTorque)
-    out.push_back({k + "rolling_damping", num(rolling_damping),
-                   "must be 0 with the constant-torque rolling model (it has no rolling spring)"});
+    out.push_back(Problem::of(k + "rolling_damping", num(rolling_damping),
+                              "must be 0 with the constant-torque rolling model (it has no rolling spring)"));
   require(out, density > 0 && std::isfinite(density), k + "density", density,
           "must be finite and > 0 [kg/m^3]");
   if (friction > 0 && kt <= 0 && stiffness_mode != StiffnessMode::kBallModulus)
-    out.push_back({k + "kt", num(kt), "must be > 0 when friction > 0"});
+    out.push_back(Problem::of(k + "kt", num(kt), "must be > 0 when friction > 0"));
   return out;
 }
 
@@ -95,11 +89,11 @@ std::vector<Problem> GravelSpec::validate(const std::string& prefix) const {
   require(out, rolling_damping >= 0 && rolling_damping <= 1, k + "rolling_damping",
           rolling_damping, "must be in [0, 1]");
   if (rolling_damping > 0 && rolling_model == RollingModel::kConstantTorque)
-    out.push_back({k + "rolling_damping", num(rolling_damping),
-                   "must be 0 with the constant-torque rolling model (it has no rolling spring)"});
+    out.push_back(Problem::of(k + "rolling_damping", num(rolling_damping),
+                              "must be 0 with the constant-torque rolling model (it has no rolling spring)"));
   if (table_p.empty() || table_p.size() != table_k.size())
-    out.push_back({k + "table_p", std::to_string(table_p.size()),
-                   "needs as many calibrated stresses as stiffnesses (>= 1)"});
+    out.push_back(Problem::of(k + "table_p", std::to_string(table_p.size()),
+                              "needs as many calibrated stresses as stiffnesses (>= 1)"));
   return out;
 }
 

@@ -6,17 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "core/problem.hpp"
+
 namespace dembeam::dem {
-
-/// One violated rule of a Spec: which key, the offending value (as text), the rule broken.
-struct Problem {
-  std::string key;    ///< dotted key, e.g. "contact.kn"
-  std::string value;  ///< offending value as text
-  std::string rule;   ///< the rule, e.g. "must be > 0"
-};
-
-/// Joins problems into one readable multi-line message ("key = value: rule").
-std::string format_problems(const std::vector<Problem>& problems);
 
 /// How the contact stiffness of a grain–grain pair is obtained.
 enum class StiffnessMode {

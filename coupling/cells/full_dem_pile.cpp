@@ -171,8 +171,8 @@ SchemeBSpec FullDemPileSpec::default_coupling() {
   return s;
 }
 
-std::vector<dem::Problem> FullDemPileSpec::validate() const {
-  std::vector<dem::Problem> out = body.validate("body");
+std::vector<Problem> FullDemPileSpec::validate() const {
+  std::vector<Problem> out = body.validate("body");
   const auto num = [](double v) {
     std::ostringstream os;
     os << v;
@@ -180,22 +180,22 @@ std::vector<dem::Problem> FullDemPileSpec::validate() const {
   };
   const beam::PileSpec& p = analysis.pile;
   if (std::fabs(p.embedded_length() - body.embedded_m) > 1e-9 * body.embedded_m)
-    out.push_back({"body.embedded_m", num(body.embedded_m),
-                   "must equal the pile's embedded length " + num(p.embedded_length()) + " m"});
+    out.push_back(Problem::of("body.embedded_m", num(body.embedded_m),
+                              "must equal the pile's embedded length " + num(p.embedded_length()) + " m"));
   for (const beam::SectionSpec& sc : p.sections)
     if (std::fabs(sc.diameter_m - body.pile_diameter_m) > 1e-12)
-      out.push_back({"body.pile_diameter_m", num(body.pile_diameter_m),
-                     "must equal every section's diameter (" + num(sc.diameter_m) + " m)"});
+      out.push_back(Problem::of("body.pile_diameter_m", num(body.pile_diameter_m),
+                                "must equal every section's diameter (" + num(sc.diameter_m) + " m)"));
   if (body.stick_up_m > 0 && std::fabs(body.stick_up_m - p.stick_up_m) > 1e-12)
-    out.push_back({"body.stick_up_m", num(body.stick_up_m),
-                   "must be 0 or the pile's stick-up " + num(p.stick_up_m) + " m"});
+    out.push_back(Problem::of("body.stick_up_m", num(body.stick_up_m),
+                              "must be 0 or the pile's stick-up " + num(p.stick_up_m) + " m"));
   return out;
 }
 
 std::unique_ptr<FullDemPileExecutor> prepare_full_dem_pile(const FullDemPileSpec& spec, int threads,
                                                            FullDemPileResult* res) {
-  const std::vector<dem::Problem> pr = spec.validate();
-  if (!pr.empty()) throw UserError("invalid full 3-D DEM pile:\n" + dem::format_problems(pr), exit_code::kBadInput);
+  const std::vector<Problem> pr = spec.validate();
+  if (!pr.empty()) throw UserError("invalid full 3-D DEM pile:\n" + format_problems(pr), exit_code::kBadInput);
   dem::SoilBodySpec bs = spec.body;
   bs.threads = threads;
   dem::SoilBody body = dem::SoilBody::build(bs, spec.seed);

@@ -109,7 +109,7 @@ struct FullDemPileSpec {
   /// Scheme B controls for a DEM body: IQN-ILS, tolerances at the DEM's noise level.
   static SchemeBSpec default_coupling();
   /// All violated rules (empty = valid): geometry of body and beam must agree.
-  std::vector<dem::Problem> validate() const;
+  std::vector<Problem> validate() const;
 };
 
 /// Result of a full 3-D run.

@@ -559,7 +559,7 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
     for (const beam::BeamElement& e : mesh.elements) b.segments += e.embedded ? 1 : 0;
   FullDemPileSpec whole = r;  // the agreement of body and beam, judged on the whole run
   whole.analysis = spec.analysis;
-  for (const dem::Problem& q : whole.validate()) {
+  for (const Problem& q : whole.validate()) {
     const std::string& k = q.key;
     if (k.rfind("body.gravel.", 0) == 0 || k == "body.grain_multiplier") {
       const std::string key = k == "body.grain_multiplier" ? "grain_multiplier" : k.substr(12);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "core/check.hpp"
@@ -72,6 +73,14 @@ ConsolidationReport consolidate(Engine& engine, const ConsolidationControl& ctrl
     }
   }
   return rep;
+}
+
+void require_rule(std::vector<Problem>& out, bool ok, const std::string& key, double v, const std::string& rule) {
+  if (ok) return;
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  out.push_back(Problem::of(key, os.str(), rule));
 }
 
 int plane_index(const Engine& engine, const std::string& name) {

@@ -77,6 +77,9 @@ void poll_preparation_stop(const char* phase, std::int64_t step);
 /// Index of the plane named `name` (InternalError if absent).
 int plane_index(const Engine& engine, const std::string& name);
 
+/// A cell spec's rule: unless `ok`, adds the problem of `key` (its value `v` to 9 digits).
+void require_rule(std::vector<Problem>& out, bool ok, const std::string& key, double v, const std::string& rule);
+
 /// core/blob's payload writer and reader with the cells' spellings f64 / i64 (the bytes of put
 /// and get of a double / std::int64_t). The reader starts at byte `at` of `in`; its messages
 /// name `source`.

@@ -14,15 +14,6 @@ namespace {
 constexpr double kG = 9.81;
 constexpr char kMagic[] = "DBPILECELL2";  // 2: p0 and its noise
 
-void req(std::vector<Problem>& out, bool ok, const std::string& key, double v,
-         const std::string& rule) {
-  if (ok) return;
-  std::ostringstream os;
-  os.precision(9);
-  os << v;
-  out.push_back({key, os.str(), rule});
-}
-
 PlaneWall plane(const std::string& name, Eigen::Vector3d point, Eigen::Vector3d normal,
                 double friction) {
   PlaneWall w;
@@ -66,28 +57,28 @@ Box PileCellSpec::box() const {
 std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   std::vector<Problem> out = gravel.validate(prefix + ".gravel");
   const std::string k = prefix + ".";
-  req(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
-  req(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity,
-      "must be in (0.2, 0.7): radius expansion without prestress");
-  req(out, pile_diameter_m > 0, k + "pile_diameter_m", pile_diameter_m, "must be > 0");
-  req(out, front_m > 0.5 * pile_diameter_m, k + "front_m", front_m, "must be > D/2");
-  req(out, side_m > 0.5 * pile_diameter_m, k + "side_m", side_m, "must be > D/2");
-  req(out, behind_m > 0.5 * pile_diameter_m, k + "behind_m", behind_m, "must be > D/2");
-  req(out, height_m > 0, k + "height_m", height_m, "must be > 0");
+  require_rule(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
+  require_rule(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity,
+               "must be in (0.2, 0.7): radius expansion without prestress");
+  require_rule(out, pile_diameter_m > 0, k + "pile_diameter_m", pile_diameter_m, "must be > 0");
+  require_rule(out, front_m > 0.5 * pile_diameter_m, k + "front_m", front_m, "must be > D/2");
+  require_rule(out, side_m > 0.5 * pile_diameter_m, k + "side_m", side_m, "must be > D/2");
+  require_rule(out, behind_m > 0.5 * pile_diameter_m, k + "behind_m", behind_m, "must be > D/2");
+  require_rule(out, height_m > 0, k + "height_m", height_m, "must be > 0");
   const double dmax = gravel.d_max * grain_multiplier;
-  req(out, height_m >= 1.5 * dmax, k + "height_m", height_m,
-      "must be >= 1.5 largest grain diameters");
-  req(out, push_sign == 1 || push_sign == -1, k + "push_sign", push_sign, "must be +1 or -1");
-  req(out, depth_m > 0, k + "depth_m", depth_m, "must be > 0");
-  req(out, unit_weight_N_m3 >= 0, k + "unit_weight_N_m3", unit_weight_N_m3, "must be >= 0");
-  req(out, k0 > 0 && k0 <= 3, k + "k0", k0, "must be in (0, 3]");
-  req(out, packing_stress_Pa > 0, k + "packing_stress_Pa", packing_stress_Pa, "must be > 0");
-  req(out, pile_friction <= 1.0, k + "pile_friction", pile_friction, "must be <= 1 (-1: gravel f)");
-  req(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
-      "must be in [0, 1)");
-  req(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
+  require_rule(out, height_m >= 1.5 * dmax, k + "height_m", height_m,
+               "must be >= 1.5 largest grain diameters");
+  require_rule(out, push_sign == 1 || push_sign == -1, k + "push_sign", push_sign, "must be +1 or -1");
+  require_rule(out, depth_m > 0, k + "depth_m", depth_m, "must be > 0");
+  require_rule(out, unit_weight_N_m3 >= 0, k + "unit_weight_N_m3", unit_weight_N_m3, "must be >= 0");
+  require_rule(out, k0 > 0 && k0 <= 3, k + "k0", k0, "must be in (0, 3]");
+  require_rule(out, packing_stress_Pa > 0, k + "packing_stress_Pa", packing_stress_Pa, "must be > 0");
+  require_rule(out, pile_friction <= 1.0, k + "pile_friction", pile_friction, "must be <= 1 (-1: gravel f)");
+  require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
+               "must be in [0, 1)");
+  require_rule(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
   if (top_pressure == TopPressure::kCalibrated50)
-    req(out, depth_m >= 1.0, k + "depth_m", depth_m, "must be >= 1 m with top_pressure 50 kPa+");
+    require_rule(out, depth_m >= 1.0, k + "depth_m", depth_m, "must be >= 1 m with top_pressure 50 kPa+");
   return out;
 }
 

@@ -13,15 +13,6 @@
 namespace dembeam::dem {
 namespace {
 
-void req(std::vector<Problem>& out, bool ok, const std::string& key, double v,
-         const std::string& rule) {
-  if (ok) return;
-  std::ostringstream os;
-  os.precision(9);
-  os << v;
-  out.push_back({key, os.str(), rule});
-}
-
 double d_mean(const TriaxialSpec& s) {
   return 0.5 * (s.gravel.d_min + s.gravel.d_max) * s.grain_multiplier;
 }
@@ -46,26 +37,26 @@ double TriaxialSpec::kn_at(std::size_t i) const {
 std::vector<Problem> TriaxialSpec::validate(const std::string& prefix) const {
   std::vector<Problem> out = gravel.validate(prefix + ".gravel");
   const std::string k = prefix + ".";
-  req(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
-  req(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity, "must be in (0.2, 0.7)");
-  req(out, size_m >= 4.0 * gravel.d_max * grain_multiplier, k + "size_m", size_m,
-      "must be >= 4 largest grain diameters");
-  req(out, !confining_Pa.empty(), k + "confining_Pa", 0, "needs at least one confining stress");
-  for (double p : confining_Pa) req(out, p > 0, k + "confining_Pa", p, "must be > 0");
-  req(out, kn_N_m.empty() || kn_N_m.size() == confining_Pa.size(), k + "kn_N_m",
-      static_cast<double>(kn_N_m.size()), "must be empty or one per confining stress");
-  for (double v : kn_N_m) req(out, v > 0, k + "kn_N_m", v, "must be > 0");
-  req(out, friction <= 2.0, k + "friction", friction, "must be <= 2 (-1: gravel f)");
-  req(out, inertial_number > 0 && inertial_number < 0.1, k + "inertial_number", inertial_number,
-      "must be in (0, 0.1)");
-  req(out, max_axial_strain > 0 && max_axial_strain < 0.5, k + "max_axial_strain",
-      max_axial_strain, "must be in (0, 0.5)");
-  req(out, modulus_strain > 0 && modulus_strain < max_axial_strain, k + "modulus_strain",
-      modulus_strain, "must be in (0, max_axial_strain)");
-  req(out, samples >= 10, k + "samples", samples, "must be >= 10");
-  req(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
-      "must be in [0, 1)");
-  req(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
+  require_rule(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
+  require_rule(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity, "must be in (0.2, 0.7)");
+  require_rule(out, size_m >= 4.0 * gravel.d_max * grain_multiplier, k + "size_m", size_m,
+               "must be >= 4 largest grain diameters");
+  require_rule(out, !confining_Pa.empty(), k + "confining_Pa", 0, "needs at least one confining stress");
+  for (double p : confining_Pa) require_rule(out, p > 0, k + "confining_Pa", p, "must be > 0");
+  require_rule(out, kn_N_m.empty() || kn_N_m.size() == confining_Pa.size(), k + "kn_N_m",
+               static_cast<double>(kn_N_m.size()), "must be empty or one per confining stress");
+  for (double v : kn_N_m) require_rule(out, v > 0, k + "kn_N_m", v, "must be > 0");
+  require_rule(out, friction <= 2.0, k + "friction", friction, "must be <= 2 (-1: gravel f)");
+  require_rule(out, inertial_number > 0 && inertial_number < 0.1, k + "inertial_number", inertial_number,
+               "must be in (0, 0.1)");
+  require_rule(out, max_axial_strain > 0 && max_axial_strain < 0.5, k + "max_axial_strain",
+               max_axial_strain, "must be in (0, 0.5)");
+  require_rule(out, modulus_strain > 0 && modulus_strain < max_axial_strain, k + "modulus_strain",
+               modulus_strain, "must be in (0, max_axial_strain)");
+  require_rule(out, samples >= 10, k + "samples", samples, "must be >= 10");
+  require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
+               "must be in [0, 1)");
+  require_rule(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
   return out;
 }
 

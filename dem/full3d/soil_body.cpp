@@ -39,7 +39,7 @@ std::vector<Problem> SoilBodySpec::validate(const std::string& prefix) const {
     if (ok && std::isfinite(v)) return;
     std::ostringstream os;
     os << v;
-    out.push_back({k + key, os.str(), rule});
+    out.push_back(Problem::of(k + key, os.str(), rule));
   };
   req(grain_multiplier > 0, "grain_multiplier", grain_multiplier, "must be > 0");
   req(porosity > 0.2 && porosity < 0.7, "porosity", porosity, "must be in (0.2, 0.7)");
