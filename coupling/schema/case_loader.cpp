@@ -528,7 +528,7 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
   b.below_toe_D = f.number_or("below_toe_D", b.below_toe_D, positive());
   b.k0 = f.number_or("k0", b.k0, positive());
   b.local_damping = f.number_or("local_damping", b.local_damping, non_negative());
-  b.dt_factor = f.number_or("dt_factor", b.dt_factor, positive());
+  b.dt_factor = f.number_or("dt_factor", b.dt_factor);  // the rule: SoilBodySpec::validate
   b.settle_ufr = f.number_or("settle_ufr", b.settle_ufr, in_open(0.0, 1.0));
   b.settle_max_steps = f.integer_or("settle_max_steps", b.settle_max_steps, 1, 1000000000000L);
   read_packing_keys(f, b.packing);

@@ -126,9 +126,9 @@ void read_packing_keys(TomlSection& n, dem::PackingControl& packing) {
 namespace {
 
 void read_numerics(TomlSection n, Numerics& v, bool triaxial) {
-  v.local_damping = n.number_or("local_damping", v.local_damping, NumberRule{[](double x) {
-    return x >= 0 && x < 1 ? std::string() : std::string("must be in [0, 1)"); }});
-  v.dt_factor = n.number_or("dt_factor", v.dt_factor, in_closed(1e-3, 1.0));
+  // local_damping and dt_factor: the cell spec's rules (report_numerics_rules)
+  v.local_damping = n.number_or("local_damping", v.local_damping);
+  v.dt_factor = n.number_or("dt_factor", v.dt_factor);
   v.threads = static_cast<int>(n.integer_or("threads", v.threads, 0, 256));
   read_packing_keys(n, v.packing);
   v.consolidation.stress_tolerance =
@@ -147,6 +147,23 @@ void read_numerics(TomlSection n, Numerics& v, bool triaxial) {
   v.consolidation.kinetic_energy_ratio = n.number_or(
       "consolidation_kinetic_energy_ratio", v.consolidation.kinetic_energy_ratio, in_open(0.0, 1.0));
   n.finish();
+}
+
+/// The [numerics] keys whose rules are the cell spec's own (its validate(), `prefix` "cell" or
+/// "triaxial"): each broken one reported on [numerics], unless that key has a problem already.
+void report_numerics_rules(TomlSection n, const Numerics& v, const std::vector<Problem>& spec_problems,
+                           const std::string& prefix, const ValidationReport& report) {
+  const auto reported = [&report](const std::string& key) {
+    for (const Problem& q : report.problems())
+      if (q.key == key) return true;
+    return false;
+  };
+  for (const Problem& q : spec_problems) {
+    const std::string key = q.key.substr(q.key.rfind('.') + 1);
+    if (q.key != prefix + "." + key || reported("numerics." + key)) continue;
+    if (key == "dt_factor") n.problem(key, fmt(v.dt_factor), q.rule);
+    else if (key == "local_damping") n.problem(key, fmt(v.local_damping), q.rule);
+  }
 }
 
 // ---- [triaxial] / [calibration] -------------------------------------------------------------
@@ -335,6 +352,7 @@ CellCaseLoad load_document(TomlDocument& doc) {
       t.threads = num.threads;
       t.packing = num.packing;
       t.consolidation = num.consolidation;
+      report_numerics_rules(root.section("numerics"), num, t.validate("triaxial"), "triaxial", doc.report());
       if (std::isfinite(t.size_m) && std::isfinite(gravel.d_max) && std::isfinite(mult) &&
           t.size_m < 4.0 * gravel.d_max * mult)
         root.section("triaxial").problem("size_m", fmt(t.size_m),
@@ -355,6 +373,7 @@ CellCaseLoad load_document(TomlDocument& doc) {
       s.packing = num.packing;
       s.consolidation = num.consolidation;
       if (!spec.depths_m.empty()) s.depth_m = spec.depths_m.front();
+      report_numerics_rules(root.section("numerics"), num, s.validate("cell"), "cell", doc.report());
       if (std::isfinite(s.height_m) && std::isfinite(gravel.d_max) && std::isfinite(mult) &&
           s.height_m < 1.5 * gravel.d_max * mult)
         root.section("cell").problem("height_m", fmt(s.height_m),

@@ -48,6 +48,10 @@ StepReport set_stable_dt(Engine& engine, double factor) {
   return engine.set_dt(factor * engine.stable_dt());
 }
 
+std::string dt_factor_rule(double factor) {
+  return factor > 0 && factor <= 1 ? std::string() : std::string("must be in (0, 1]");
+}
+
 namespace {
 /// Soil volume of `region`: the part of the pile cylinder inside it (full or half) removed.
 double soil_volume(const Box& region, const Exclusion& ex) {

@@ -148,4 +148,8 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
 /// Sets dt to `factor` × the engine's stable step (call after a stiffness or radius change).
 StepReport set_stable_dt(Engine& engine, double factor);
 
+/// The one rule of a dt factor (the cells' and the soil body's `dt_factor`, set_stable_dt's
+/// `factor`): "" when 0 < factor <= 1 (never above the stable step), else the rule broken.
+std::string dt_factor_rule(double factor);
+
 }  // namespace dembeam::dem

@@ -76,7 +76,8 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   require_rule(out, pile_friction <= 1.0, k + "pile_friction", pile_friction, "must be <= 1 (-1: gravel f)");
   require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
                "must be in [0, 1)");
-  require_rule(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
+  const std::string dt_rule = dt_factor_rule(dt_factor);
+  require_rule(out, dt_rule.empty(), k + "dt_factor", dt_factor, dt_rule);
   if (top_pressure == TopPressure::kCalibrated50)
     require_rule(out, depth_m >= 1.0, k + "depth_m", depth_m, "must be >= 1 m with top_pressure 50 kPa+");
   return out;

@@ -56,7 +56,8 @@ std::vector<Problem> TriaxialSpec::validate(const std::string& prefix) const {
   require_rule(out, samples >= 10, k + "samples", samples, "must be >= 10");
   require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
                "must be in [0, 1)");
-  require_rule(out, dt_factor > 0 && dt_factor <= 1, k + "dt_factor", dt_factor, "must be in (0, 1]");
+  const std::string dt_rule = dt_factor_rule(dt_factor);
+  require_rule(out, dt_rule.empty(), k + "dt_factor", dt_factor, dt_rule);
   return out;
 }
 

@@ -57,7 +57,8 @@ std::vector<Problem> SoilBodySpec::validate(const std::string& prefix) const {
       "must leave at least one grain (d_max) below the toe");
   req(k0 > 0 && k0 <= 2, "k0", k0, "must be in (0, 2]");
   req(local_damping >= 0 && local_damping < 1, "local_damping", local_damping, "must be in [0, 1)");
-  req(dt_factor > 0 && dt_factor <= 1, "dt_factor", dt_factor, "must be in (0, 1]");
+  const std::string dt_rule = dt_factor_rule(dt_factor);
+  req(dt_rule.empty(), "dt_factor", dt_factor, dt_rule);
   req(settle_ufr > 0, "settle_ufr", settle_ufr, "must be > 0");
   req(settle_max_steps > 0, "settle_max_steps", static_cast<double>(settle_max_steps), "must be > 0");
   req(threads >= 0, "threads", threads, "must be >= 0");

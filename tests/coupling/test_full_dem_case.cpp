@@ -95,6 +95,9 @@ TEST_CASE("full_dem_pile case: one problem per bad key, with file, line, key, va
       {"seed = 3", "seed = 3\nsegments = 40", "full_dem.segments", "40", "station of its own"},
       {"seed = 3", "seed = 3\nwobble = 1", "full_dem.wobble", "1", "unknown key"},
       {"seed = 3", "seed = 3\nk0 = 2.5", "full_dem.k0", "2.5", "(0, 2]"},
+      // dt_factor: the one rule of the cells and the body (dem::dt_factor_rule), at both bounds
+      {"seed = 3", "seed = 3\ndt_factor = 0.0", "full_dem.dt_factor", "0", "must be in (0, 1]"},
+      {"seed = 3", "seed = 3\ndt_factor = 1.0000000000000002", "full_dem.dt_factor", "", "must be in (0, 1]"},
       {"grain_multiplier = 2.0", "grain_multiplier = 50.0", "gravel.grain_multiplier", "50", "must be in ["},
       {"name = \"126\"", "name = \"127\"", "gravel.name", "127", "\"126\""},
       {"[output]", "[soil]\n[output]", "soil", "", "not used"},

@@ -2,6 +2,8 @@
 // round-trips, and every bad-input rule produces its message with the key and a line number.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -213,4 +215,54 @@ TEST_CASE("cell loader: every bad-input rule has its message", "[cells][loader]"
   // syntax errors and unreadable files become problems, never exceptions
   CHECK(!load_cell_case_string("[case\nname=", "x.toml").report.ok());
   CHECK(!load_cell_case_file("/nonexistent/case.toml").report.ok());
+}
+
+TEST_CASE("cell loader: dt_factor follows the cell specs' one rule at both of its bounds", "[cells][loader]") {
+  // the loader writes no rule of its own: it reports the spec's (dem::dt_factor_rule), so the two
+  // paths agree on either side of each bound
+  const std::vector<std::pair<double, bool>> values = {
+      {0.0, false}, {-0.5, false}, {1e-4, true}, {1.0, true}, {std::nextafter(1.0, 2.0), false}};
+  for (const auto& [v, ok] : values) {
+    std::ostringstream text;
+    text.precision(17);
+    text << std::scientific << v;  // a TOML float
+    for (const bool tri : {false, true}) {
+      INFO("dt_factor = " << text.str() << (tri ? ", triaxial" : ", py_cell"));
+      // the spec's own validate, on a case that loads
+      const CellCaseLoad base = load_cell_case_string(tri ? kTriaxial : kPy, "ok.toml");
+      REQUIRE(base.report.ok());
+      std::vector<Problem> spec_problems;
+      if (tri) {
+        dem::TriaxialSpec t = base.spec->triaxial;
+        t.dt_factor = v;
+        spec_problems = t.validate("triaxial");
+      } else {
+        dem::PileCellSpec c = base.spec->cell;
+        c.dt_factor = v;
+        spec_problems = c.validate("cell");
+      }
+      const std::string spec_key = tri ? "triaxial.dt_factor" : "cell.dt_factor";
+      bool spec_refused = false;
+      for (const Problem& p : spec_problems)
+        if (p.key == spec_key && p.rule == "must be in (0, 1]") spec_refused = true;
+      CHECK(spec_problems.size() == (ok ? 0u : 1u));
+      CHECK(spec_refused == !ok);
+      // the loader
+      const CellCaseLoad l = load_cell_case_string(std::string(tri ? kTriaxial : kPy) + "[numerics]\ndt_factor = " +
+                                                       text.str() + "\n", "dt.toml");
+      INFO(all_problems(l));
+      CHECK(l.report.ok() == ok);
+      if (ok) {
+        REQUIRE(l.spec.has_value());
+        CHECK((tri ? l.spec->triaxial.dt_factor : l.spec->cell.dt_factor) == v);
+      } else {
+        REQUIRE(l.report.problems().size() == 1);
+        const Problem& p = l.report.problems().front();
+        CHECK(p.key == "numerics.dt_factor");
+        CHECK(p.rule == "must be in (0, 1]");
+        CHECK(p.file == "dt.toml");
+        CHECK(p.line > 0);
+      }
+    }
+  }
 }
