@@ -108,13 +108,11 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
   PorosityControlReport rep;
   rep.active = true;
   rep.target = target;
-  double best_err = 1e300;
+  ClosestTrial closest(target);  // the same rule as the caller's
   auto run = [&](double x) {
     PorosityTrial t = trial(x);
     t.parameter = x;
-    const double err = std::fabs(t.porosity - target);
-    if (err < best_err) {  // the same rule as the caller's: strictly closer (first on ties)
-      best_err = err;
+    if (closest.improves(t.porosity)) {
       rep.porosity = t.porosity;
       rep.parameter = x;
       rep.friction = t.friction;
@@ -124,7 +122,7 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
     if (g_trial_observer != nullptr) g_trial_observer(t, static_cast<int>(rep.trials.size()) - 1);
     return t.porosity;
   };
-  auto done = [&] { return best_err <= c.tolerance; };
+  auto done = [&] { return closest.best_error() <= c.tolerance; };
   std::ostringstream msg;
   msg.precision(4);
   const double x0 = 0.0;
@@ -190,6 +188,28 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
   }
   rep.message = head.str();
   return rep;
+}
+
+PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, double target, double f_cell,
+                                      const PorosityControl& ctrl, const GrowTrialGrains& grow,
+                                      const CompactTrial& compact) {
+  GrownGrains gas;  // the shared gas of x <= 0
+  ClosestTrial closest(target);
+  const std::function<bool(double)> keep = [&closest](double porosity) { return closest.improves(porosity); };
+  return search_compaction(target, ctrl, [&](double x) {
+    const double ng = ctrl.generation_porosity_at(x, target);
+    const Box box = enlarged_region(region, ex, target, ng - target);
+    GrownGrains fresh;
+    if (x > 0 || gas.r.size() == 0) {
+      fresh = grow(box);
+      if (x <= 0) gas = std::move(fresh);
+    }
+    const double f = ctrl.friction_at(x, f_cell);
+    PorosityTrial t = compact(box, x > 0 ? fresh : gas, f, keep);
+    t.friction = f;
+    t.generation_porosity = ng;
+    return t;
+  });
 }
 
 StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,

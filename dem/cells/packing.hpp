@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -121,11 +122,51 @@ struct PorosityControlReport {
 using PorosityTrialObserver = void (*)(const PorosityTrial& trial, int index);
 void set_porosity_trial_observer(PorosityTrialObserver observer);
 
+/// The trial the porosity search keeps: the one strictly closer to the target than every
+/// earlier one (the first on ties).
+class ClosestTrial {
+ public:
+  explicit ClosestTrial(double target) : target_(target) {}
+  /// True, and remembered, when `porosity` is strictly closer to the target than all before.
+  bool improves(double porosity) {
+    const double err = std::fabs(porosity - target_);
+    if (!(err < best_error_)) return false;
+    best_error_ = err;
+    return true;
+  }
+  double best_error() const { return best_error_; }  ///< |n − target| of the kept trial
+
+ private:
+  double target_;
+  double best_error_ = 1e300;
+};
+
 /// The search of PorosityControl. `trial(x)` compacts at parameter x and returns the trial
-/// (with its friction and rate filled in); the caller keeps the state of the trial strictly
-/// closest to the target so far (the first on ties), the one the report names.
+/// (with its friction and rate filled in); the caller keeps the state of the trial that
+/// ClosestTrial keeps, the one the report names.
 PorosityControlReport search_compaction(double target, const PorosityControl& ctrl,
                                         const std::function<PorosityTrial(double x)>& trial);
+
+/// Grains of a growth: centres and radii [m].
+struct GrownGrains {
+  Eigen::Matrix3Xd x;
+  Eigen::VectorXd r;
+};
+
+/// The porosity search of a cell (search_compaction with the trial procedure every cell
+/// shares). At parameter x the grains are grown in the control's growth box, `region`
+/// enlarged (enlarged_region) to the growth porosity at x, by `grow(box)`; the loose gas of
+/// x ≤ 0 is grown once and reused. `compact(box, grains, friction, keep)` then compacts them at
+/// the compaction friction of x (PorosityControl::friction_at of `f_cell`, the cell's own
+/// friction), restores f_cell, measures the porosity and returns the trial (porosity, steps,
+/// converged); once the porosity is measured it calls `keep(porosity)` and, when that is true
+/// (the trial the search keeps so far), saves its state as the cell's packing.
+using GrowTrialGrains = std::function<GrownGrains(const Box& box)>;
+using CompactTrial = std::function<PorosityTrial(const Box& box, const GrownGrains& grains, double friction,
+                                                 const std::function<bool(double porosity)>& keep)>;
+PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, double target, double f_cell,
+                                      const PorosityControl& ctrl, const GrowTrialGrains& grow,
+                                      const CompactTrial& compact);
 
 /// Growth box for the control: `region` scaled by s about the pile axis (or the centre) in x, y
 /// and about its bottom in z, so that its soil volume (the pile excluded) is

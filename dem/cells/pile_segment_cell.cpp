@@ -244,37 +244,25 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
     snapshot(grown, out);
     steps += grown.engine_->counters().steps - s0;
   } else {
-    Eigen::Matrix3Xd gas_x;  // the shared gas state of x <= 0
-    Eigen::VectorXd gas_r;
-    double best_err = 1e300;
-    auto trial = [&](double x) {
-      const double ng = pc.generation_porosity_at(x, spec.porosity);
-      const Box box = enlarged_region(region, ex, spec.porosity, ng - spec.porosity);
-      Eigen::Matrix3Xd gx;
-      Eigen::VectorXd gr;
-      if (x > 0 || gas_r.size() == 0) {
-        PileSegmentCell gc = grow(box);
-        gx = gc.engine_->particles().x;
-        gr = gc.engine_->particles().r;
-        if (x <= 0) { gas_x = gx; gas_r = gr; }
-      } else {
-        gx = gas_x;
-        gr = gas_r;
-      }
+    // trials (search_porosity): the servo at the packing stress with friction f, then again
+    // with the gravel's
+    const auto grown = [&](const Box& box) {
+      PileSegmentCell gc = grow(box);
+      return GrownGrains{gc.engine_->particles().x, gc.engine_->particles().r};
+    };
+    const auto compact = [&](const Box& box, const GrownGrains& grains, double f,
+                             const std::function<bool(double)>& keep) {
       PileSegmentCell c = new_cell(box);
       Engine& e = *c.engine_;
-      e.particles().add(gx, gr, spec.gravel.density);
+      e.particles().add(grains.x, grains.r, spec.gravel.density);
       ContactSpec law = e.contact();
       ContactSpec comp = law;
-      const double f = pc.friction_at(x, law.friction);
       comp.friction = f;
       e.set_contact(comp);
       StepReport sr = set_stable_dt(e, 0.95);
       if (sr.ok()) sr = e.initialize();
       if (!sr.ok()) throw UserError("packing trial: " + sr.cause, exit_code::kNumericalFault);
       PorosityTrial t;
-      t.friction = f;
-      t.generation_porosity = ng;
       const bool c1 = servo_consolidate(c, 1.0).converged;
       e.set_contact(law);  // the gravel's f, then equilibrium again at the packing stress
       const bool c2 = servo_consolidate(c, 1.0).converged;
@@ -282,14 +270,12 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
       t.steps = e.counters().steps;
       t.porosity = c.monitors().porosity;
       steps += t.steps;
-      const double err = std::fabs(t.porosity - spec.porosity);
-      if (err < best_err) {
-        best_err = err;
-        snapshot(c, out);
-      }
+      if (keep(t.porosity)) snapshot(c, out);
       return t;
     };
-    out.control = search_compaction(spec.porosity, pc, trial);
+    // the cell's own friction: its engine's contact law at the packing stress
+    const double f_cell = spec.gravel.contact_at(spec.packing_stress_Pa, spec.grain_multiplier).friction;
+    out.control = search_porosity(region, ex, spec.porosity, f_cell, pc, grown, compact);
   }
   out.steps = steps;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

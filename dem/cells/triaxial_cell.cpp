@@ -93,27 +93,16 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
     p.box = e->domain();
     p.porosity = e->porosity(p.box);
   } else {
-    // trials: compaction at the first σ3 with friction f, then the test friction restored
+    // trials (search_porosity): compaction at the first σ3 with friction f, then the test
+    // friction restored
     const double s3 = spec.confining_Pa.front();
     const double f_test = spec.friction >= 0 ? spec.friction : spec.gravel.friction;
-    Eigen::Matrix3Xd gas_x;
-    Eigen::VectorXd gas_r;
-    double best_err = 1e300;
-    auto trial = [&](double x) {
-      const double f = pc.friction_at(x, f_test);
-      const double ng = pc.generation_porosity_at(x, spec.porosity);
-      const Box box = enlarged_region(b, Exclusion{}, spec.porosity, ng - spec.porosity);
-      Eigen::Matrix3Xd gx;
-      Eigen::VectorXd gr;
-      if (x > 0 || gas_r.size() == 0) {
-        auto ge = grow(box);
-        gx = ge->particles().x;
-        gr = ge->particles().r;
-        if (x <= 0) { gas_x = gx; gas_r = gr; }
-      } else {
-        gx = gas_x;
-        gr = gas_r;
-      }
+    const auto grown = [&](const Box& box) {
+      auto ge = grow(box);
+      return GrownGrains{ge->particles().x, ge->particles().r};
+    };
+    const auto compact = [&](const Box& box, const GrownGrains& grains, double f,
+                             const std::function<bool(double)>& keep) {
       GravelSpec gs = spec.gravel;
       gs.friction = f;
       gs.table_p = {s3};
@@ -121,7 +110,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       auto te = make_cell_engine(gs, s3, 1.0, spec.local_damping, 0.2 * dmin, spec.threads, true,
                                  kGrownOverlapTolerance);
       te->add_box_walls(box, 0.0);
-      te->particles().add(gx, gr, gs.density);
+      te->particles().add(grains.x, grains.r, gs.density);
       StepReport sr = set_stable_dt(*te, spec.dt_factor);
       if (sr.ok()) sr = te->initialize();
       if (!sr.ok()) throw UserError("triaxial packing trial: " + sr.cause, exit_code::kNumericalFault);
@@ -132,8 +121,6 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
         w.servo_max_velocity = vmax;
       }
       PorosityTrial t;
-      t.friction = f;
-      t.generation_porosity = ng;
       ConsolidationReport c1 = consolidate(*te, spec.consolidation, &box_areas, nullptr);
       if (!c1.step.ok()) throw UserError("triaxial packing trial: " + c1.step.cause, exit_code::kNumericalFault);
       ContactSpec law = te->contact();
@@ -145,9 +132,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       t.steps = te->counters().steps;
       t.porosity = te->porosity(te->domain());
       p.steps += t.steps;
-      const double err = std::fabs(t.porosity - spec.porosity);
-      if (err < best_err) {
-        best_err = err;
+      if (keep(t.porosity)) {
         te->zero_velocities();
         p.x = te->particles().x;
         p.r = te->particles().r;
@@ -156,7 +141,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       }
       return t;
     };
-    p.control = search_compaction(spec.porosity, pc, trial);
+    p.control = search_porosity(b, Exclusion{}, spec.porosity, f_test, pc, grown, compact);
   }
   p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;
