@@ -12,8 +12,3 @@ if(TARGET dembeam_dem_full3d)
     add_dependencies(test_full_dem_cli dembeam)
   endif()
 endif()
-# Cost per grain-step of the default-extent body (a measurement, not a test).
-if(TARGET dembeam_dem_full3d)
-  add_executable(full3d_body_cost body_cost.cpp)
-  target_link_libraries(full3d_body_cost PRIVATE dembeam_dem_full3d dembeam_options)
-endif()

@@ -26,6 +26,3 @@ if(DEMBEAM_MPI AND MPIEXEC_EXECUTABLE)
   add_test(NAME hybrid_mpi_cli COMMAND test_hybrid_mpi_cli "~[slow]" --warn NoTests)
   set_tests_properties(hybrid_mpi_cli PROPERTIES LABELS "unit;mpi" TIMEOUT 600 ENVIRONMENT "DEMBEAM_CACHE=off")
 endif()
-# The stability study (built, not registered with ctest) writes the data of validation/stability/.
-add_executable(hybrid_stability_study hybrid_stability_study.cpp)
-target_link_libraries(hybrid_stability_study PRIVATE dembeam_coupling dembeam_options)

@@ -1,10 +1,5 @@
 # Measurement and demonstration tools of the DEM engine (not tests; built with the project).
 
-# Private driver of `dembeam bench dem` (app/cmd_bench.cpp) until app/main.cpp registers it.
-add_executable(dem_bench_driver bench_driver.cpp ${PROJECT_SOURCE_DIR}/app/cmd_bench.cpp)
-target_link_libraries(dem_bench_driver PRIVATE dembeam_dem CLI11::CLI11 dembeam_options)
-target_compile_definitions(dem_bench_driver PRIVATE DEMBEAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
 # Seed-sized (2e5 grains) pile-segment cell generated and relaxed: a documented demonstration.
 if(TARGET dembeam_dem_cells)
   add_executable(dem_seed_cell_demo seed_cell_demo.cpp)
@@ -24,3 +19,9 @@ target_compile_definitions(dem_cost_by_size PRIVATE DEMBEAM_PEERS_DIR="${PROJECT
 add_executable(dem_speedup speedup.cpp)
 target_link_libraries(dem_speedup PRIVATE dembeam_dem dembeam_options)
 target_compile_definitions(dem_speedup PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/bench/peers")
+
+# Cost per grain-step of the full 3-D soil body at its default extents, on 1 and 2 threads.
+if(TARGET dembeam_dem_full3d)
+  add_executable(full3d_body_cost full3d_body_cost.cpp)
+  target_link_libraries(full3d_body_cost PRIVATE dembeam_dem_full3d dembeam_options)
+endif()

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Plots of the stability study (data from build/tests/hybrid/hybrid_stability_study DATA).
+"""Plots of the stability study (data from build/tools/hybrid/hybrid_stability_study DATA).
 
 usage: plot_stability.py DATA_DIR [SEED_RUN_DIR]   -> PNGs next to the CSVs
 """
