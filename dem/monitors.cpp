@@ -11,6 +11,25 @@
 
 namespace dembeam::dem {
 
+namespace {
+/// Every touching pair once: f(i, j, entry, del = x_i − x_j, r_i + r_j) for each upper entry
+/// (j > i) of the neighbour list whose spheres overlap.
+template <class F>
+void for_each_touching_pair(const ParticleStore& ps, const std::vector<std::int64_t>& row,
+                            const std::vector<std::int32_t>& nbr, F&& f) {
+  for (Eigen::Index i = 0; i < ps.size(); ++i) {
+    for (std::int64_t p = row[static_cast<std::size_t>(i)]; p < row[static_cast<std::size_t>(i) + 1]; ++p) {
+      const std::int32_t j = nbr[static_cast<std::size_t>(p)];
+      if (j < i) continue;  // each pair once
+      const Eigen::Vector3d del = ps.x.col(i) - ps.x.col(j);
+      const double rs = ps.r[i] + ps.r[j];
+      if (del.squaredNorm() >= rs * rs) continue;
+      f(i, j, p, del, rs);
+    }
+  }
+}
+}  // namespace
+
 // ------------------------------------------------------------------ monitors
 Box Engine::domain() const {
   Box b;
@@ -39,25 +58,19 @@ Monitors Engine::monitors(double volume) const {
   std::vector<int> nc(static_cast<std::size_t>(n), 0);
   double sum_fc = 0.0;
   long nfc = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
-      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
-      if (j < i) continue;  // each pair once
-      const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
-      const double rs = p_.r[i] + p_.r[j];
-      if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(p);
-      ++m.contacts;
-      ++nc[static_cast<std::size_t>(i)];
-      ++nc[static_cast<std::size_t>(j)];
-      m.stress_pair += fi * del.transpose();
-      sum_fc += fi.norm();
-      ++nfc;
-      const std::size_t nu = hist_.size() / 3, q = static_cast<std::size_t>(slot_[static_cast<std::size_t>(p)]);
-      const double h[3] = {hist_[q], hist_[nu + q], hist_[2 * nu + q]};
-      m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], h);
-    }
-  }
+  for_each_touching_pair(p_, row_, nbr_, [&](Eigen::Index i, std::int32_t j, std::int64_t p,
+                                             const Eigen::Vector3d& del, double rs) {
+    const Eigen::Vector3d fi = pair_force(p);
+    ++m.contacts;
+    ++nc[static_cast<std::size_t>(i)];
+    ++nc[static_cast<std::size_t>(j)];
+    m.stress_pair += fi * del.transpose();
+    sum_fc += fi.norm();
+    ++nfc;
+    const std::size_t nu = hist_.size() / 3, q = static_cast<std::size_t>(slot_[static_cast<std::size_t>(p)]);
+    const double h[3] = {hist_[q], hist_[nu + q], hist_[2 * nu + q]};
+    m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], h);
+  });
   m.stress_pair /= m.volume;
   Eigen::Matrix3d sw = Eigen::Matrix3d::Zero();
   auto walls = [&](const WallContacts& wc, double mu, const PlaneWall* pw, const CylinderWall* cw) {
@@ -160,38 +173,26 @@ void Engine::contacts(std::vector<std::int32_t>* ci, std::vector<std::int32_t>* 
                       std::vector<double>* fn) const {
   DB_CHECK(!observing_, "contacts() read by a step observer (inside advance() the pair results are an earlier step's)");
   ci->clear(); cj->clear(); fn->clear();
-  for (Eigen::Index i = 0; i < p_.size(); ++i) {
-    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
-      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
-      if (j < i) continue;  // each pair once
-      const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
-      const double rs = p_.r[i] + p_.r[j];
-      if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(p);
-      ci->push_back(static_cast<std::int32_t>(i));
-      cj->push_back(j);
-      fn->push_back(fi.dot(del.normalized()));
-    }
-  }
+  for_each_touching_pair(p_, row_, nbr_, [&](Eigen::Index i, std::int32_t j, std::int64_t p,
+                                             const Eigen::Vector3d& del, double) {
+    const Eigen::Vector3d fi = pair_force(p);
+    ci->push_back(static_cast<std::int32_t>(i));
+    cj->push_back(j);
+    fn->push_back(fi.dot(del.normalized()));
+  });
 }
 
 std::vector<double> Engine::particle_stress() const {
   DB_CHECK(!observing_, "particle_stress() read by a step observer (inside advance() the pair results are an earlier step's)");
   const Eigen::Index n = p_.size();
   std::vector<Eigen::Matrix3d> s(static_cast<std::size_t>(n), Eigen::Matrix3d::Zero());
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (std::int64_t p = row_[static_cast<std::size_t>(i)]; p < row_[static_cast<std::size_t>(i) + 1]; ++p) {
-      const std::int32_t j = nbr_[static_cast<std::size_t>(p)];
-      if (j < i) continue;  // each pair once
-      const Eigen::Vector3d del = p_.x.col(i) - p_.x.col(j);
-      const double rs = p_.r[i] + p_.r[j];
-      if (del.squaredNorm() >= rs * rs) continue;
-      const Eigen::Vector3d fi = pair_force(p);
-      const Eigen::Vector3d nn = del.normalized();
-      s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
-      s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();
-    }
-  }
+  for_each_touching_pair(p_, row_, nbr_, [&](Eigen::Index i, std::int32_t j, std::int64_t p,
+                                             const Eigen::Vector3d& del, double) {
+    const Eigen::Vector3d fi = pair_force(p);
+    const Eigen::Vector3d nn = del.normalized();
+    s[static_cast<std::size_t>(i)] += fi * (nn * p_.r[i]).transpose();   // branch centre->contact reversed
+    s[static_cast<std::size_t>(j)] += (-fi) * (-nn * p_.r[j]).transpose();
+  });
   std::vector<double> out(9 * static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     const double vp = 4.0 / 3.0 * std::numbers::pi * std::pow(p_.r[i], 3);
