@@ -264,15 +264,14 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     }
   }
   const beam::py::SoilProfile fit_soil = as_fit.soil;
+  beam::PileAnalysisResult fitted;  // the run in OUT/fitted, also the comparison columns
   {
     RunOptions fo = options;
     fo.quiet = true;
     Json fs;
-    run_pile_job(as_fit, OutputDir(out.path() / "fitted"), fo, &fs);
+    run_pile_job(as_fit, OutputDir(out.path() / "fitted"), fo, &fs, &fitted);
     S["fitted"] = fs;
   }
-  const beam::PileAnalysisResult fitted = beam::run_pile_analysis(
-      as_fit, [fit_soil](double z, double d) { return beam::py::make_spring(fit_soil, z, d); });
   if (spec.cell_kind == HybridSpec::CellKind::kDem) {
     const beam::py::SoilProfile band_soil = with_gravel_porosity(soil, packing_porosity);
     const beam::PileAnalysisResult band = beam::run_pile_analysis(

@@ -37,7 +37,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const RunOptions& options,
-                 Json* summary) {
+                 Json* summary, beam::PileAnalysisResult* result) {
   const auto t_start = std::chrono::steady_clock::now();
   const beam::SpringFactory factory = [&spec](double depth_m, double diameter_m) {
     return beam::py::make_spring(spec.soil, depth_m, diameter_m);
@@ -59,6 +59,7 @@ int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const
   // SIGINT / SIGTERM: stop before the next load step, write the converged steps, exit 6.
   ao.stop_requested = [] { return interrupt_requested(); };
   const beam::PileAnalysisResult res = beam::run_pile_analysis(spec, factory, ao);
+  if (result != nullptr) *result = res;
   // A signal after the last load step: the load path is complete, the critical-length study
   // and the plots are skipped, and the run says so (exit 6, never a silent "complete").
   const bool stop_before_study = res.complete && interrupt_requested();

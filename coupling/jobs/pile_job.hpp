@@ -16,6 +16,7 @@
 
 #include <string>
 
+#include "beam/pile_analysis.hpp"
 #include "beam/pile_spec.hpp"
 #include "core/output_dir.hpp"
 #include "core/table_writer.hpp"
@@ -39,8 +40,10 @@ struct RunOptions {
 /// last converged step are written), kNumericalFault when a spring reported a fatal fault, or
 /// kInterrupted when SIGINT/SIGTERM arrived (stopped before the next load step; the converged
 /// steps are written, the critical-length study and the plots are skipped).
+/// `*result` (may be null): the analysis, for a caller that compares with it (the hybrid's
+/// fitted reference), so that it is not run twice.
 /// Throws UserError(kIo) when an output cannot be written.
 int run_pile_job(const beam::PileAnalysisSpec& spec, const OutputDir& out, const RunOptions& options,
-                 Json* summary);
+                 Json* summary, beam::PileAnalysisResult* result = nullptr);
 
 }  // namespace dembeam::coupling
