@@ -110,6 +110,16 @@ struct Numerics {
   dem::ConsolidationControl consolidation;
 };
 
+/// [numerics] into a cell spec (dem::TriaxialSpec, dem::PileCellSpec).
+template <class CellSpec>
+void set_numerics(CellSpec& s, const Numerics& n) {
+  s.local_damping = n.local_damping;
+  s.dt_factor = n.dt_factor;
+  s.threads = n.threads;
+  s.packing = n.packing;
+  s.consolidation = n.consolidation;
+}
+
 }  // namespace
 
 void read_packing_keys(TomlSection& n, dem::PackingControl& packing) {
@@ -347,11 +357,7 @@ CellCaseLoad load_document(TomlDocument& doc) {
                 dem::peak_deviator_of_angle(t.confining_Pa[i], cal.target_peak_friction_angle_deg[i]));
         }
       }
-      t.local_damping = num.local_damping;
-      t.dt_factor = num.dt_factor;
-      t.threads = num.threads;
-      t.packing = num.packing;
-      t.consolidation = num.consolidation;
+      set_numerics(t, num);
       report_numerics_rules(root.section("numerics"), num, t.validate("triaxial"), "triaxial", doc.report());
       if (std::isfinite(t.size_m) && std::isfinite(gravel.d_max) && std::isfinite(mult) &&
           t.size_m < 4.0 * gravel.d_max * mult)
@@ -367,11 +373,7 @@ CellCaseLoad load_document(TomlDocument& doc) {
       s.grain_multiplier = mult;
       read_cell(root.section("cell"), s, spec.depths_m);
       read_push(root.section("push"), spec.push);
-      s.local_damping = num.local_damping;
-      s.dt_factor = num.dt_factor;
-      s.threads = num.threads;
-      s.packing = num.packing;
-      s.consolidation = num.consolidation;
+      set_numerics(s, num);
       if (!spec.depths_m.empty()) s.depth_m = spec.depths_m.front();
       report_numerics_rules(root.section("numerics"), num, s.validate("cell"), "cell", doc.report());
       if (std::isfinite(s.height_m) && std::isfinite(gravel.d_max) && std::isfinite(mult) &&
