@@ -28,41 +28,6 @@
 
 namespace dembeam::coupling {
 namespace fs = std::filesystem;
-namespace {
-
-bool has(const fs::path& dir, const std::string& name) {
-  std::error_code ec;
-  return fs::exists(dir / name, ec);
-}
-
-/// The number after "key": in a JSON text written by core/table_writer (NaN if absent).
-double json_number(const std::string& text, const std::string& key) {
-  const std::string k = "\"" + key + "\"";
-  const std::size_t at = text.find(k);
-  if (at == std::string::npos) return std::nan("");
-  const std::size_t colon = text.find(':', at + k.size());
-  return colon == std::string::npos ? std::nan("") : std::strtod(text.c_str() + colon + 1, nullptr);
-}
-
-std::string label_kPa(double p) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%gkPa", p / 1e3);
-  return b;
-}
-std::string label_m(double h) {
-  char b[32];
-  std::snprintf(b, sizeof b, "depth_%gm", h);
-  return b;
-}
-
-std::string triaxial_rows_csv(const dem::TriaxialResult& r) {
-  CsvTable t({"axial_strain", "volumetric_strain", "deviator_Pa", "sigma1_Pa", "sigma3_Pa", "porosity",
-              "ufr", "inertial_number"});
-  for (const auto& w : r.rows)
-    t.add_row({w.axial_strain, w.volumetric_strain, w.deviator_Pa, w.sigma1_Pa, w.sigma3_Pa, w.porosity,
-               w.ufr, w.inertial_number});
-  return t.str();
-}
 
 /// The porosity control of a packing for summary.json; logs its one-line message.
 Json porosity_control_json(const dem::PorosityControlReport& c) {
@@ -98,6 +63,42 @@ void log_porosity_control(const dem::PorosityControlReport& c) {
   if (!c.active) return;
   if (c.reached) DB_INFO("porosity control: " << c.message);
   else DB_WARN("porosity control: " << c.message);
+}
+
+namespace {
+
+bool has(const fs::path& dir, const std::string& name) {
+  std::error_code ec;
+  return fs::exists(dir / name, ec);
+}
+
+/// The number after "key": in a JSON text written by core/table_writer (NaN if absent).
+double json_number(const std::string& text, const std::string& key) {
+  const std::string k = "\"" + key + "\"";
+  const std::size_t at = text.find(k);
+  if (at == std::string::npos) return std::nan("");
+  const std::size_t colon = text.find(':', at + k.size());
+  return colon == std::string::npos ? std::nan("") : std::strtod(text.c_str() + colon + 1, nullptr);
+}
+
+std::string label_kPa(double p) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%gkPa", p / 1e3);
+  return b;
+}
+std::string label_m(double h) {
+  char b[32];
+  std::snprintf(b, sizeof b, "depth_%gm", h);
+  return b;
+}
+
+std::string triaxial_rows_csv(const dem::TriaxialResult& r) {
+  CsvTable t({"axial_strain", "volumetric_strain", "deviator_Pa", "sigma1_Pa", "sigma3_Pa", "porosity",
+              "ufr", "inertial_number"});
+  for (const auto& w : r.rows)
+    t.add_row({w.axial_strain, w.volumetric_strain, w.deviator_Pa, w.sigma1_Pa, w.sigma3_Pa, w.porosity,
+               w.ufr, w.inertial_number});
+  return t.str();
 }
 
 int triaxial_body(const CellCaseSpec& spec, const OutputDir& out, const RunOptions& options, Json& summary) {

@@ -21,6 +21,11 @@
 
 namespace dembeam::coupling {
 
+/// The porosity control of a packing (a cell's or the full 3-D body's) for summary.json.
+Json porosity_control_json(const dem::PorosityControlReport& c);
+/// Logs the control's one-line message (info when reached, warning otherwise; none if inactive).
+void log_porosity_control(const dem::PorosityControlReport& c);
+
 /// Run the triaxial case `spec` (kind triaxial) into `out`; options.resume reads back the
 /// packing and the finished tests found there. Fills `*summary` (may be null; "case", "kind",
 /// "status" and the results are added to what the caller put there) and writes it to

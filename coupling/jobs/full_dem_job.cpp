@@ -15,6 +15,7 @@
 #include "core/plot_script.hpp"
 #include "core/progress.hpp"
 #include "beam/load_path.hpp"
+#include "coupling/jobs/cell_jobs.hpp"
 #include "coupling/jobs/pile_tables.hpp"
 #include "dem/cells/cell_common.hpp"
 #include "dem/vtk_output.hpp"
@@ -114,6 +115,9 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   B["settled"] = br.settled;
   B["porosity_target"] = run.body.porosity;
   B["porosity_interior"] = br.porosity;
+  B["porosity_with_walls"] = br.porosity_with_walls;
+  B["porosity_control"] = porosity_control_json(br.control);
+  log_porosity_control(br.control);
   B["ground_z_m"] = br.ground_z_m;
   B["unbalanced_force_ratio"] = br.ufr;
   B["vertical_residual"] = br.vertical_residual;

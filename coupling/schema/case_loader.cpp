@@ -532,6 +532,9 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
   b.settle_ufr = f.number_or("settle_ufr", b.settle_ufr, in_open(0.0, 1.0));
   b.settle_max_steps = f.integer_or("settle_max_steps", b.settle_max_steps, 1, 1000000000000L);
   read_packing_keys(f, b.packing);
+  if (f.has("porosity_parameter"))
+    b.porosity_parameter = f.number_or("porosity_parameter", 0.0, in_closed(-1.0, 1.0));
+  b.packing_stress_Pa = f.number_or("packing_stress_Pa", 0.0, non_negative());
   r.move.inertial_number_max = f.number_or("inertial_number_max", r.move.inertial_number_max, in_open(0.0, 0.1));
   r.move.relax_ufr = f.number_or("relax_ufr", r.move.relax_ufr, in_open(0.0, 1.0));
   r.move.relax_max_steps = f.integer_or("relax_max_steps", r.move.relax_max_steps, 0, 1000000000000L);
@@ -899,6 +902,8 @@ std::string resolved_case_toml(const CaseSpec& spec) {
                   {"relax_max_steps", static_cast<std::int64_t>(fd.run.move.relax_max_steps)},
                   {"probe_m", fd.run.move.probe_m},
                   {"vtk", fd.vtk}};
+    f.insert_or_assign("packing_stress_Pa", b.packing_stress_Pa);
+    if (std::isfinite(b.porosity_parameter)) f.insert_or_assign("porosity_parameter", b.porosity_parameter);
     put_partitioned(f, fd.run.coupling);
     root.insert_or_assign("full_dem", std::move(f));
     root.insert_or_assign("output", toml::table{{"plots", spec.output.plots}});

@@ -62,6 +62,10 @@ std::vector<Problem> SoilBodySpec::validate(const std::string& prefix) const {
   req(settle_ufr > 0, "settle_ufr", settle_ufr, "must be > 0");
   req(settle_max_steps > 0, "settle_max_steps", static_cast<double>(settle_max_steps), "must be > 0");
   req(threads >= 0, "threads", threads, "must be >= 0");
+  if (!std::isnan(porosity_parameter))
+    req(porosity_parameter >= -1 && porosity_parameter <= 1, "porosity_parameter", porosity_parameter,
+        "must be in [-1, 1] (the porosity control's x)");
+  req(packing_stress_Pa >= 0, "packing_stress_Pa", packing_stress_Pa, "must be >= 0 (0 = gamma H / 2) [Pa]");
   return out;
 }
 
@@ -73,6 +77,58 @@ SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
   const std::vector<Problem> pr = spec.validate();
   if (!pr.empty()) throw UserError("invalid soil body:\n" + format_problems(pr), exit_code::kBadInput);
   const auto t0 = std::chrono::steady_clock::now();
+  if (spec.packing.friction >= 0) return build_once(spec, seed, false, 0.0, nullptr);
+  const PorosityControl& pc = spec.packing.control;
+  SoilBody best;
+  bool have = false;
+  double best_err = 0.0;
+  std::int64_t steps = 0;
+  // one trial: a whole preparation; the body strictly closest to the target is kept (the
+  // search's own rule, so the report names the body kept)
+  auto trial = [&](double x) {
+    PorosityTrial t;
+    SoilBody b = build_once(spec, seed, true, x, &t);
+    steps += b.report_.steps;
+    const double err = std::fabs(t.porosity - spec.porosity);
+    if (b.report_.step.ok() && (!have || err < best_err)) {
+      best = std::move(b);
+      best_err = err;
+      have = true;
+    } else if (!have && !b.report_.step.ok()) {
+      best = std::move(b);  // a failed trial: its report says why (a later success replaces it)
+    }
+    return t;
+  };
+  PorosityControlReport rep;
+  if (std::isfinite(spec.porosity_parameter)) {
+    PorosityTrial t = trial(spec.porosity_parameter);
+    t.parameter = spec.porosity_parameter;
+    rep.active = true;
+    rep.target = spec.porosity;
+    rep.porosity = t.porosity;
+    rep.parameter = t.parameter;
+    rep.friction = t.friction;
+    rep.generation_porosity = t.generation_porosity;
+    rep.trials.push_back(t);
+    rep.reached = std::fabs(t.porosity - spec.porosity) <= pc.tolerance;
+    std::ostringstream os;
+    os.precision(4);
+    os << "porosity " << t.porosity << " (target " << spec.porosity << ") at the given parameter x = "
+       << t.parameter << " (compaction friction " << t.friction << ", growth porosity " << t.generation_porosity
+       << "; not searched)";
+    rep.message = os.str();
+  } else {
+    rep = search_compaction(spec.porosity, pc, trial);
+  }
+  best.report_.control = rep;
+  best.report_.steps = steps;
+  best.report_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
+}
+
+SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool control, double x,
+                              PorosityTrial* trial) {
+  const auto t0 = std::chrono::steady_clock::now();
   SoilBody b;
   b.spec_ = spec;
   const double D = spec.pile_diameter_m, H = spec.height_m();
@@ -82,8 +138,15 @@ SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
                                /*spatial_sort=*/true, kGrownOverlapTolerance);
   Engine& e = *b.engine_;
   b.report_.kn_N_m = e.contact().kn;
-  // walls: all fixed and frictionless (see the header)
+  const PorosityControl& pc = spec.packing.control;
+  // walls: all fixed and frictionless (see the header); with the control the top wall starts
+  // at the height of the growth porosity n_g (the grains of the target porosity of the box in
+  // a box of porosity n_g: the soil volume is ∝ the height, the pile's exclusion being a
+  // vertical cylinder through the whole box)
   const Box box = spec.box();
+  Box gbox = box;
+  const double ng = control ? pc.generation_porosity_at(x, spec.porosity) : spec.porosity;
+  if (control) gbox.hi[2] = box.lo[2] + (box.hi[2] - box.lo[2]) * (1.0 - spec.porosity) / (1.0 - ng);
   const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
   auto plane = [&](const char* name, const Eigen::Vector3d& point, const Eigen::Vector3d& n) {
     PlaneWall w;
@@ -93,7 +156,7 @@ SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
     return e.add_plane(w);
   };
   plane("base", box.lo, ez);
-  b.top_ = plane("top", box.hi, -ez);
+  b.top_ = plane("top", gbox.hi, -ez);
   plane("front", box.hi, -ex);
   plane("back", box.lo, ex);
   b.mirror_ = plane("mirror", box.lo, ey);
@@ -115,11 +178,46 @@ SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
   Exclusion exc;
   exc.active = true;
   exc.radius = 0.5 * D;
-  PackingControl pc = spec.packing;
-  if (pc.friction < 0) pc.friction = spec.gravel.friction;
-  StepReport r = pack_by_radius_expansion(e, box, exc, g, spec.porosity, pc, seed);
-  b.report_.step = r;
+  PackingControl grow = spec.packing;
+  if (grow.friction < 0) grow.friction = spec.gravel.friction;  // the control grows with the gravel's f
+  StepReport r = grow_grains(e, box, gbox, exc, g, spec.porosity, grow, seed);
   b.report_.grains = static_cast<int>(e.particles().size());
+  if (trial) {
+    trial->parameter = x;
+    trial->generation_porosity = ng;
+    trial->friction = pc.friction_at(x, spec.gravel.friction);
+    trial->converged = true;
+  }
+  if (r.ok() && control) {
+    // the top wall's servo at σ_c, with the compaction friction, then with the gravel's f
+    e.zero_velocities();
+    const ContactSpec law = e.contact();
+    ContactSpec comp = law;
+    comp.friction = trial->friction;
+    e.set_contact(comp);
+    r = set_stable_dt(e, spec.dt_factor);
+    PlaneWall& top = e.planes()[static_cast<std::size_t>(b.top_)];
+    top.area = (box.hi[0] - box.lo[0]) * (box.hi[1] - box.lo[1]) - 0.5 * std::numbers::pi * 0.25 * D * D;
+    top.motion = WallMotion::kServo;
+    top.target_stress = spec.compaction_stress_Pa();
+    top.servo_max_velocity = 1e-3 * g.d_mean_m() / e.dt();  // ≤ 1e-3 d_mean a step, as the cells
+    ConsolidationControl cc;
+    cc.criterion = ConsolidationCriterion::kEnergy;
+    cc.max_steps = spec.settle_max_steps;
+    for (int pass = 0; pass < 2 && r.ok(); ++pass) {
+      if (pass == 1) {
+        e.set_contact(law);
+        r = set_stable_dt(e, spec.dt_factor);
+        if (!r.ok()) break;
+      }
+      const ConsolidationReport c = consolidate(e, cc, nullptr, nullptr);
+      r = c.step;
+      trial->converged = trial->converged && c.converged;
+    }
+    top.motion = WallMotion::kFixed;
+    top.velocity.setZero();
+  }
+  b.report_.step = r;
   if (r.ok()) {
     // free surface under gravity: the top wall goes far above the grains
     e.planes()[static_cast<std::size_t>(b.top_)].point[2] = H + 1e3 * D;
@@ -167,6 +265,19 @@ SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
       n_b = e.porosity(in);  // the interior lies in front of the pile (no pile inside)
     }
     b.report_.porosity = n_b;
+    // the cells' definition: the whole box (its wall layers included, the pile excluded), up
+    // to 2 d_max below the ground (the free surface's ragged layer excluded)
+    Box wb = box;
+    wb.hi[2] = b.report_.ground_z_m - 2.0 * spec.gravel.d_max * spec.grain_multiplier;
+    if (wb.hi[2] > z_toe) {
+      const double v = wb.volume(), vp = Ap * (wb.hi[2] - z_toe);
+      b.report_.porosity_with_walls = 1.0 - (1.0 - e.porosity(wb)) * v / (v - vp);
+    }
+  }
+  if (trial) {
+    trial->porosity = b.report_.step.ok() ? b.report_.porosity : std::numeric_limits<double>::quiet_NaN();
+    trial->steps = b.report_.steps;
+    trial->converged = trial->converged && b.report_.settled && b.report_.step.ok();
   }
   b.report_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return b;

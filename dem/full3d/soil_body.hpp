@@ -10,12 +10,20 @@
 //   The pile is a SegmentedPile (dem/segmented_pile.hpp) from the toe to the ground, plus a
 //   stick-up segment above it; grain–pile friction = the gravel's f; closed-ended (a toe plate:
 //   the grains below the toe cannot enter the pile from beneath while the packing grows).
-// Preparation: the cells' radius expansion (dem/cells/packing.hpp, pack_by_radius_expansion:
-//   the grains of the target porosity drawn in the box around the pile and grown in place, with
-//   a top wall at H), then gravity on, the top wall taken away and the body settled under its
-//   own weight (local damping) until the unbalanced-force ratio and the global vertical
-//   residual |Σ F_z| / W are below settle_ufr. The
-//   porosity is reported (measured in the interior), never forced.
+// Preparation (porosity control, the default, packing.friction = −1): the cells' porosity
+//   control (dem/cells/packing.hpp, PorosityControl, the same parameter x and the same search,
+//   search_compaction) applied to the body. One trial at x: the grains of the target porosity
+//   of the body's box (their number and sizes) are grown by radius expansion in the box with
+//   its top wall at the height of the growth porosity n_g(x) (the other walls at the body's
+//   extents); the top wall is servo-held at the packing stress σ_c (γH/2 by default, the
+//   body's mean overburden) with the compaction friction f(x), then with the gravel's f again;
+//   then the top wall is taken away, gravity switched on and the body settled under its own
+//   weight (local damping) until the unbalanced-force ratio and the global vertical residual
+//   |Σ F_z| / W are below settle_ufr. The trial's porosity is the interior's after settling;
+//   the search keeps the body of the trial closest to the target. `porosity_parameter` set: one
+//   trial at that x (no search; e.g. a parameter searched once, reused for other seeds).
+//   Legacy (packing.friction ≥ 0): grown at the target in the box with that friction, top
+//   wall taken away, settled; the porosity is whatever the settling gives (reported).
 // Contact stiffness (the rule, stated): kn = ks = GravelSpec::stiffness_at(p_ref, s), seed Eq 2
 //   with the gravel's coarse-graining law (× s by default, as the cells),
 //   k = k_ref (p/p_ref)^a anchored at the gravel's Table 1, at the mean stress of the pile's
@@ -26,6 +34,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,10 +67,14 @@ struct SoilBodySpec {
                                    ///< vertical residual |Σ F_z| / W are both below this [-]
   std::int64_t settle_max_steps = 200000;  ///< give up settling after this many steps
   int threads = 1;                 ///< OpenMP threads (results do not depend on it)
-  PackingControl packing;          ///< radius expansion, the legacy procedure (grown at the
-                                   ///< target porosity with friction packing.friction; < 0 =
-                                   ///< the gravel's f). The automatic porosity search of
-                                   ///< packing.hpp is not used: its compactions need servo walls.
+  PackingControl packing;          ///< radius expansion; friction = −1: the porosity control
+                                   ///< (packing.control, header); ≥ 0: the legacy procedure
+                                   ///< (grown at the target with that friction, then settled)
+  /// x of the porosity control for one trial without a search; NaN (default) = search [-]
+  double porosity_parameter = std::numeric_limits<double>::quiet_NaN();
+  double packing_stress_Pa = 0;    ///< σ_c of the top wall's servo; 0 = γ H / 2 [Pa]
+  /// σ_c used [Pa].
+  double compaction_stress_Pa() const { return packing_stress_Pa > 0 ? packing_stress_Pa : 0.5 * unit_weight() * height_m(); }
   /// Body height H = L + below_toe [m].
   double height_m() const { return embedded_m + below_toe_D * pile_diameter_m; }
   /// The body's box before settling [m].
@@ -82,11 +95,17 @@ struct SoilBodyReport {
   double vertical_residual = 0;    ///< |Σ net F_z on the grains| / weight at the end [-]
   std::int64_t steps = 0;          ///< DEM steps of packing + settling
   double porosity = 0;             ///< porosity of the interior (see interior_box) [-]
+  /// porosity of the whole box below 2 d_max under the ground, the layers at the walls and the
+  /// base included, the pile excluded: the definition of the cells' porosity (their box) [-]
+  double porosity_with_walls = 0;
   double ground_z_m = 0;           ///< level of a uniform body of the same solid volume at
                                    ///< that porosity (the free surface, for depths) [m]
   double kn_N_m = 0;               ///< contact stiffness of the rule [N/m]
   int grains = 0;                  ///< number of grains
   double wall_s = 0;               ///< wall time [s]
+  /// The porosity control (active = false: the legacy procedure); every trial's porosity is
+  /// the interior's after settling.
+  PorosityControlReport control;
 };
 
 /// Horizontally averaged vertical stress in one horizontal slab.
@@ -138,6 +157,9 @@ class SoilBody {
 
  private:
   SoilBody() = default;
+  /// One preparation: legacy (x ignored) or one trial of the porosity control at x.
+  static SoilBody build_once(const SoilBodySpec& spec, std::uint64_t seed, bool control, double x,
+                             PorosityTrial* trial);
   SoilBodySpec spec_;
   std::unique_ptr<Engine> engine_;
   SegmentedPile pile_;

@@ -22,6 +22,7 @@ namespace {
 FullDemPileSpec tiny_spec() {
   FullDemPileSpec s;
   s.body = dem::testing::small_body();
+  s.body.porosity_parameter = 1.0;  // one trial of the porosity control (the loosest)
   beam::SectionSpec sec;
   sec.length_m = 0.35, sec.diameter_m = 0.1, sec.youngs_modulus_Pa = 2.1e11, sec.wall_thickness_m = 0.005;
   s.analysis.pile.sections = {sec};

@@ -3,6 +3,7 @@
 // carries no tangential force, the walls and the pile carry the weight, porosity reported.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -83,4 +84,45 @@ TEST_CASE("soil body: frictionless mirror plane, walls and pile carry the weight
   CHECK(std::fabs(net) <= b.spec().settle_ufr * W);  // the settling criterion, checked here
   std::cout << "soil body: weight " << W << " N, base and walls " << -walls << " N, pile " << -pile
             << " N, net on grains " << net << " N\n";
+}
+
+TEST_CASE("soil body: the porosity control keeps its closest trial, and one trial at that parameter is that body",
+          "[dem][full3d][body][porosity]") {
+  const SoilBody& b = body();
+  const SoilBodyReport& r = b.report();
+  REQUIRE(r.step.ok());
+  const PorosityControlReport& c = r.control;
+  REQUIRE(c.active);
+  std::cout << "porosity control: " << c.message << "\n";
+  for (const PorosityTrial& t : c.trials)
+    std::cout << "  x " << t.parameter << ": friction " << t.friction << ", growth porosity " << t.generation_porosity
+              << " -> interior porosity " << t.porosity << " (" << t.steps << " steps)\n";
+  std::cout << "  kept: interior " << r.porosity << ", with the wall layers " << r.porosity_with_walls << "\n";
+  REQUIRE(c.trials.size() >= 2);
+  // the search's trials follow PorosityControl: x = 0 first, then towards the bound of the
+  // side the target lies on; each trial's growth porosity and friction are the control's
+  const PorosityControl& pc = b.spec().packing.control;
+  CHECK(c.trials.front().parameter == 0.0);
+  for (const PorosityTrial& t : c.trials) {
+    CHECK(t.generation_porosity == pc.generation_porosity_at(t.parameter, 0.43));
+    CHECK(t.friction == pc.friction_at(t.parameter, b.spec().gravel.friction));
+  }
+  // the body kept is the trial strictly closest to the target, and the report's porosity is
+  // that body's
+  double best = 1e300;
+  for (const PorosityTrial& t : c.trials) best = std::min(best, std::fabs(t.porosity - 0.43));
+  CHECK(std::fabs(r.porosity - 0.43) == best);
+  CHECK(r.porosity == c.porosity);
+  // a trial is a function of (spec, seed, x): one preparation at the kept parameter without
+  // the search is the kept body, bit for bit
+  SoilBodySpec one = b.spec();
+  one.porosity_parameter = c.parameter;
+  const SoilBody b1 = SoilBody::build(one, 3);
+  REQUIRE(b1.report().control.trials.size() == 1);
+  CHECK(b1.report().porosity == r.porosity);
+  CHECK(b1.report().porosity_with_walls == r.porosity_with_walls);
+  REQUIRE(b1.engine().particles().size() == b.engine().particles().size());
+  CHECK(b1.engine().particles().x == b.engine().particles().x);
+  // the wall layers are looser than the interior (the cells' box porosity includes them)
+  CHECK(r.porosity_with_walls > r.porosity);
 }
