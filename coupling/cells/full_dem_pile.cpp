@@ -132,9 +132,27 @@ Status FullDemPileExecutor::evaluate(const std::vector<double>& y_m, std::vector
                                      std::string* message) {
   DB_CHECK(static_cast<int>(y_m.size()) == n_, "offsets " << y_m.size() << " for " << n_ << " segments");
   const auto t0 = std::chrono::steady_clock::now();
-  body_.engine().restore(start_);
-  const Status st = move_and_relax(y_m, message);
   p_N_m->assign(static_cast<std::size_t>(n_), 0.0);
+  // an iterate beyond the move bound is refused before the body moves (recoverable: the step
+  // is cut back), never driven into the grains
+  const dem::SegmentedPile& pile = body_.pile();
+  double move = 0.0;
+  body_.engine().restore(start_);
+  for (int k = 0; k < n_; ++k)
+    move = std::max(move, std::fabs(y_m[static_cast<std::size_t>(k)] - pile.offset(body_.engine(), k)[0]));
+  const double bound = ctrl_.max_move_D * body_.spec().pile_diameter_m;
+  if (ctrl_.max_move_D > 0 && !(move <= bound)) {
+    if (message) {
+      std::ostringstream os;
+      os << "iterate moves a segment by " << move << " m from the step start, beyond the bound max_move_D x D = "
+         << bound << " m";
+      *message = os.str();
+    }
+    ++refused_;
+    wall_s_ = seconds_since(t0);
+    return Status::kRecoverable;
+  }
+  const Status st = move_and_relax(y_m, message);
   if (st == Status::kOk)
     for (int k = 0; k < n_; ++k)  // lumped at the bound station (see the header)
       (*p_N_m)[static_cast<std::size_t>(k)] = p_per_length_N_m(k) * height_m(k) / w_[static_cast<std::size_t>(k)];
@@ -168,6 +186,7 @@ SchemeBSpec FullDemPileSpec::default_coupling() {
   s.tol_force = 1e-2;
   s.max_iterations = 30;
   s.max_cutbacks = 3;
+  s.acceleration.max_update_ratio = 5.0;  // noisy DEM secants: no update beyond 5 plain steps
   return s;
 }
 

@@ -44,6 +44,10 @@ struct BodyMoveControl {
   double relax_ufr = 1e-2;            ///< relax after the move until the ratio is below [-]
   std::int64_t relax_max_steps = 20000;  ///< relax at most this many steps
   double probe_m = 0.0;               ///< offset of the stiffness probe [m]; 0 = 0.002 D
+  /// An evaluation whose offsets move a segment by more than this × D from the step start is
+  /// refused with Status::kRecoverable (Scheme B cuts the step back) before the body moves;
+  /// 0 = unbounded [-]
+  double max_move_D = 0.1;
 };
 
 /// The soil body as Scheme B's cell executor: cell k = embedded segment k (toe up).
@@ -81,6 +85,8 @@ class FullDemPileExecutor final : public CellExecutor {
   double station_weight_m(int k) const { return w_[static_cast<std::size_t>(k)]; }
   /// Interface stiffness of segment k from the probe: −2 ΔF_k,x / (probe h_k) [N/m²].
   double probed_stiffness_N_m2(int k) const { return k_probe_[static_cast<std::size_t>(k)]; }
+  /// Evaluations refused by the move bound so far.
+  long refused() const { return refused_; }
 
  private:
   Status move_and_relax(const std::vector<double>& x, std::string* message);
@@ -95,6 +101,7 @@ class FullDemPileExecutor final : public CellExecutor {
   double speed_ = 0;                   // push speed [m/s]
   double wall_s_ = 0;
   long moves_ = 0;
+  long refused_ = 0;
   std::string failure_;
 };
 

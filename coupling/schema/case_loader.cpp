@@ -397,6 +397,8 @@ void read_partitioned(TomlSection& h, SchemeBSpec& b) {
   b.acceleration.reuse_steps =
       static_cast<int>(h.integer_or("reuse_steps", b.acceleration.reuse_steps, 0, 1000));
   b.acceleration.filter = h.number_or("filter", b.acceleration.filter, in_open(0.0, 1.0));
+  b.acceleration.max_update_ratio =
+      h.number_or("max_update_ratio", b.acceleration.max_update_ratio, non_negative());
   b.tol_displacement = h.number_or("tol_displacement", b.tol_displacement, in_open(0.0, 1.0));
   b.tol_force = h.number_or("tol_force", b.tol_force, in_open(0.0, 1.0));
   b.max_iterations = static_cast<int>(h.integer_or("max_iterations", b.max_iterations, 1, 100000));
@@ -539,6 +541,7 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
   r.move.relax_ufr = f.number_or("relax_ufr", r.move.relax_ufr, in_open(0.0, 1.0));
   r.move.relax_max_steps = f.integer_or("relax_max_steps", r.move.relax_max_steps, 0, 1000000000000L);
   r.move.probe_m = f.number_or("probe_m", 0.0, non_negative());
+  r.move.max_move_D = f.number_or("max_move_D", r.move.max_move_D, non_negative());
   r.coupling = FullDemPileSpec::default_coupling();
   read_partitioned(f, r.coupling);
   fd.vtk = f.boolean_or("vtk", false);
@@ -769,6 +772,7 @@ void put_partitioned(toml::table& h, const SchemeBSpec& b) {
     h.insert_or_assign("max_columns", b.acceleration.max_columns);
     h.insert_or_assign("reuse_steps", b.acceleration.reuse_steps);
     h.insert_or_assign("filter", b.acceleration.filter);
+    h.insert_or_assign("max_update_ratio", b.acceleration.max_update_ratio);
     h.insert_or_assign("tol_displacement", b.tol_displacement);
     h.insert_or_assign("tol_force", b.tol_force);
     h.insert_or_assign("max_iterations", b.max_iterations);
@@ -901,6 +905,7 @@ std::string resolved_case_toml(const CaseSpec& spec) {
                   {"relax_ufr", fd.run.move.relax_ufr},
                   {"relax_max_steps", static_cast<std::int64_t>(fd.run.move.relax_max_steps)},
                   {"probe_m", fd.run.move.probe_m},
+                  {"max_move_D", fd.run.move.max_move_D},
                   {"vtk", fd.vtk}};
     f.insert_or_assign("packing_stress_Pa", b.packing_stress_Pa);
     if (std::isfinite(b.porosity_parameter)) f.insert_or_assign("porosity_parameter", b.porosity_parameter);

@@ -24,7 +24,7 @@ void InterfaceAccelerator::begin_step() {
   have_prev_ = false;
   omega_ = spec_.omega0;
   ++step_;
-  used_ = dropped_ = 0;
+  used_ = dropped_ = limited_ = 0;
   while (!tag_.empty() && tag_.back() < step_ - spec_.reuse_steps) v_.pop_back(), w_.pop_back(), tag_.pop_back();
 }
 
@@ -93,6 +93,12 @@ Eigen::VectorXd InterfaceAccelerator::next(const Eigen::VectorXd& x, const Eigen
         out = hx;
         for (int i = 0; i < m; ++i) out += alpha[i] * w_[kept[i]];
         (void)n;
+        const double rn = r.lpNorm<Eigen::Infinity>();
+        if (spec_.max_update_ratio > 0 &&
+            !((out - x).lpNorm<Eigen::Infinity>() <= spec_.max_update_ratio * rn)) {
+          out = x + spec_.omega0 * r;  // the model's step is out of proportion: relaxation
+          ++limited_;
+        }
       }
       break;
     }

@@ -26,6 +26,10 @@ struct AccelerationSpec {
   int max_columns = 50;     ///< IQN-ILS secant pairs kept [-]
   int reuse_steps = 0;      ///< IQN-ILS: keep columns of this many previous steps [-]
   double filter = 1e-8;     ///< IQN-ILS: drop a column whose orthogonal part is < filter × its norm
+  /// IQN-ILS: an update x_{k+1} − x_k larger (‖·‖∞) than this × ‖r_k‖∞ (the plain iteration's
+  /// step) is replaced by the relaxation x_k + omega0 r_k (a least-squares model fitted to
+  /// noisy secants can extrapolate far beyond the residual); 0 = unbounded [-]
+  double max_update_ratio = 0.0;
 };
 
 class InterfaceAccelerator {
@@ -38,6 +42,8 @@ class InterfaceAccelerator {
   /// Columns used by the last IQN-ILS update, and dropped by the filter so far (this step).
   int columns_used() const { return used_; }
   int columns_dropped() const { return dropped_; }
+  /// IQN-ILS updates replaced by relaxation under max_update_ratio (this step).
+  int updates_limited() const { return limited_; }
   double omega() const { return omega_; }
   /// Complete state as a blob (resume of a checkpointed coupling), and back.
   std::string save() const;
@@ -53,6 +59,7 @@ class InterfaceAccelerator {
   std::deque<int> tag_;
   int step_ = 0;
   int used_ = 0, dropped_ = 0;
+  int limited_ = 0;  // per step, not saved (a checkpoint lies between steps)
 };
 
 }  // namespace dembeam::coupling

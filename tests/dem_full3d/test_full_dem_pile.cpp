@@ -110,3 +110,29 @@ TEST_CASE("full 3-D pile: bit-identical on 1 and 2 threads", "[coupling][full3d]
   CHECK(a.r.coupling.total_iterations == b.r.coupling.total_iterations);
   CHECK(a.exec->body().engine().particles().x == b.exec->body().engine().particles().x);
 }
+
+TEST_CASE("full 3-D pile: an iterate beyond the move bound is refused, recoverable, the body untouched",
+          "[coupling][full3d]") {
+  FullDemPileSpec s = tiny_spec();
+  FullDemPileResult res;
+  std::unique_ptr<FullDemPileExecutor> exec = prepare_full_dem_pile(s, 1, &res);
+  REQUIRE(exec);
+  exec->begin_step();
+  const std::string start = exec->step_start(0);
+  const double D = s.body.pile_diameter_m, bound = s.move.max_move_D * D;
+  REQUIRE(bound > 0);
+  std::vector<double> y(static_cast<std::size_t>(exec->cells()), 0.0), p;
+  y.back() = 1.01 * bound;  // one segment just beyond the bound
+  std::string why;
+  CHECK(exec->evaluate(y, &p, &why) == Status::kRecoverable);
+  INFO(why);
+  CHECK(why.find("max_move_D") != std::string::npos);
+  CHECK(exec->refused() == 1);
+  for (double v : p) CHECK(v == 0.0);
+  CHECK(exec->checkpoint(0) == start);  // not a step taken
+  // within the bound the body moves; the reaction resists the push
+  y.back() = 0.5 * bound;
+  REQUIRE(exec->evaluate(y, &p, &why) == Status::kOk);
+  CHECK(p.back() > 0.0);  // p = −2 ΔF_x / h: the grains push back along −x
+  CHECK(exec->refused() == 1);
+}

@@ -225,3 +225,37 @@ TEST_CASE("Scheme B resumed from a checkpoint ends bit-identical to the uninterr
   LocalCellExecutor two(make_cells(soil, {0.5, 1.5}, StandInCell::Path::kMasing), 1);
   CHECK_THROWS_AS(run_scheme_b(spec, two, between, o, &bad), UserError);
 }
+
+TEST_CASE("IQN-ILS: an update out of proportion to the residual falls back to relaxation under max_update_ratio",
+          "[hybrid][scheme_b]") {
+  // 1-D: x0 = 0, H = 1 (r0 = 1) -> relaxation x1 = omega0 = 0.5; H(x1) = 1.5 - d (r1 = 1 - d):
+  // the secant Δr = -d, ΔH = 0.5 - d fits an almost neutral operator and extrapolates to
+  // x2 = H1 + (1 - d)/d (0.5 - d) ≈ 0.5/d, far beyond |r1|
+  const double d = 0.01;
+  Eigen::VectorXd x0(1), h0(1), x1(1), h1(1);
+  x0 << 0.0;
+  h0 << 1.0;
+  h1 << 1.5 - d;
+  const double unbounded = (1.5 - d) + (1.0 - d) / d * (0.5 - d);
+  for (double ratio : {0.0, 5.0, 100.0}) {
+    AccelerationSpec s;
+    s.method = Acceleration::kIqnIls;
+    s.max_update_ratio = ratio;
+    InterfaceAccelerator acc(s);
+    acc.begin_step();
+    x1 = acc.next(x0, h0);
+    REQUIRE(x1[0] == 0.5);  // no secant yet: relaxation
+    const Eigen::VectorXd x2 = acc.next(x1, h1);
+    const double r1 = 1.0 - d;
+    INFO("ratio " << ratio << ": x2 " << x2[0]);
+    if (ratio == 5.0) {  // |x2 - x1| ≈ 49 > 5 |r1|: replaced by x1 + omega0 r1
+      CHECK(x2[0] == x1[0] + s.omega0 * r1);
+      CHECK(acc.updates_limited() == 1);
+    } else {  // unbounded, or a bound above the step (|x2 - x1| / |r1| ≈ 49.5 < 100)
+      CHECK(std::fabs(x2[0] - unbounded) <= 1e-12 * unbounded);
+      CHECK(acc.updates_limited() == 0);
+    }
+    acc.begin_step();
+    CHECK(acc.updates_limited() == 0);  // a per-step count
+  }
+}
