@@ -278,6 +278,7 @@ void read_cell(TomlSection c, dem::PileCellSpec& s, std::vector<double>& depths)
   s.k0 = c.number_or("k0", s.k0, NumberRule{[](double x) {
     return x > 0 && x <= 3 ? std::string() : std::string("must be in (0, 3]"); }});
   s.packing_stress_Pa = c.number_or("packing_stress_Pa", s.packing_stress_Pa, positive());
+  s.stiffness_stress_Pa = c.number_or("stiffness_stress_Pa", 0.0, non_negative());
   s.pile_friction = c.number_or("pile_friction", -1.0, NumberRule{[](double x) {
     return x == -1.0 || (x >= 0 && x <= 2) ? std::string() : std::string("must be -1 (the gravel's f) or in [0, 2]"); }});
   s.pile_servo = c.boolean_or("pile_servo", true);
@@ -538,6 +539,7 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
                                               {"unit_weight_N_m3", s.unit_weight_N_m3},
                                               {"k0", s.k0},
                                               {"packing_stress_Pa", s.packing_stress_Pa},
+                                              {"stiffness_stress_Pa", s.stiffness_stress_Pa},
                                               {"pile_friction", s.pile_friction},
                                               {"pile_servo", s.pile_servo}});
     const auto& p = spec.push;

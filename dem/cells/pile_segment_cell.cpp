@@ -73,6 +73,8 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   require_rule(out, unit_weight_N_m3 >= 0, k + "unit_weight_N_m3", unit_weight_N_m3, "must be >= 0");
   require_rule(out, k0 > 0 && k0 <= 3, k + "k0", k0, "must be in (0, 3]");
   require_rule(out, packing_stress_Pa > 0, k + "packing_stress_Pa", packing_stress_Pa, "must be > 0");
+  require_rule(out, stiffness_stress_Pa >= 0, k + "stiffness_stress_Pa", stiffness_stress_Pa,
+               "must be >= 0 (0: the depth's mean stress)");
   require_rule(out, pile_friction <= 1.0, k + "pile_friction", pile_friction, "must be <= 1 (-1: gravel f)");
   require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
                "must be in [0, 1)");
@@ -289,7 +291,7 @@ PileSegmentCell PileSegmentCell::from_packing(const PileCellSpec& spec,
     throw UserError("invalid pile cell:\n" + format_problems(pr), exit_code::kBadInput);
   PileSegmentCell c;
   c.spec_ = spec;
-  const double p = spec.mean_stress_Pa();
+  const double p = spec.contact_stiffness_stress_Pa();
   const double dmin = spec.gravel.d_min * spec.grain_multiplier;
   c.engine_ = make_cell_engine(spec.gravel, p, spec.grain_multiplier, spec.local_damping, 0.2 * dmin, spec.threads,
                                spec.spatial_sort);
@@ -362,7 +364,7 @@ PileSegmentCell PileSegmentCell::from_checkpoint(const PileCellSpec& spec,
   PileSegmentCell c;
   c.spec_ = spec;
   const double dmin = spec.gravel.d_min * spec.grain_multiplier;
-  c.engine_ = make_cell_engine(spec.gravel, spec.mean_stress_Pa(), spec.grain_multiplier, spec.local_damping,
+  c.engine_ = make_cell_engine(spec.gravel, spec.contact_stiffness_stress_Pa(), spec.grain_multiplier, spec.local_damping,
                                0.2 * dmin, spec.threads, spec.spatial_sort);
   c.restore(blob);
   const Engine& e = *c.engine_;

@@ -80,6 +80,9 @@ struct PileCellSpec {
   double unit_weight_N_m3 = 0;     ///< γ [N/m³]; 0 = ρ_s g (1 − porosity) (A10)
   double k0 = 0.5;                 ///< lateral/vertical stress ratio of the consolidation [-]
   double packing_stress_Pa = 10e3; ///< isotropic stress at which the packing is made [Pa]
+  /// Stress of the contact stiffness (Eq 2) [Pa]; 0 (default) = the depth's mean stress
+  /// mean_stress_Pa(); > 0: one stiffness for every depth (the full 3-D body's single stiffness)
+  double stiffness_stress_Pa = 0;
   double pile_friction = -1;       ///< pile–grain f; −1 = the gravel's f (A18) [-]
   bool pile_servo = true;          ///< consolidate with the pile floating at zero net lateral
                                    ///< force (false: held at the centre, which locks in the
@@ -97,8 +100,10 @@ struct PileCellSpec {
   double unit_weight() const;
   /// Top-wall target σ_v at depth_m [Pa] (A14).
   double vertical_stress_Pa() const;
-  /// Mean stress p = (1 + 2 K0) σ_v / 3 used in Eq 2 [Pa].
+  /// Mean stress p = (1 + 2 K0) σ_v / 3 [Pa] (of Eq 2 unless stiffness_stress_Pa is set).
   double mean_stress_Pa() const;
+  /// The stress of Eq 2's contact stiffness [Pa].
+  double contact_stiffness_stress_Pa() const { return stiffness_stress_Pa > 0 ? stiffness_stress_Pa : mean_stress_Pa(); }
   /// The cell's soil region [m].
   Box box() const;
   /// All violated rules (empty = valid).

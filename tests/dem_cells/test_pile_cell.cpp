@@ -67,6 +67,27 @@ TEST_CASE("small cell: packing and servo stress state at depth", "[cells][pile]"
   CHECK(m.kn_N_m == Approx(s.grain_multiplier * s.gravel.stiffness_at(s.mean_stress_Pa())).epsilon(1e-12));
 }
 
+TEST_CASE("small cell: stiffness_stress_Pa fixes Eq 2's stress for every depth", "[cells][pile]") {
+  // a cell at 1 m and one at 3 m with the stiffness of a 20 kPa mean stress: the same kn, Eq 2
+  // at 20 kPa (not at their own depths' mean stresses), and the consolidation targets of their
+  // own depths
+  for (double depth : {1.0, 3.0}) {
+    PileCellSpec s = small_spec_depth(depth);
+    s.stiffness_stress_Pa = 20e3;
+    REQUIRE(s.validate().empty());
+    REQUIRE(s.mean_stress_Pa() != Approx(20e3).epsilon(0.05));
+    const PileSegmentCell cell = PileSegmentCell::from_packing(s, small_packing());
+    const CellMonitors m = cell.monitors();
+    CHECK(m.kn_N_m == Approx(s.gravel.stiffness_at(20e3, s.grain_multiplier)).epsilon(1e-12));
+    CHECK(m.sigma_v_target_Pa == s.vertical_stress_Pa());
+  }
+  PileCellSpec bad = small_spec_depth(1.0);
+  bad.stiffness_stress_Pa = -1.0;
+  const std::vector<dembeam::Problem> pr = bad.validate();
+  REQUIRE(pr.size() == 1);
+  CHECK(pr[0].key == "cell.stiffness_stress_Pa");
+}
+
 TEST_CASE("small cell: the pile consolidates at zero net lateral force and p0 is removed from p",
           "[cells][pile]") {
   PileCellSpec s = small_spec_depth(2.0);
