@@ -13,7 +13,10 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   H_N=8000 steps=8 depths=0.75,1.5,2.5 mult=5 half=0 height_m=auto front_D=3 side_D=2 behind_D=1.5
   I=1e-3 relax=1 relax_steps=4000 scheme=A|B tol_d=1e-4 tol_f=1e-3 placement=explicit|adaptive
   adaptive_tol=0.02 max_cells=6 spacing_D=2 grid_first_D=0.004 grid_growth=1.35 grid_max_D=0.04
-  limit_D=0.8 seed=1 threads=2 elements=50
+  limit_D=0.8 seed=1 threads=2 elements=50 L_m=5 y_head_D=0 stiffness_stress_Pa=0
+y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
+stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
+depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
@@ -29,7 +32,8 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "relax": "1", "relax_steps": "4000", "scheme": "A", "tol_d": "1e-4", "tol_f": "1e-3",
          "placement": "explicit", "adaptive_tol": "0.02", "max_cells": "6", "spacing_D": "2",
          "grid_first_D": "0.004", "grid_growth": "1.35", "grid_max_D": "0.04", "limit_D": "0.8",
-         "seed": "1", "threads": "2", "elements": "50"}
+         "seed": "1", "threads": "2", "elements": "50", "L_m": "5.0", "y_head_D": "0",
+         "stiffness_stress_Pa": "0"}
 
 
 def resolve(knobs):
@@ -72,16 +76,21 @@ def case_texts(knobs):
                'acceleration = "iqn_ils"',
                "tol_displacement = %s" % f("tol_d"), "tol_force = %s" % f("tol_f"),
                "threads = %d" % int(k["threads"])]
+    if float(k["y_head_D"]) > 0:
+        loading = ['control = "displacement"', "max_head_deflection_m = %r" % (float(k["y_head_D"]) * D),
+                   "steps = %d" % int(k["steps"])]
+    else:
+        loading = ["max_head_shear_N = %s" % f("H_N"), "steps = %d" % int(k["steps"])]
     case = "\n".join([
         "# written by validation/hybrid_case.py: " + " ".join("%s=%s" % kv for kv in sorted(knobs.items())),
         "[case]", 'name = "seed_pile_126_hybrid"', 'kind = "hybrid"',
         'question = "The seed\'s 0.25 m pile in gravel 126 on DEM-cell springs (fidelity study)"', "",
         "[pile]", "elements = %d" % int(k["elements"]), "",
-        "[[pile.sections]]", "length_m = 5.0", "diameter_m = %r" % D, "youngs_modulus_Pa = 2.1e11",
+        "[[pile.sections]]", "length_m = %s" % f("L_m"), "diameter_m = %r" % D, "youngs_modulus_Pa = 2.1e11",
         "wall_thickness_m = 0.010", "",
-        "[soil]", "[[soil.layers]]", "top_m = 0.0", "bottom_m = 5.0", 'model = "gravel_fitted"',
+        "[soil]", "[[soil.layers]]", "top_m = 0.0", "bottom_m = %s" % f("L_m"), 'model = "gravel_fitted"',
         'gravel = "126"', "",
-        "[loading]", "max_head_shear_N = %s" % f("H_N"), "steps = %d" % int(k["steps"]), "",
+        "[loading]"] + loading + ["",
         "[hybrid]"] + hybrid + ["", "[output]", "plots = false", "critical_length = false", ""])
     cells = "\n".join([
         "# written by validation/hybrid_case.py (the cells of case.toml)",
@@ -90,7 +99,8 @@ def case_texts(knobs):
         "[cell]", "pile_diameter_m = %r" % D,
         "front_m = %r" % (float(k["front_D"]) * D), "side_m = %r" % (float(k["side_D"]) * D),
         "behind_m = %r" % (float(k["behind_D"]) * D), "height_m = %r" % height_m(k),
-        "half_symmetry = %s" % b("half"), "porosity = 0.43", "depths_m = [1.0]", "",
+        "half_symmetry = %s" % b("half"), "porosity = 0.43", "depths_m = [1.0]"] +
+        (["stiffness_stress_Pa = %s" % f("stiffness_stress_Pa")] if float(k["stiffness_stress_Pa"]) > 0 else []) + ["",
         "[push]", "inertial_number_max = %s" % f("I"), "relax = %s" % b("relax"),
         "relax_max_steps = %d" % int(k["relax_steps"]), "",
         "[numerics]", "threads = 1", "packing_stages = 8", "packing_steps_per_stage = 200",

@@ -1,0 +1,296 @@
+#!/usr/bin/env python3
+"""The full 3-D DEM pile against the hybrid with 3, 5 and 7 slice cells of the same grains
+(driven by run.sh; standard library, matplotlib for the chart when present).
+
+    compare.py DEMBEAM OUT [--quick] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
+                         [--own-stiffness]
+
+Per packing seed: one `kind = "full_dem_pile"` run (the pile in one DEM body) and one hybrid
+run per cell count (cases by validation/hybrid_case.py), all displacement-controlled to a head
+deflection of 0.1 D. Same grains (gravel 126 x mult), porosity target 0.43 and coarse-graining
+law. Same contact stiffness: the body has one (Eq 2 at its mid-embedment mean stress p_ref), so
+the hybrid cells get that one stiffness too (`[cell] stiffness_stress_Pa = p_ref`); with
+--own-stiffness each cell keeps its depth's Eq 2 stiffness instead (the hybrid as used).
+Writes OUT/REPORT.md, OUT/results.csv, OUT/head.csv (all curves) and OUT/comparison.png.
+Every run's wall time and the CPU time of its process (user + system, os.wait4) are reported:
+on a shared machine the CPU time is the figure that does not depend on the other users.
+"""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+from hybrid_case import write_case  # noqa: E402
+
+D = 0.25
+RHO, G, N_TARGET, K0 = 2600.0, 9.81, 0.43, 0.5
+
+# the seed's pile (full) and the quick one (a short pile in a small body: the machinery on a
+# problem that runs in minutes, not a physical answer)
+MODES = {
+    "full": dict(L=5.0, elements=20, steps=10, extents=dict(front_D=8, behind_D=4, side_D=4, below_toe_D=2),
+                 depths={3: [0.75, 1.5, 2.5], 5: [0.5, 0.75, 1.5, 2.5, 3.5],
+                         7: [0.25, 0.5, 0.75, 1.5, 2.5, 3.5, 4.5]},
+                 py_depths=[0.75, 1.5, 2.5], porosity_parameter=None),
+    "quick": dict(L=1.0, elements=5, steps=4, extents=dict(front_D=4, behind_D=2, side_D=2, below_toe_D=1),
+                  depths={3: [0.2, 0.5, 0.8], 5: [0.1, 0.3, 0.5, 0.7, 0.9],
+                          7: [0.1, 0.2, 0.3, 0.5, 0.6, 0.7, 0.9]},
+                  py_depths=[0.1, 0.5, 0.9], porosity_parameter=1.0),
+}
+
+
+def p_ref(L):
+    """The body's stiffness stress: (1 + 2 K0)/3 * gamma * L/2 (dem/full3d/soil_body.hpp)."""
+    return (1 + 2 * K0) / 3 * RHO * G * (1 - N_TARGET) * 0.5 * L
+
+
+def full_case(folder, m, mult, seed, threads):
+    os.makedirs(folder, exist_ok=True)
+    e = m["extents"]
+    lines = [
+        "# written by validation/full3d_vs_hybrid/compare.py",
+        "[case]", 'name = "full3d_126_x%g_s%d"' % (mult, seed), 'kind = "full_dem_pile"',
+        'question = "The pile in one full 3-D DEM body: the reference of the hybrid"', "",
+        "[pile]", "elements = %d" % m["elements"], "",
+        "[[pile.sections]]", "length_m = %r" % m["L"], "diameter_m = %r" % D, "youngs_modulus_Pa = 2.1e11",
+        "wall_thickness_m = 0.010", "",
+        "[loading]", 'control = "displacement"', "max_head_deflection_m = %r" % (0.1 * D),
+        "steps = %d" % m["steps"], "",
+        "[gravel]", 'name = "126"', "grain_multiplier = %r" % float(mult), "",
+        "[full_dem]", "seed = %d" % seed, "threads = %d" % threads, "porosity = %r" % N_TARGET,
+    ] + ["%s = %r" % (k, float(v)) for k, v in e.items()]
+    if m["porosity_parameter"] is not None:
+        lines.append("porosity_parameter = %r" % m["porosity_parameter"])
+    lines += ["", "[output]", "plots = false", ""]
+    path = os.path.join(folder, "case.toml")
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write("\n".join(lines))
+    return path
+
+
+def start(dembeam, case, out, log):
+    args = ["nice", "-n", "5", dembeam, "run", case, "-o", out, "-q", "--no-plots", "--force"]
+    if "hybrid" in case:
+        args.append("--no-cache")
+    fh = open(log, "w", encoding="utf-8")
+    fh.write(" ".join(args) + "\n")
+    fh.flush()
+    return subprocess.Popen(args, stdout=fh, stderr=subprocess.STDOUT), fh, time.time()
+
+
+def run_all(dembeam, jobs, parallel):
+    """jobs: list of (name, case, out, log). At most `parallel` at once. name -> (rc, wall, cpu)."""
+    pending, running, done = list(jobs), {}, {}
+    while pending or running:
+        while pending and len(running) < parallel:
+            name, case, out, log = pending.pop(0)
+            p, fh, t0 = start(dembeam, case, out, log)
+            running[p.pid] = (name, p, fh, t0)
+            print("  started %s" % name, flush=True)
+        pid, status, ru = os.wait4(-1, 0)
+        if pid not in running:
+            continue
+        name, p, fh, t0 = running.pop(pid)
+        fh.close()
+        rc = os.waitstatus_to_exitcode(status)
+        done[name] = (rc, time.time() - t0, ru.ru_utime + ru.ru_stime)
+        print("  %s: exit %d, wall %.0f s, CPU %.0f s" % ((name,) + done[name]), flush=True)
+    return done
+
+
+def read_csv(path):
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def head_curve(out):
+    rows = read_csv(os.path.join(out, "head.csv"))
+    return [(float(r["y_head_m"]), float(r["head_shear_N"])) for r in rows]
+
+
+def max_moment(out):
+    rows = read_csv(os.path.join(out, "profiles.csv"))
+    last = max(int(float(r["step"])) for r in rows)
+    best = max((r for r in rows if int(float(r["step"])) == last), key=lambda r: abs(float(r["M_Nm"])))
+    return abs(float(best["M_Nm"])), float(best["z_m"])
+
+
+def py_at(out, depth, full):
+    """(y, p) of the curve nearest `depth`: the body's segment (p_curves.csv) or the cell
+    (cell_curves.csv, the points visited on the load path: step > 0)."""
+    rows = read_csv(os.path.join(out, "p_curves.csv" if full else "cell_curves.csv"))
+    key = "segment" if full else "cell"
+    zs = sorted({(float(r["z_m"]), r[key]) for r in rows})
+    z, k = min(zs, key=lambda t: abs(t[0] - depth))
+    pts = [(float(r["y_m"]), float(r["p_N_m"])) for r in rows if r[key] == k and (full or float(r["step"]) > 0)]
+    return z, sorted(pts)
+
+
+def interp(curve, y):
+    c = sorted(curve)
+    if not c or y > c[-1][0] * (1 + 1e-9):
+        return float("nan")
+    for (y0, h0), (y1, h1) in zip(c, c[1:]):
+        if y0 <= y <= y1:
+            return h0 + (h1 - h0) * (y - y0) / (y1 - y0) if y1 > y0 else h1
+    return c[0][1]
+
+
+def main(argv):
+    if len(argv) < 3 or argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return 2
+    dembeam, out = argv[1], argv[2]
+    opts = dict(mode="full", seeds="1,2,3", mult="4", cells="3,5,7", jobs="2", own="0")
+    i = 3
+    while i < len(argv):
+        a = argv[i]
+        if a == "--quick":
+            opts["mode"] = "quick"
+        elif a == "--own-stiffness":
+            opts["own"] = "1"
+        elif a in ("--seeds", "--mult", "--cells", "--jobs"):
+            opts[a[2:]] = argv[i + 1]
+            i += 1
+        else:
+            print("compare.py: unknown argument %s" % a, file=sys.stderr)
+            return 2
+        i += 1
+    m = MODES[opts["mode"]]
+    seeds = [int(s) for s in opts["seeds"].split(",")]
+    ncells = [int(c) for c in opts["cells"].split(",")]
+    mult = float(opts["mult"])
+    parallel = int(opts["jobs"])
+    os.makedirs(out, exist_ok=True)
+    pr = p_ref(m["L"])
+    jobs = []
+    for sd in seeds:
+        c = full_case(os.path.join(out, "cases", "full_s%d" % sd), m, mult, sd, threads=1)
+        jobs.append(("full_s%d" % sd, c, os.path.join(out, "full_s%d" % sd), os.path.join(out, "full_s%d.log" % sd)))
+        for n in ncells:
+            knobs = dict(mult=mult, seed=sd, L_m=m["L"], y_head_D=0.1, steps=m["steps"],
+                         depths=",".join(str(z) for z in m["depths"][n]), limit_D=0.3, threads=1)
+            if opts["own"] != "1":
+                knobs["stiffness_stress_Pa"] = pr
+            name = "hybrid%d_s%d" % (n, sd)
+            c = write_case(os.path.join(out, "cases", name), knobs)
+            jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
+    print("full3d_vs_hybrid (%s): %d runs, at most %d at once -> %s" % (opts["mode"], len(jobs), parallel, out),
+          flush=True)
+    cost = run_all(dembeam, jobs, parallel)
+    # results
+    rows, curves = [], []
+    y_eval = 0.1 * D
+    for name, _, o, _ in jobs:
+        rc, wall, cpu = cost[name]
+        row = dict(run=name, exit=rc, wall_s=round(wall, 1), cpu_s=round(cpu, 1))
+        try:
+            hc = head_curve(o)
+            row["y_head_last_m"] = hc[-1][0]
+            row["H_last_N"] = hc[-1][1]
+            row["H_at_0.1D_N"] = interp(hc, y_eval)
+            row["H_at_0.05D_N"] = interp(hc, 0.5 * y_eval)
+            mm, mz = max_moment(o)
+            row["M_max_Nm"], row["M_max_depth_m"] = mm, mz
+            for z in m["py_depths"]:
+                zz, pts = py_at(o, z, name.startswith("full"))
+                row["py_z%g_depth_m" % z] = zz
+                row["py_z%g_p_at_ymax_N_m" % z] = pts[-1][1] if pts else float("nan")
+                row["py_z%g_ymax_m" % z] = pts[-1][0] if pts else float("nan")
+            for y, h in hc:
+                curves.append(dict(run=name, y_head_m=y, head_shear_N=h))
+            s = json.load(open(os.path.join(o, "summary.json"), encoding="utf-8"))
+            if name.startswith("full"):
+                b = s.get("body", {})
+                row["porosity_interior"] = b.get("porosity_interior")
+                row["porosity_with_walls"] = b.get("porosity_with_walls")
+                row["grains"] = b.get("grains")
+                row["body_prep_wall_s"] = b.get("wall_s")
+            else:
+                row["porosity_cells"] = s.get("fitted_porosity")
+                row["porosity_packing"] = s.get("dem_packing", {}).get("porosity")
+        except (OSError, ValueError, KeyError, IndexError) as e:
+            row["error"] = str(e)
+        rows.append(row)
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(os.path.join(out, "results.csv"), "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    with open(os.path.join(out, "head.csv"), "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=["run", "y_head_m", "head_shear_N"])
+        w.writeheader()
+        w.writerows(curves)
+    # report
+    lines = ["# full3d_vs_hybrid (%s), gravel 126 x %g, seeds %s" % (opts["mode"], mult, opts["seeds"]), "",
+             "Pile D = %g m, L = %g m, head deflection to 0.1 D in %d steps; hybrid cell stiffness: %s." %
+             (D, m["L"], m["steps"], "each depth's own Eq 2" if opts["own"] == "1" else
+              "the body's one Eq 2 stiffness at p_ref = %.0f Pa" % pr), "",
+             "| run | exit | H at 0.05D [N] | H at 0.1D [N] | M_max [kN m] at z [m] | porosity | wall [s] | CPU [s] |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        por = r.get("porosity_interior") if r["run"].startswith("full") else r.get("porosity_cells")
+        por_s = ("%.3f" % por) if isinstance(por, (int, float)) else "-"
+        if r["run"].startswith("full") and isinstance(r.get("porosity_with_walls"), (int, float)):
+            por_s += " (with walls %.3f)" % r["porosity_with_walls"]
+        f = lambda k, s=1.0, fmt="%.0f": (fmt % (r[k] * s)) if isinstance(r.get(k), (int, float)) and not math.isnan(r[k]) else "-"  # noqa: E731
+        lines.append("| %s | %d | %s | %s | %s at %s | %s | %.0f | %.0f |" %
+                     (r["run"], r["exit"], f("H_at_0.05D_N"), f("H_at_0.1D_N"), f("M_max_Nm", 1e-3, "%.2f"),
+                      f("M_max_depth_m", 1.0, "%.2f"), por_s, r["wall_s"], r["cpu_s"]))
+    lines += ["", "p-y: the last visited point (y [mm], p [kN/m]) of the curve nearest each depth:", "",
+              "| run | " + " | ".join("z = %g m" % z for z in m["py_depths"]) + " |",
+              "|---|" + "---|" * len(m["py_depths"])]
+    for r in rows:
+        cells = []
+        for z in m["py_depths"]:
+            k = "py_z%g" % z
+            if isinstance(r.get(k + "_ymax_m"), (int, float)):
+                cells.append("%.1f mm, %.2f (at %.2f m)" % (r[k + "_ymax_m"] * 1e3, r[k + "_p_at_ymax_N_m"] * 1e-3,
+                                                             r[k + "_depth_m"]))
+            else:
+                cells.append("-")
+        lines.append("| %s | %s |" % (r["run"], " | ".join(cells)))
+    with open(os.path.join(out, "REPORT.md"), "w", encoding="utf-8") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(1, 1 + len(m["py_depths"]), figsize=(4.2 * (1 + len(m["py_depths"])), 3.6))
+        for name, _, o, _ in jobs:
+            try:
+                hc = head_curve(o)
+            except OSError:
+                continue
+            full = name.startswith("full")
+            st = dict(color="k", lw=2) if full else dict(lw=1, ls="--")
+            ax[0].plot([y / D for y, _ in hc], [h * 1e-3 for _, h in hc], label=name, **st)
+            for j, z in enumerate(m["py_depths"]):
+                zz, pts = py_at(o, z, full)
+                ax[j + 1].plot([y / D for y, _ in pts], [p * 1e-3 for _, p in pts], marker="o", ms=3,
+                               label="%s (z %.2f m)" % (name, zz), **st)
+        ax[0].set_xlabel("head deflection y / D")
+        ax[0].set_ylabel("head shear H [kN]")
+        ax[0].legend(fontsize=7)
+        for j, z in enumerate(m["py_depths"]):
+            ax[j + 1].set_title("p-y near z = %g m" % z, fontsize=9)
+            ax[j + 1].set_xlabel("y / D")
+            ax[j + 1].set_ylabel("p [kN/m]")
+            ax[j + 1].legend(fontsize=6)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "comparison.png"), dpi=80)
+    except ImportError:
+        pass
+    return 0 if all(c[0] in (0, 4) for c in cost.values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The full 3-D DEM pile (kind = "full_dem_pile") against the hybrid with 3, 5 and 7 slice cells
+# of the same grains, porosity target and contact stiffness: head load–deflection to 0.1 D,
+# largest moment and its depth, p–y near three depths, wall and CPU time of every run.
+#
+#   validation/full3d_vs_hybrid/run.sh [--quick] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
+#                                      [--jobs 2] [--own-stiffness] [-o OUT]
+#
+#   (default)        the seed's 0.25 m x 5 m pile, gravel 126 x 4, the reference's extents
+#                    (8D front, 4D behind, 4D side, 2D below the toe), 10 steps to 0.1 D, the
+#                    body's porosity searched (README: cost)
+#   --quick          a 0.25 m x 1 m pile in a small body (4D, 2D, 2D, 1D), 4 steps, one trial
+#                    of the porosity control at its loosest; seed 1 unless --seeds is given
+#   --own-stiffness  the hybrid cells keep their depths' Eq 2 stiffness (default: the body's one)
+#   OUT              default results/validation/full3d_vs_hybrid[_quick]
+#
+# Binary: $DEMBEAM (dembeam), else build/; built into build/ (-j2) when missing. Runs with
+# nice -n 5, at most --jobs (2) at once. Writes OUT/REPORT.md, results.csv, head.csv,
+# comparison.png.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+args=()
+quick=0
+seeds_given=0
+out=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) quick=1; args+=(--quick) ;;
+    --own-stiffness) args+=(--own-stiffness) ;;
+    --seeds) seeds_given=1; args+=(--seeds "$2"); shift ;;
+    --mult|--cells|--jobs) args+=("$1" "$2"); shift ;;
+    -o) out="$2"; shift ;;
+    -h|--help) sed -n 2,19p "$0"; exit 0 ;;
+    *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+[ $quick -eq 1 ] && [ $seeds_given -eq 0 ] && args+=(--seeds 1)
+[ -n "$out" ] || out="$root/results/validation/full3d_vs_hybrid$([ $quick -eq 1 ] && echo _quick)"
+DB="${DEMBEAM:-$root/build/app/dembeam}"
+if [ ! -x "$DB" ]; then
+  echo "run.sh: building dembeam into $root/build" >&2
+  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release > "$root/build.configure.log" 2>&1
+  cmake --build "$root/build" -j2 --target dembeam
+  DB="$root/build/app/dembeam"
+fi
+if [ -d "$out" ] && [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.dembeam_validation" ]; then
+  echo "run.sh: $out exists, is not empty and is not an earlier validation run; choose another -o" >&2; exit 2
+fi
+rm -rf "$out"; mkdir -p "$out"; touch "$out/.dembeam_validation"
+exec python3 "$here/compare.py" "$DB" "$out" "${args[@]}"
