@@ -2,8 +2,8 @@
 """The full 3-D DEM pile against the hybrid with 3, 5 and 7 slice cells of the same grains
 (driven by run.sh; standard library, matplotlib for the chart when present).
 
-    compare.py DEMBEAM OUT [--quick] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
-                         [--own-stiffness]
+    compare.py DEMBEAM OUT [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
+                         [--own-stiffness] [--report-only]
 
 Per packing seed: one `kind = "full_dem_pile"` run (the pile in one DEM body) and one hybrid
 run per cell count (cases by validation/hybrid_case.py), all displacement-controlled to a head
@@ -37,6 +37,12 @@ MODES = {
                  depths={3: [0.75, 1.5, 2.5], 5: [0.5, 0.75, 1.5, 2.5, 3.5],
                          7: [0.25, 0.5, 0.75, 1.5, 2.5, 3.5, 4.5]},
                  py_depths=[0.75, 1.5, 2.5], porosity_parameter=None),
+    # the seed's pile in a body of the quick extents (4D, 2D, 2D, 1D): below the reference's
+    # minimum extents, 5 steps, one trial of the porosity control at its loosest
+    "medium": dict(L=5.0, elements=20, steps=5, extents=dict(front_D=4, behind_D=2, side_D=2, below_toe_D=1),
+                   depths={3: [0.75, 1.5, 2.5], 5: [0.5, 0.75, 1.5, 2.5, 3.5],
+                           7: [0.25, 0.5, 0.75, 1.5, 2.5, 3.5, 4.5]},
+                   py_depths=[0.75, 1.5, 2.5], porosity_parameter=1.0),
     "quick": dict(L=1.0, elements=5, steps=4, extents=dict(front_D=4, behind_D=2, side_D=2, below_toe_D=1),
                   depths={3: [0.2, 0.5, 0.8], 5: [0.1, 0.3, 0.5, 0.7, 0.9],
                           7: [0.1, 0.2, 0.3, 0.5, 0.6, 0.7, 0.9]},
@@ -121,18 +127,30 @@ def max_moment(out):
 
 
 def py_at(out, depth, full):
-    """(y, p) of the curve nearest `depth`: the body's segment (p_curves.csv) or the cell
-    (cell_curves.csv, the points visited on the load path: step > 0)."""
-    rows = read_csv(os.path.join(out, "p_curves.csv" if full else "cell_curves.csv"))
-    key = "segment" if full else "cell"
+    """(z, [(y, p)]) on the load path nearest `depth`: the body's segment (p_curves.csv) or the
+    hybrid's beam station (py_visited.csv, the points its spring visited, step > 0)."""
+    rows = read_csv(os.path.join(out, "p_curves.csv" if full else "py_visited.csv"))
+    key = "segment" if full else "station"
     zs = sorted({(float(r["z_m"]), r[key]) for r in rows})
     z, k = min(zs, key=lambda t: abs(t[0] - depth))
-    pts = [(float(r["y_m"]), float(r["p_N_m"])) for r in rows if r[key] == k and (full or float(r["step"]) > 0)]
+    pts = [(float(r["y_m"]), float(r["p_N_m"])) for r in rows if r[key] == k and float(r["step"]) > 0]
     return z, sorted(pts)
 
 
+def cell_curve(out, depth):
+    """(z, [(y, p)]) of the hybrid's cell curve nearest `depth` (cell_curves.csv, step 0)."""
+    rows = read_csv(os.path.join(out, "cell_curves.csv"))
+    zs = sorted({(float(r["z_m"]), r["cell"]) for r in rows})
+    z, k = min(zs, key=lambda t: abs(t[0] - depth))
+    return z, sorted((float(r["y_m"]), float(r["p_N_m"])) for r in rows if r["cell"] == k and float(r["step"]) == 0)
+
+
 def interp(curve, y):
+    """Linear interpolation in a curve of (y, value); a curve of y >= 0 only (a cell's) is odd
+    in y (the push backwards mirrors it); NaN beyond its last point."""
     c = sorted(curve)
+    if y < 0 and c and c[0][0] >= 0:
+        return -interp(c, -y)
     if not c or y > c[-1][0] * (1 + 1e-9):
         return float("nan")
     for (y0, h0), (y1, h1) in zip(c, c[1:]):
@@ -152,6 +170,10 @@ def main(argv):
         a = argv[i]
         if a == "--quick":
             opts["mode"] = "quick"
+        elif a == "--medium":
+            opts["mode"] = "medium"
+        elif a == "--report-only":
+            opts["report_only"] = "1"
         elif a == "--own-stiffness":
             opts["own"] = "1"
         elif a in ("--seeds", "--mult", "--cells", "--jobs"):
@@ -182,7 +204,13 @@ def main(argv):
             jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
     print("full3d_vs_hybrid (%s): %d runs, at most %d at once -> %s" % (opts["mode"], len(jobs), parallel, out),
           flush=True)
-    cost = run_all(dembeam, jobs, parallel)
+    cost_file = os.path.join(out, "cost.json")
+    if opts.get("report_only") == "1":  # the runs are there: tables and chart again
+        cost = {k: tuple(v) for k, v in json.load(open(cost_file, encoding="utf-8")).items()}
+    else:
+        cost = run_all(dembeam, jobs, parallel)
+        with open(cost_file, "w", encoding="utf-8") as fh:
+            json.dump(cost, fh)
     # results
     rows, curves = [], []
     y_eval = 0.1 * D
@@ -202,6 +230,16 @@ def main(argv):
                 row["py_z%g_depth_m" % z] = zz
                 row["py_z%g_p_at_ymax_N_m" % z] = pts[-1][1] if pts else float("nan")
                 row["py_z%g_ymax_m" % z] = pts[-1][0] if pts else float("nan")
+            if not name.startswith("full"):
+                full_out = os.path.join(out, "full_s%d" % int(name.split("_s")[1]))
+                for z in m["py_depths"]:
+                    try:
+                        _, fp = py_at(full_out, z, True)
+                        cz, cc = cell_curve(o, z)
+                        row["cell_z%g_depth_m" % z] = cz
+                        row["cell_z%g_p_at_full_y_N_m" % z] = interp(cc, fp[-1][0]) if fp else float("nan")
+                    except (OSError, ValueError):
+                        pass
             for y, h in hc:
                 curves.append(dict(run=name, y_head_m=y, head_shear_N=h))
             s = json.load(open(os.path.join(o, "summary.json"), encoding="utf-8"))
@@ -256,6 +294,18 @@ def main(argv):
                                                              r[k + "_depth_m"]))
             else:
                 cells.append("-")
+        lines.append("| %s | %s |" % (r["run"], " | ".join(cells)))
+    lines += ["", "The hybrid's cell curve nearest each depth, p [kN/m] at the body's last y there:", "",
+              "| run | " + " | ".join("z = %g m" % z for z in m["py_depths"]) + " |",
+              "|---|" + "---|" * len(m["py_depths"])]
+    for r in rows:
+        if r["run"].startswith("full"):
+            continue
+        cells = []
+        for z in m["py_depths"]:
+            v = r.get("cell_z%g_p_at_full_y_N_m" % z)
+            cells.append("%.2f (cell at %.2f m)" % (v * 1e-3, r["cell_z%g_depth_m" % z])
+                         if isinstance(v, float) and not math.isnan(v) else "-")
         lines.append("| %s | %s |" % (r["run"], " | ".join(cells)))
     with open(os.path.join(out, "REPORT.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")

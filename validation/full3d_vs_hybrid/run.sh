@@ -3,7 +3,7 @@
 # of the same grains, porosity target and contact stiffness: head load–deflection to 0.1 D,
 # largest moment and its depth, p–y near three depths, wall and CPU time of every run.
 #
-#   validation/full3d_vs_hybrid/run.sh [--quick] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
+#   validation/full3d_vs_hybrid/run.sh [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
 #                                      [--jobs 2] [--own-stiffness] [-o OUT]
 #
 #   (default)        the seed's 0.25 m x 5 m pile, gravel 126 x 4, the reference's extents
@@ -11,6 +11,7 @@
 #                    body's porosity searched (README: cost)
 #   --quick          a 0.25 m x 1 m pile in a small body (4D, 2D, 2D, 1D), 4 steps, one trial
 #                    of the porosity control at its loosest; seed 1 unless --seeds is given
+#   --medium         the seed's pile in a body of the quick extents, 5 steps, one trial
 #   --own-stiffness  the hybrid cells keep their depths' Eq 2 stiffness (default: the body's one)
 #   OUT              default results/validation/full3d_vs_hybrid[_quick]
 #
@@ -27,17 +28,19 @@ out=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1; args+=(--quick) ;;
+    --medium) quick=2; args+=(--medium) ;;
     --own-stiffness) args+=(--own-stiffness) ;;
     --seeds) seeds_given=1; args+=(--seeds "$2"); shift ;;
     --mult|--cells|--jobs) args+=("$1" "$2"); shift ;;
     -o) out="$2"; shift ;;
-    -h|--help) sed -n 2,19p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,20p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
 done
-[ $quick -eq 1 ] && [ $seeds_given -eq 0 ] && args+=(--seeds 1)
-[ -n "$out" ] || out="$root/results/validation/full3d_vs_hybrid$([ $quick -eq 1 ] && echo _quick)"
+[ $quick -ge 1 ] && [ $seeds_given -eq 0 ] && args+=(--seeds 1)
+suffix=""; [ $quick -eq 1 ] && suffix=_quick; [ $quick -eq 2 ] && suffix=_medium
+[ -n "$out" ] || out="$root/results/validation/full3d_vs_hybrid$suffix"
 DB="${DEMBEAM:-$root/build/app/dembeam}"
 if [ ! -x "$DB" ]; then
   echo "run.sh: building dembeam into $root/build" >&2
