@@ -8,6 +8,7 @@
 add_library(dembeam_coupling STATIC
   schema/case_loader.cpp
   schema/cell_case_loader.cpp
+  schema/limits.cpp
 )
 target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembeam_core dembeam_options)
 # The hybrid: lateral cells, DemSoilReaction, Schemes A/B, interpolation, hybrid job.

@@ -188,6 +188,7 @@ std::string cell_key_text(const dem::PileCellSpec& cell, std::uint64_t seed, Cel
   if (auto* g = t["gravel"].as_table()) g->erase("name"), g->erase("label"), g->erase("size_correction");
   if (auto* n = t["numerics"].as_table()) n->erase("threads");
   t.erase("output");
+  t.erase("limits");
   if (auto* c = t["cell"].as_table()) c->erase("depths_m");
   if (stage == CellStage::kCurve) {
     if (auto* p = t["push"].as_table())

@@ -589,6 +589,41 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
   }
 }
 
+/// The up-front estimates of a valid case against its [limits]: the output rows of the load
+/// list on the mesh; a hybrid's DEM cells (every cell alive at once, each pushed to the curve
+/// grid's limit, Scheme A, or to the solver's deflection bound, Scheme B); the full body.
+void check_case_limits(TomlSection limits, const CaseSpec& spec) {
+  CostEstimate e = estimate_pile_output(spec.analysis);
+  const auto add = [&e](const CostEstimate& d) {
+    e.grains += d.grains;
+    e.bytes += d.bytes;
+    e.grain_steps += d.grain_steps;
+    e.grains_basis = d.grains_basis;
+    e.steps_basis = d.steps_basis;
+  };
+  if (spec.kind == CaseKind::kHybrid && spec.hybrid.cell_kind == HybridSpec::CellKind::kDem) {
+    const HybridSpec& y = spec.hybrid;
+    const double D = y.dem_cell.pile_diameter_m;
+    const double toe = spec.analysis.pile.embedded_length();
+    std::vector<double> depths = y.cell_depths_m;
+    if (y.placement == HybridSpec::Placement::kAdaptive) {
+      depths.clear();
+      for (int i = 1; i <= y.adaptive.max_cells; ++i) depths.push_back(toe * i / y.adaptive.max_cells);
+    } else if (y.placement == HybridSpec::Placement::kEveryStation) {
+      depths.clear();
+      for (double z : beam::build_pile_mesh(spec.analysis.pile).z_m)
+        if (z > 0.0) depths.push_back(z);
+    }
+    const double y_bound = std::isnan(spec.analysis.solver.max_deflection_m) ? 2.0 * D
+                                                                             : spec.analysis.solver.max_deflection_m;
+    const double push = y.scheme == HybridSpec::Scheme::kMonotonic ? y.grid.limit_D * D : y_bound;
+    add(estimate_cells(y.dem_cell, depths, push, y.dem_options.push, depths.size()));
+  } else if (spec.kind == CaseKind::kFullDemPile) {
+    add(estimate_body(spec.full_dem.run.body));
+  }
+  check_limits(limits, spec.limits, e);
+}
+
 CaseLoad load_document(TomlDocument& doc) {
   CaseLoad out;
   if (doc.parsed()) {
@@ -647,6 +682,8 @@ CaseLoad load_document(TomlDocument& doc) {
         o.problem("critical_length", "", "not used with kind = \"full_dem_pile\" (the study needs formula springs)");
     }
     o.finish();
+    spec.limits = read_limits(root.section("limits"));
+    if (doc.report().ok()) check_case_limits(root.section("limits"), spec);
     root.finish();
     if (doc.report().ok()) out.spec = std::move(spec);
   }
@@ -916,6 +953,7 @@ std::string resolved_case_toml(const CaseSpec& spec) {
     root.insert_or_assign("output", toml::table{{"plots", spec.output.plots},
                                                 {"critical_length", spec.output.critical_length}});
   }
+  root.insert_or_assign("limits", limits_toml(spec.limits));
   std::ostringstream os;
   os << "# dembeam resolved case: every default filled in. `dembeam run` accepts this file.\n";
   os << toml::toml_formatter(root, toml::toml_formatter::default_flags &

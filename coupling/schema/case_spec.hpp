@@ -7,6 +7,7 @@
 #include "beam/pile_spec.hpp"
 #include "coupling/cells/full_dem_pile.hpp"
 #include "coupling/schema/hybrid_spec.hpp"
+#include "coupling/schema/limits.hpp"
 
 namespace dembeam::coupling {
 
@@ -38,6 +39,7 @@ struct CaseSpec {
   CaseKind kind = CaseKind::kPile;
   beam::PileAnalysisSpec analysis;
   OutputSpec output;
+  LimitsSpec limits;        ///< [limits]: the budget of the up-front estimates
   /// kHybrid: everything but `analysis` (which is copied in when the run starts).
   HybridSpec hybrid;
   /// kHybrid with DEM cells: the py_cell case file that describes the cells (gravel, cell

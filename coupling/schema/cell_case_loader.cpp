@@ -385,6 +385,21 @@ CellCaseLoad load_document(TomlDocument& doc) {
       unused_section(root, "triaxial", "py_cell");
       unused_section(root, "calibration", "py_cell");
     }
+    spec.limits = read_limits(root.section("limits"));
+    // the estimates, on a spec whose every rule holds (no NaN): nothing is allocated
+    if (doc.report().ok()) {
+      CostEstimate e = kind == "triaxial"
+                           ? estimate_triaxial(spec.triaxial)
+                           : estimate_cells(spec.cell, spec.depths_m, spec.push.y_max_m, spec.push.control, 1);
+      // rows of the curves: samples × depths (py_cell), samples × confining stresses (triaxial)
+      const double samples = kind == "triaxial" ? spec.triaxial.samples
+                                                : std::ceil(spec.push.y_max_m / spec.push.sample_every_m - 1e-9);
+      const double curves = kind == "triaxial" ? spec.triaxial.confining_Pa.size() : spec.depths_m.size();
+      e.output_rows = samples * curves;
+      e.rows_basis = format_double(samples) + " samples x " + format_double(curves) +
+                     (kind == "triaxial" ? " confining stresses" : " depths");
+      check_limits(root.section("limits"), spec.limits, e);
+    }
     root.finish();
     if (doc.report().ok()) out.spec = std::move(spec);
   }
@@ -557,6 +572,7 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
   root.insert_or_assign("output", toml::table{{"plots", spec.output.plots},
                                               {"vtk", spec.output.vtk},
                                               {"vtk_every", spec.output.vtk_every}});
+  root.insert_or_assign("limits", limits_toml(spec.limits));
   std::ostringstream os;
   os << "# dembeam resolved cell case: every default filled in. `dembeam "
      << (tri ? "triaxial" : "py-cell") << "` accepts this file.\n";

@@ -13,6 +13,7 @@
 
 #include "core/toml_reader.hpp"
 #include "coupling/cells/size_correction.hpp"
+#include "coupling/schema/limits.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
 #include "dem/cells/triaxial_cell.hpp"
 
@@ -66,6 +67,7 @@ struct CellCaseSpec {
   std::vector<double> depths_m;   ///< kind = py_cell: depths H of the cells [m]
   PushCurveSpec push;             ///< kind = py_cell
   CellOutputSpec output;          ///< [output]
+  LimitsSpec limits;              ///< [limits]: the budget of the up-front estimates
 };
 
 /// Result of loading: spec set only when report.ok().

@@ -1,1 +1,1 @@
-dembeam_add_test(test_coupling SOURCES test_case_loader.cpp test_case_docs.cpp test_full_dem_case.cpp LIBS dembeam_coupling)
+dembeam_add_test(test_coupling SOURCES test_case_loader.cpp test_case_docs.cpp test_full_dem_case.cpp test_limits.cpp LIBS dembeam_coupling)

@@ -104,7 +104,8 @@ TEST_CASE("cell cache keys: each key of a resolved cell case moves exactly the s
   const std::set<std::string> no_stage = {"case.name", "case.question", "gravel.name", "gravel.size_correction",
                                           "numerics.threads", "output.plots", "output.vtk", "output.vtk_every",
                                           "push.y_max_m", "push.k_window_m", "push.pu_band_m",
-                                          "push.checkpoint_every"};
+                                          "push.checkpoint_every", "limits.max_memory_GB",
+                                          "limits.max_grain_steps", "limits.max_output_rows"};
   const std::set<std::string> not_packing = {"cell.depths_m"};
   const std::set<std::string> curve_only = {"push.sample_every_m", "push.inertial_number_max", "push.velocity_m_s",
                                             "push.relax", "push.relax_ufr", "push.relax_max_steps"};

@@ -1,0 +1,137 @@
+// Up-front limits ([limits], coupling/schema/limits.hpp): a case whose estimated memory, DEM work
+// or output rows exceed the budget is refused when it loads (`dembeam check` and `run`: exit 2),
+// with the estimate in the message, before anything is built; [limits] raises the budget.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "coupling/schema/case_loader.hpp"
+#include "coupling/schema/cell_case_loader.hpp"
+
+using namespace dembeam;
+using namespace dembeam::coupling;
+
+namespace {
+
+std::string sig3(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
+
+const Problem* find(const ValidationReport& rep, const std::string& key) {
+  for (const Problem& p : rep.problems())
+    if (p.key == key) return &p;
+  return nullptr;
+}
+
+// 100 x 100 x 2.6 m of soil 126 at porosity 0.43: about 1e10 grains
+const char* kHugeCell = R"(
+[case]
+name = "huge"
+kind = "py_cell"
+[cell]
+front_m = 50.0
+behind_m = 50.0
+side_m = 50.0
+height_m = 2.6
+depths_m = [1.0]
+)";
+
+const char* kPile = R"(
+[case]
+name = "rows"
+[pile]
+elements = 2000
+[[pile.sections]]
+length_m = 3.0
+diameter_m = 0.25
+youngs_modulus_Pa = 2.0e11
+[soil]
+[[soil.layers]]
+top_m = 0.0
+bottom_m = 3.0
+model = "api_sand"
+friction_angle_deg = 35.0
+unit_weight_N_m3 = 18.0e3
+[loading]
+max_head_shear_N = 1.0e4
+steps = 5000
+)";
+
+}  // namespace
+
+TEST_CASE("a cell of 1e10 grains is refused at load with the estimate in the message", "[io][limits]") {
+  CellCaseLoad l = load_cell_case_string(kHugeCell, "huge.toml");
+  REQUIRE_FALSE(l.report.ok());
+  const Problem* p = find(l.report, "limits.max_memory_GB");
+  REQUIRE(p != nullptr);
+  INFO(p->str());
+  // the estimate, derived here from the number density of the by-volume draw (∝ d⁻³ on
+  // [12.5, 16] mm): N = V_s / E[πd³/6], E[d³] = 2 (b − a) / (a⁻² − b⁻²)
+  const double a = 12.5e-3, b = 16e-3;
+  const double soil = 100.0 * 100.0 * 2.6 - std::numbers::pi * 0.125 * 0.125 * 2.6;
+  const double n = 0.57 * soil / (std::numbers::pi / 6.0 * 2.0 * (b - a) / (1 / (a * a) - 1 / (b * b)));
+  CHECK(n > 0.9e10);
+  CHECK(n < 1.1e10);
+  CHECK(p->file == "huge.toml");
+  CHECK(p->value == "16");  // the default budget [GB]
+  CHECK(p->rule.find(sig3(n) + " grains a cell") != std::string::npos);
+  CHECK(p->rule.find("raise [limits] max_memory_GB") != std::string::npos);
+  const double gb = n * bytes_per_grain(false) / 1e9;
+  CHECK(p->rule.find("needs an estimated " + sig3(gb) + " GB") != std::string::npos);
+  // the override: a budget above the estimate loads (nothing is built by loading)
+  const std::string raised = std::string(kHugeCell) + "[limits]\nmax_memory_GB = 1e6\nmax_grain_steps = 1e20\n";
+  CellCaseLoad ok = load_cell_case_string(raised, "huge.toml");
+  INFO(ok.report.str());
+  CHECK(ok.report.ok());
+}
+
+TEST_CASE("a load list of 1e7 rows is refused at load with the estimate in the message", "[io][limits]") {
+  CaseLoad l = load_case_string(kPile, "rows.toml");
+  REQUIRE_FALSE(l.report.ok());
+  const Problem* p = find(l.report, "limits.max_output_rows");
+  REQUIRE(p != nullptr);
+  INFO(p->str());
+  CHECK(p->rule.find("writes an estimated 1e+07 rows (5e+03 load steps x 2e+03 nodes") != std::string::npos);
+  CHECK(l.report.problems().size() == 1);  // 2.6 GB of stored rows: within the memory budget
+  const std::string raised = std::string(kPile) + "[limits]\nmax_output_rows = 2e7\n";
+  CaseLoad ok = load_case_string(raised, "rows.toml");
+  INFO(ok.report.str());
+  REQUIRE(ok.report.ok());
+  CHECK(ok.spec->limits.max_output_rows == 2e7);
+  // the resolved case carries the budget and loads again to it
+  CaseLoad again = load_case_string(resolved_case_toml(*ok.spec), "resolved.toml");
+  REQUIRE(again.report.ok());
+  CHECK(again.spec->limits.max_output_rows == 2e7);
+  // a bad budget is a rule of its own
+  CaseLoad bad = load_case_string(std::string(kPile) + "[limits]\nmax_output_rows = -1\n", "rows.toml");
+  CHECK(find(bad.report, "limits.max_output_rows") != nullptr);
+}
+
+TEST_CASE("a push that takes 1e12 steps (kn 1e20) is refused with the work estimate", "[io][limits]") {
+  const std::string stiff = std::string(kHugeCell).replace(std::string(kHugeCell).find("[cell]"), 6,
+                                                           "[gravel]\nname = \"custom\"\nd_min_mm = 12.5\n"
+                                                           "d_max_mm = 16.0\nfriction = 0.25\nexponent_a = 1.0\n"
+                                                           "table_stress_Pa = [50e3]\ntable_kn_N_m = [1e20]\n[cell]");
+  const std::string small = [&] {
+    std::string s = stiff;
+    for (auto [from, to] : {std::pair<std::string, std::string>{"front_m = 50.0", "front_m = 0.3"},
+                            {"behind_m = 50.0", "behind_m = 0.15"},
+                            {"side_m = 50.0", "side_m = 0.2"},
+                            {"height_m = 2.6", "height_m = 0.08"}})
+      s.replace(s.find(from), from.size(), to);
+    return s;
+  }();
+  CellCaseLoad l = load_cell_case_string(small, "stiff.toml");
+  REQUIRE_FALSE(l.report.ok());
+  const Problem* p = find(l.report, "limits.max_grain_steps");
+  REQUIRE(p != nullptr);
+  INFO(p->str());
+  CHECK(p->rule.find("push steps over 1 cell(s)") != std::string::npos);
+  CHECK(find(l.report, "limits.max_memory_GB") == nullptr);
+}
