@@ -332,15 +332,20 @@ void read_loading(TomlSection ld, beam::LoadingSpec& L, const beam::PileSpec& pi
         ld.problem("head_moment_Nm", std::to_string(L.head_moment_Nm.size()) + " values",
                    "must have one value per load step (" +
                        std::to_string(L.head_shear_N.size()) + ")");
-    } else {
-      double arm = ld.number_or("moment_arm_m", 0.0);
-      for (double h : L.head_shear_N) L.head_moment_Nm.push_back(h * arm);
     }
+    const double arm = has_m ? 0.0 : ld.number_or("moment_arm_m", 0.0);
+    if (!has_m)
+      for (double h : L.head_shear_N) L.head_moment_Nm.push_back(h * arm);
+    // the message names the key's own value: a moment of the list, or the arm (not a moment)
     if (head.kind == beam::HeadKind::kFixed)
       for (double m : L.head_moment_Nm)
         if (m != 0.0) {
-          ld.problem(has_m ? "head_moment_Nm" : "moment_arm_m", fmt(m),
-                     "a fixed head (zero rotation) takes no applied moment");
+          if (has_m)
+            ld.problem("head_moment_Nm", fmt(m), "a fixed head (zero rotation) takes no applied moment");
+          else
+            ld.problem("moment_arm_m", fmt(arm),
+                       "a fixed head (zero rotation) takes no applied moment (the arm gives " + fmt(m) +
+                           " N m at the first loaded step)");
           break;
         }
   } else {

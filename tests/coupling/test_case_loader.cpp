@@ -238,6 +238,19 @@ TEST_CASE("each bad-input rule gives its own message", "[io][case][validation]")
     auto rep = problems_of(replace(replace(g, "condition = \"rotational_spring\"", "condition = \"fixed\""),
                                    "rotational_stiffness_Nm_rad = 1.0e7\n", ""));
     CHECK(has_problem(rep, "loading.moment_arm_m", "fixed head"));
+    // the value named is the arm (2 m), not the first step's moment (2.5e4 N x 2 m = 5e4 N m)
+    bool arm_named = false;
+    for (const Problem& p : rep.problems())
+      if (p.key == "loading.moment_arm_m") arm_named = p.value == "2" && p.str().find("= 2: ") != std::string::npos;
+    CHECK(arm_named);
+    // with a moment list, the value named is the moment
+    auto rep2 = problems_of(replace(replace(replace(g, "condition = \"rotational_spring\"", "condition = \"fixed\""),
+                                            "rotational_stiffness_Nm_rad = 1.0e7\n", ""),
+                                    "moment_arm_m = 2.0", "head_moment_Nm = [0.0, 3.0e3, 0.0, 0.0]"));
+    bool moment_named = false;
+    for (const Problem& p : rep2.problems())
+      if (p.key == "loading.head_moment_Nm") moment_named = p.value == "3000" && p.rule.find("fixed head") != std::string::npos;
+    CHECK(moment_named);
   }
   SECTION("table not increasing") {
     auto rep = problems_of(replace(g, "model = \"api_sand\"\nfriction_angle_deg = 35.0\nunit_weight_N_m3 = 18.0e3",
