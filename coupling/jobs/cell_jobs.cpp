@@ -1,5 +1,6 @@
 // Cell job drivers (coupling/jobs/cell_jobs.hpp).
 #include "coupling/jobs/cell_jobs.hpp"
+#include "coupling/schema/limits.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -625,6 +626,14 @@ int run_interruptible(const CellCaseSpec& spec, const OutputDir& out, const RunO
   summary["case"] = spec.name;
   summary["kind"] = kind;
   summary["status"] = "incomplete";
+  // stresses beyond the gravel's range (coupling/schema/limits.hpp): warned, never silent
+  Json warnings = Json::array();
+  if (spec.kind == CellCaseKind::kPyCell)
+    for (const std::string& w : cell_stress_warnings(spec.cell, spec.depths_m)) {
+      DB_WARN(w);
+      warnings.push_back(w);
+    }
+  summary["warnings"] = warnings;
   out.write("summary.json", summary.dump());
   const fs::path dir = out.path();
   struct HookGuard {

@@ -1,5 +1,6 @@
 // Full 3-D DEM pile run driver (coupling/jobs/full_dem_job.hpp).
 #include "coupling/jobs/full_dem_job.hpp"
+#include "coupling/schema/limits.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -89,6 +90,14 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   const FullDemPileSpec& run = spec.run;
   std::vector<std::pair<std::string, double>> phases;
   S["analysis"] = "full_dem_pile";
+  {  // stresses beyond the gravel's range (coupling/schema/limits.hpp): warned, never silent
+    Json wj = Json::array();
+    for (const std::string& w : body_stress_warnings(run.body)) {
+      DB_WARN(w);
+      wj.push_back(w);
+    }
+    S["warnings"] = wj;
+  }
 
   // 1. The body: packing and settling (SIGINT polled every few hundred steps), at-rest forces,
   // stiffness probe.

@@ -1,5 +1,6 @@
 // Hybrid run driver (coupling/jobs/hybrid_job.hpp).
 #include "coupling/jobs/hybrid_job.hpp"
+#include "coupling/schema/limits.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -187,6 +188,15 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   const std::vector<double>& depths = plan.depths;
   const std::shared_ptr<const CellCache>& cell_cache = plan.cell_cache;
   const PackingSource& packing = plan.packing;
+  {  // stresses beyond the gravel's range (coupling/schema/limits.hpp): warned, never silent
+    Json wj = Json::array();
+    if (spec.cell_kind == HybridSpec::CellKind::kDem)
+      for (const std::string& w : cell_stress_warnings(spec.dem_cell, depths)) {
+        DB_WARN(w);
+        wj.push_back(w);
+      }
+    S["warnings"] = wj;
+  }
   double packing_porosity = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::unique_ptr<LateralCell>> cells;
   // Over MPI ranks (mpirun -np N, N > 1) every rank builds its own cells; rank 0 runs the rest.

@@ -205,4 +205,22 @@ std::string stress_range_warning(const dem::GravelSpec& g, double depth_m, doubl
   return "cell at " + sig3(depth_m) + " m: " + why + "; its results are outside the gravel's range";
 }
 
+std::vector<std::string> cell_stress_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths) {
+  std::vector<std::string> out;
+  for (double z : depths) {
+    dem::PileCellSpec c = cell;
+    c.depth_m = z;
+    std::string w = stress_range_warning(c.gravel, z, c.vertical_stress_Pa(), c.mean_stress_Pa());
+    if (!w.empty()) out.push_back(std::move(w));
+  }
+  return out;
+}
+
+std::vector<std::string> body_stress_warnings(const dem::SoilBodySpec& body) {
+  const double sv = body.unit_weight() * body.embedded_m;
+  std::string w = stress_range_warning(body.gravel, body.embedded_m, sv, (1.0 + 2.0 * body.k0) / 3.0 * sv);
+  if (w.empty()) return {};
+  return {"soil body at the pile toe: " + w.substr(w.find(": ") + 2)};
+}
+
 }  // namespace dembeam::coupling

@@ -88,5 +88,9 @@ void check_limits(TomlSection limits, const LimitsSpec& l, const CostEstimate& e
 inline constexpr double kStressRangeFactor = 10.0;
 inline constexpr double kCrushingStressPa = 10e6;
 std::string stress_range_warning(const dem::GravelSpec& g, double depth_m, double sigma_v_Pa, double mean_Pa);
+/// The warnings of pile-segment cells `cell` at `depths` (one per depth that breaks the rule).
+std::vector<std::string> cell_stress_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths);
+/// The warning of the full body at the pile toe (σ_v = γ L, p = (1 + 2 K0) σ_v / 3), or none.
+std::vector<std::string> body_stress_warnings(const dem::SoilBodySpec& body);
 
 }  // namespace dembeam::coupling

@@ -221,6 +221,37 @@ TEST_CASE("SIGINT stops a py-cell inside its packing (polled every few hundred s
   fs::remove_all(d);
 }
 
+TEST_CASE("a py-cell at 1e6 m depth warns in run.log and summary.json (stress beyond the gravel's range)",
+          "[cli][interrupt][cells]") {
+  // sigma_v ~ 1.45e10 Pa: the warning is written before the packing starts; the run is then
+  // stopped (the physics of such a cell is not the point)
+  const fs::path d = scratch("py_cell_deep");
+  {
+    std::ofstream f(d / "case.toml");
+    f << "[case]\nname = \"deep\"\nkind = \"py_cell\"\nseed = 1\n"
+         "[gravel]\nname = \"126\"\ngrain_multiplier = 2.0\n"
+         "[cell]\npile_diameter_m = 0.1\nfront_m = 0.3\nside_m = 0.2\nbehind_m = 0.15\nheight_m = 0.08\n"
+         "depths_m = [1.0e6]\n"
+         "[push]\ny_max_m = 0.04\nsample_every_m = 0.002\nk_window_m = 0.004\npu_band_m = 0.004\n"
+         "[output]\nvtk = false\nplots = false\n";
+  }
+  const fs::path out = d / "out";
+  pid_t pid = spawn({"py-cell", (d / "case.toml").string(), "-o", out.string(), "-q"}, d / "run.out");
+  wait_until(pid, [&] { return contains(slurp(out / "run.log"), "packing: radius expansion"); });
+  ::kill(pid, SIGINT);
+  const int code = wait_exit(pid);
+  CHECK(code == 6);
+  const std::string log = slurp(out / "run.log");
+  INFO(log);
+  CHECK(contains(log, "warning: cell at 1e+06 m: the vertical stress 1.45e+10 Pa"));
+  const std::string s = slurp(out / "summary.json");
+  INFO(s);
+  CHECK(contains(s, "\"warnings\""));
+  CHECK(contains(s, "where gravel grains crush"));
+  CHECK(json_value(s, "status") == "incomplete");
+  fs::remove_all(d);
+}
+
 TEST_CASE("SIGINT after the last load step: the run says so (exit 6, incomplete), never a silent complete",
           "[cli][interrupt]") {
   // the long pile's 4000 steps converge in ~2 s, its critical-length study and outputs (profiles.csv

@@ -135,3 +135,39 @@ TEST_CASE("a push that takes 1e12 steps (kn 1e20) is refused with the work estim
   CHECK(p->rule.find("push steps over 1 cell(s)") != std::string::npos);
   CHECK(find(l.report, "limits.max_memory_GB") == nullptr);
 }
+
+TEST_CASE("absurd depths and stresses warn: the rule and the committed cases", "[io][limits]") {
+  dem::PileCellSpec c;  // soil 126, porosity 0.43, K0 0.5; Table 1 up to 100 kPa
+  const std::vector<std::string> deep = cell_stress_warnings(c, {1.0, 5.0, 1e6});
+  REQUIRE(deep.size() == 1);
+  INFO(deep[0]);
+  // σ_v = ρ_s g (1 − n) H = 2600 × 9.81 × 0.57 × 1e6 m = 1.45e10 Pa: both rules
+  CHECK(deep[0].find("cell at 1e+06 m") != std::string::npos);
+  CHECK(deep[0].find("vertical stress 1.45e+10 Pa") != std::string::npos);
+  CHECK(deep[0].find("gravel grains crush") != std::string::npos);
+  CHECK(deep[0].find("more than 10 x the largest calibrated stress") != std::string::npos);
+  // the Eq 2 rule alone: p just above 10 x 100 kPa (σ_v = 1.5 p / (1 + 2 K0) × 3 ... H = 3 p / (2 γ))
+  const double gamma = 2600.0 * 9.81 * 0.57;
+  const double h_edge = 3.0 * 1e6 / (2.0 * gamma);  // p = 1 MPa
+  CHECK(cell_stress_warnings(c, {0.99 * h_edge}).empty());
+  const std::vector<std::string> edge = cell_stress_warnings(c, {1.01 * h_edge});
+  REQUIRE(edge.size() == 1);
+  CHECK(edge[0].find("crush") == std::string::npos);
+  // the body at its toe
+  dem::SoilBodySpec b;
+  CHECK(body_stress_warnings(b).empty());
+  b.embedded_m = 1e6;
+  CHECK(body_stress_warnings(b).size() == 1);
+  // no committed cell case warns
+  for (const char* f : {"py_cell_126/case.toml", "py_cell_532/case.toml", "py_cell_small/case.toml",
+                        "hybrid_small/cells.toml", "hybrid_seed_126/cells.toml"}) {
+    CellCaseLoad l = load_cell_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/" + f);
+    REQUIRE(l.report.ok());
+    CHECK(cell_stress_warnings(l.spec->cell, l.spec->depths_m).empty());
+  }
+  for (const char* f : {"hybrid_small/monotonic.toml", "hybrid_seed_126/case.toml"}) {
+    CaseLoad l = load_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/" + f);
+    REQUIRE(l.report.ok());
+    CHECK(cell_stress_warnings(l.spec->hybrid.dem_cell, l.spec->hybrid.cell_depths_m).empty());
+  }
+}
