@@ -7,6 +7,9 @@
 
 #include <Eigen/Dense>
 
+#include "core/check.hpp"
+#include "core/exit_codes.hpp"
+#include "dem/cells/cell_common.hpp"
 #include "dem/cells/triaxial_cell.hpp"
 
 using namespace dembeam::dem;
@@ -204,4 +207,47 @@ TEST_CASE("triaxial: E_50 is half the peak over the interpolated strain at half 
   CHECK(modulus_of(r, ModulusMeasure::kInitial) == 7.0);
   TriaxialResult none;
   CHECK(secant_modulus_50(none) == 0.0);
+}
+
+namespace {
+long g_tri_polls = 0, g_tri_stop_at = -1;
+bool tri_stop_hook() { return ++g_tri_polls == g_tri_stop_at; }
+}  // namespace
+
+TEST_CASE("the stop hook is polled inside a triaxial shearing (every 200 steps), a rerun from the packing is the uninterrupted test",
+          "[cells][triaxial][interrupt]") {
+  TriaxialSpec s = small_triaxial();
+  const TriaxialPacking pk = make_triaxial_packing(s, 3);
+  // the uninterrupted test, its polls counted (consolidation, then the shearing)
+  g_tri_polls = 0, g_tri_stop_at = -1;
+  set_preparation_stop_hook(&tri_stop_hook);
+  const TriaxialResult full = run_triaxial(s, pk, 0, s.kn_at(0), s.gravel.friction);
+  const long total = g_tri_polls;
+  REQUIRE(full.step.ok());
+  REQUIRE(total > 2);
+  // a stop at the last poll: inside the shearing, before its last piece of at most 200 steps
+  g_tri_polls = 0, g_tri_stop_at = total;
+  std::string what;
+  try {
+    run_triaxial(s, pk, 0, s.kn_at(0), s.gravel.friction);
+  } catch (const dembeam::UserError& e) {
+    CHECK(e.exit_code() == dembeam::exit_code::kInterrupted);
+    what = e.what();
+  }
+  set_preparation_stop_hook(nullptr);
+  INFO(what);
+  CHECK(what.find("triaxial shearing") != std::string::npos);
+  const std::size_t at = what.find("at step ");
+  REQUIRE(at != std::string::npos);
+  const long step = std::stol(what.substr(at + 8));
+  CHECK(step < full.steps);
+  CHECK(step >= full.steps - 200);
+  // --resume redoes an interrupted test from the saved packing: the same test, bit for bit
+  const TriaxialResult again = run_triaxial(s, pk, 0, s.kn_at(0), s.gravel.friction);
+  REQUIRE(again.rows.size() == full.rows.size());
+  for (std::size_t i = 0; i < full.rows.size(); ++i) {
+    CHECK(again.rows[i].axial_strain == full.rows[i].axial_strain);
+    CHECK(again.rows[i].deviator_Pa == full.rows[i].deviator_Pa);
+  }
+  CHECK(again.peak_deviator_Pa == full.peak_deviator_Pa);
 }

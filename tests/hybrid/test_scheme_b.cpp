@@ -259,3 +259,58 @@ TEST_CASE("IQN-ILS: an update out of proportion to the residual falls back to re
     CHECK(acc.updates_limited() == 0);  // a per-step count
   }
 }
+
+TEST_CASE("Scheme B stopped between coupling iterations: the step is redone on resume, the run ends as the uninterrupted one",
+          "[hybrid][scheme_b][resume][interrupt]") {
+  // The stop hook is polled before every load step and before every coupling iteration; a stop
+  // at the third poll after step k's checkpoint lands inside step k + 1, between its first and
+  // second iteration (every step here takes more than one): the run says so, keeps the k
+  // converged steps, and a resume from the last checkpoint ends bit-identical to the full run.
+  const auto spec = cycle_spec(16, 6e3, 3);
+  const std::vector<double> depths{0.5, 1.5, 3.0};
+  const beam::py::SoilProfile soil = spec.soil;
+  const beam::SpringFactory between = [soil](double z, double D) { return beam::py::make_spring(soil, z, D); };
+  SchemeBSpec o;
+  o.acceleration.method = Acceleration::kIqnIls;
+  o.acceleration.reuse_steps = 1;
+  long polls = 0;
+  std::vector<long> polls_at_save;
+  SchemeBCheckpoint count;
+  count.save = [&](const std::string&) { polls_at_save.push_back(polls); };
+  count.stop = [&] { ++polls; return false; };
+  LocalCellExecutor ex(make_cells(soil, depths, StandInCell::Path::kMasing), 1);
+  const SchemeBResult full = run_scheme_b(spec, ex, between, o, &count);
+  REQUIRE(full.complete);
+  REQUIRE(polls_at_save.size() == full.steps.size());
+  for (std::size_t k : {std::size_t(1), std::size_t(6)}) {
+    REQUIRE(full.reports[k + 1].iterations >= 2);
+    INFO("stopped inside step " << k + 2);
+    std::vector<std::string> blobs;
+    long p = 0;
+    SchemeBCheckpoint stop;
+    stop.save = [&](const std::string& b) { blobs.push_back(b); };
+    stop.stop = [&, k] { return ++p == polls_at_save[k] + 3; };
+    LocalCellExecutor cut(make_cells(soil, depths, StandInCell::Path::kMasing), 1);
+    const SchemeBResult r = run_scheme_b(spec, cut, between, o, &stop);
+    CHECK(r.interrupted);
+    CHECK_FALSE(r.complete);
+    INFO(r.message);
+    CHECK(r.message.find("stopped inside coupled load step " + std::to_string(k + 2)) != std::string::npos);
+    CHECK(r.steps.size() == k + 1);
+    REQUIRE(blobs.size() == k + 1);
+    SchemeBCheckpoint res;
+    res.resume = blobs.back();
+    LocalCellExecutor fresh(make_cells(soil, depths, StandInCell::Path::kMasing), 1);
+    const SchemeBResult again = run_scheme_b(spec, fresh, between, o, &res);
+    REQUIRE(again.complete);
+    REQUIRE(again.steps.size() == full.steps.size());
+    for (std::size_t i = 0; i < full.steps.size(); ++i) {
+      CHECK(again.steps[i].head_deflection_m == full.steps[i].head_deflection_m);
+      CHECK(again.steps[i].profile.M_Nm == full.steps[i].profile.M_Nm);
+      CHECK(again.reports[i].iterations == full.reports[i].iterations);
+    }
+    CHECK(again.cell_p == full.cell_p);
+    CHECK(again.cell_y == full.cell_y);
+    for (int c = 0; c < 3; ++c) CHECK(fresh.checkpoint(c) == ex.checkpoint(c));
+  }
+}
