@@ -247,8 +247,10 @@ TEST_CASE("cell loader: dt_factor follows the cell specs' one rule at both of it
         if (p.key == spec_key && p.rule == "must be in (0, 1]") spec_refused = true;
       CHECK(spec_problems.size() == (ok ? 0u : 1u));
       CHECK(spec_refused == !ok);
-      // the loader
-      const CellCaseLoad l = load_cell_case_string(std::string(tri ? kTriaxial : kPy) + "[numerics]\ndt_factor = " +
+      // the loader (the budget of [limits] raised: a small dt_factor makes the default cell a
+      // costly one, and this is the dt rule's test, not the budget's)
+      const CellCaseLoad l = load_cell_case_string(std::string(tri ? kTriaxial : kPy) +
+                                                       "[limits]\nmax_grain_steps = 1.0e20\n[numerics]\ndt_factor = " +
                                                        text.str() + "\n", "dt.toml");
       INFO(all_problems(l));
       CHECK(l.report.ok() == ok);
