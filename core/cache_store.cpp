@@ -56,7 +56,8 @@ bool read_bytes(const fs::path& f, std::string* out) {
   return static_cast<bool>(in) || in.eof();
 }
 
-/// Unseal and parse an entry file's bytes (id from its name). Throws UserError on any problem.
+}  // namespace
+
 Entry parse_entry(const fs::path& file, const std::string& id, const std::string& bytes) {
   std::uint64_t h = 0;
   if (!parse_hex16(id, &h))
@@ -79,6 +80,8 @@ Entry parse_entry(const fs::path& file, const std::string& id, const std::string
                         key_id(e.key_text) + ")", exit_code::kIo);
   return e;
 }
+
+namespace {
 
 void fill_stat(EntryInfo& info) {
   struct stat st {};

@@ -63,6 +63,11 @@ struct Entry {
   std::string data;
 };
 
+/// Unseal and parse the bytes of the entry file `file` whose name gives `id` (16 hex digits):
+/// the frame (kind, version, case hash = id, checksum), the fields and the key text's hash.
+/// Throws UserError (kIo) naming the file on any problem. (What get() and read() use.)
+Entry parse_entry(const std::filesystem::path& file, const std::string& id, const std::string& bytes);
+
 /// What put() stores besides the data.
 struct EntryMeta {
   std::string stage;

@@ -267,11 +267,26 @@ PackingSource lazy_packing(std::shared_ptr<const CellCache> cache, dem::PileCell
 
 // ---- CachedCell -------------------------------------------------------------------------------
 
-struct CachedCell::Curve {
-  CellStart start;
-  std::vector<CellPoint> points;
-  std::string end_state;  // PileSegmentCell::checkpoint() after the last point
-};
+struct CachedCell::Curve : CachedCurve {};
+
+CachedCurve read_curve_entry(const std::string& data, const std::string& source) {
+  blob::BlobReader r{data, source};
+  CachedCurve c;
+  c.start = get_start(r);
+  c.points = get_points(r);
+  c.end_state = r.str();
+  r.finish();
+  if (c.points.empty()) throw UserError(source + ": a curve without points", exit_code::kIo);
+  return c;
+}
+
+std::pair<CellStart, std::string> read_consolidated_entry(const std::string& data, const std::string& source) {
+  blob::BlobReader r{data, source};
+  CellStart s = get_start(r);
+  std::string state = r.str();
+  r.finish();
+  return {s, std::move(state)};
+}
 
 CachedCell::CachedCell(std::shared_ptr<const CellCache> cache, dem::PileCellSpec cell, std::uint64_t seed,
                        dem::PushControl push, std::string family, PackingSource packing)
@@ -307,13 +322,8 @@ void CachedCell::load_start() {
   if (st && !key_curve_.empty()) {
     if (auto e = st->get(key_curve_)) {
       try {
-        blob::BlobReader r{e->data, e->info.file.string()};
         auto c = std::make_unique<Curve>();
-        c->start = get_start(r);
-        c->points = get_points(r);
-        c->end_state = r.str();
-        r.finish();
-        if (c->points.empty()) throw UserError(e->info.file.string() + ": a curve without points", exit_code::kIo);
+        static_cast<CachedCurve&>(*c) = read_curve_entry(e->data, e->info.file.string());
         start_ = c->start;
         cached_ = std::move(c);
         start_source_ = "curve";
@@ -335,10 +345,7 @@ void CachedCell::consolidate_or_restore_start() {
   if (st) {
     if (auto e = st->get(key_consolidated_)) {
       try {
-        blob::BlobReader r{e->data, e->info.file.string()};
-        CellStart s = get_start(r);
-        const std::string state = r.str();
-        r.finish();
+        const auto [s, state] = read_consolidated_entry(e->data, e->info.file.string());
         dem::PileCellSpec sp = spec_;
         sp.threads = threads_;
         auto c = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_checkpoint(sp, state));

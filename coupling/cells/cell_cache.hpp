@@ -86,6 +86,18 @@ struct CellPoint {
   dem::PushReport report() const;
 };
 
+/// The data of a kCurve entry (what CachedCell reads): the start, the points, the cell's state
+/// after the last point.
+struct CachedCurve {
+  CellStart start;
+  std::vector<CellPoint> points;
+  std::string end_state;  ///< PileSegmentCell::checkpoint() after the last point
+};
+/// Parse the data of a kCurve entry / a kConsolidated entry (start and cell state). UserError
+/// (kIo) naming `source` on damaged data (a curve without points included).
+CachedCurve read_curve_entry(const std::string& data, const std::string& source);
+std::pair<CellStart, std::string> read_consolidated_entry(const std::string& data, const std::string& source);
+
 /// The cache of a run: a store, or none (everything computed, nothing stored).
 struct CellCache {
   std::shared_ptr<const cache::Store> store;  ///< null: no cache

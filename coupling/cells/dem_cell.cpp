@@ -65,7 +65,9 @@ void DemCell::restore(const std::string& blob) {
   dem::BlobReader r{blob};
   if (r.str() != "dembeam-dem-cell-1") throw UserError("not a DEM-cell checkpoint", exit_code::kIo);
   last_.inertial_number = r.f64(), last_.ufr = r.f64(), last_.relaxed = r.i64() != 0;
-  cell_.restore(r.str());
+  const std::string cell = r.str();
+  r.finish();
+  cell_.restore(cell);
 }
 
 void DemCell::set_threads(int threads) {

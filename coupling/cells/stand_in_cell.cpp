@@ -7,6 +7,7 @@
 #include "beam/py/factory.hpp"
 #include "beam/py/py_curve.hpp"
 #include "core/check.hpp"
+#include "core/exit_codes.hpp"
 
 namespace dembeam::coupling {
 
@@ -82,7 +83,9 @@ std::string StandInCell::checkpoint() const {
 }
 
 void StandInCell::restore(const std::string& blob) {
-  DB_CHECK(blob.size() == sizeof(State), "stand-in checkpoint of " << blob.size() << " bytes");
+  if (blob.size() != sizeof(State))
+    throw UserError("stand-in cell checkpoint of " + std::to_string(blob.size()) + " bytes, " +
+                        std::to_string(sizeof(State)) + " expected", exit_code::kIo);
   std::memcpy(&s_, blob.data(), sizeof(State));
 }
 

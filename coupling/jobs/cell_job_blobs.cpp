@@ -1,8 +1,12 @@
 // Saved objects of the cell jobs (coupling/jobs/cell_job_blobs.hpp).
 #include "coupling/jobs/cell_job_blobs.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "core/table_writer.hpp"
 
 namespace dembeam::coupling {
 
@@ -54,6 +58,7 @@ dem::TriaxialResult triaxial_result_from_blob(const std::string& b) {
       *v = rd.f64();
     r.rows.push_back(x);
   }
+  rd.finish();
   return r;
 }
 
@@ -79,6 +84,33 @@ void py_cell_state_from_blob(const std::string& b, std::string* cell_blob, std::
     CurveRow c;
     for (double* v : {&c.y, &c.p, &c.p_mean, &c.inertial, &c.ufr, &c.sigma_top, &c.steps, &c.wall_s}) *v = r.f64();
     rows->push_back(c);
+  }
+  r.finish();
+}
+
+void check_py_cell_rows(const std::vector<CurveRow>& rows, const dem::PileSegmentCell& cell, double sample_every_m,
+                        double y_max_m, int n_samples) {
+  auto bad = [](const std::string& what) { throw UserError("py-cell checkpoint: " + what, exit_code::kIo); };
+  if (static_cast<long>(rows.size()) > n_samples)
+    bad(std::to_string(rows.size()) + " samples of a curve of " + std::to_string(n_samples));
+  const double D = cell.spec().pile_diameter_m;
+  double steps = 0.0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const CurveRow& r = rows[k];
+    const double target = std::min(y_max_m, static_cast<double>(k + 1) * sample_every_m);
+    bool finite = true;
+    for (double v : {r.y, r.p, r.p_mean, r.inertial, r.ufr, r.sigma_top, r.steps, r.wall_s}) finite = finite && std::isfinite(v);
+    if (!finite || !(std::abs(r.y - target) <= 1e-9 * D) || !(r.steps >= steps))
+      bad("sample " + std::to_string(k + 1) + " (y " + format_double(r.y) + " m) is not its push to y = " +
+          format_double(target) + " m");
+    steps = r.steps;
+  }
+  if (!rows.empty()) {
+    const CurveRow& l = rows.back();
+    if (l.y != cell.y_m() || l.p != cell.p_N_m() || l.sigma_top != cell.engine().planes()[1].normal_stress())
+      bad("the last sample (y " + format_double(l.y) + " m, p " + format_double(l.p) +
+          " N/m) is not the saved cell's state (y " + format_double(cell.y_m()) + " m, p " +
+          format_double(cell.p_N_m()) + " N/m)");
   }
 }
 

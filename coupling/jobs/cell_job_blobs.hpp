@@ -30,5 +30,13 @@ dem::TriaxialResult triaxial_result_from_blob(const std::string& b);
 std::string py_cell_state_to_blob(const std::string& cell_blob, const std::vector<CurveRow>& rows, double wall);
 void py_cell_state_from_blob(const std::string& b, std::string* cell_blob, std::vector<CurveRow>* rows,
                              double* wall);
+/// What the case fixes in a py-cell state restored into `cell`: at most `n_samples` rows, row k
+/// (1-based) at the offset of its push to min(y_max, k × sample_every) (within the round-off of
+/// the kinematic pile, 1e-9 D), finite values, push steps not decreasing, and the last row's y,
+/// p and top-wall stress those of the cell's saved state, bit for bit. UserError (kIo) naming
+/// the row otherwise. (The measured p of the earlier rows is data, guarded by the frame's
+/// checksum only.)
+void check_py_cell_rows(const std::vector<CurveRow>& rows, const dem::PileSegmentCell& cell, double sample_every_m,
+                        double y_max_m, int n_samples);
 
 }  // namespace dembeam::coupling

@@ -352,6 +352,7 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
       try {
         py_cell_state_from_blob(blob::read_file(ck, st_frame), &cell_blob, &rows, &wall0);
         cell = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_checkpoint(cs, cell_blob));
+        check_py_cell_rows(rows, *cell, P.sample_every_m, P.y_max_m, n_samples);
       } catch (const UserError& e) {
         // name the file, keep it, and say so in the summary (never a result presented as complete)
         const std::string msg = "cannot resume from " + ck.string() + ": " + e.what() +

@@ -35,8 +35,9 @@ std::vector<double> surface_now(const FullDemPileExecutor& exec, std::vector<dou
   return exec.body().surface_profile(s.gravel.d_max * s.grain_multiplier, s.pile_diameter_m, x);
 }
 
-/// The composite checkpoint: tag, the surfaces of the converged steps, the Scheme B blob.
-std::string pack(const std::vector<std::vector<double>>& surfaces, const std::string& scheme_b) {
+}  // namespace
+
+std::string full_dem_checkpoint_pack(const std::vector<std::vector<double>>& surfaces, const std::string& scheme_b) {
   dem::BlobWriter w;
   w.str(kCheckpointTag);
   w.i64(static_cast<std::int64_t>(surfaces.size()));
@@ -48,7 +49,8 @@ std::string pack(const std::vector<std::vector<double>>& surfaces, const std::st
   return w.b;
 }
 
-std::string unpack(const std::string& blob, std::size_t bins, std::vector<std::vector<double>>* surfaces) {
+std::string full_dem_checkpoint_unpack(const std::string& blob, std::size_t bins,
+                                      std::vector<std::vector<double>>* surfaces) {
   dem::BlobReader rd{blob};
   if (rd.str() != kCheckpointTag) throw UserError("not a full 3-D DEM pile checkpoint", exit_code::kIo);
   const std::int64_t n = rd.i64();
@@ -62,8 +64,12 @@ std::string unpack(const std::string& blob, std::size_t bins, std::vector<std::v
     for (double& v : s) v = rd.f64();
     surfaces->push_back(std::move(s));
   }
-  return rd.str();
+  std::string scheme_b = rd.str();
+  rd.finish();
+  return scheme_b;
 }
+
+namespace {
 
 /// grains and contacts of the body now, as vtk/body_{particles,contacts}_<step>.vtu, and the
 /// series file of the steps 0..last.
@@ -167,11 +173,11 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
     surfaces.push_back(surface_now(*exec, nullptr));
     const int step = static_cast<int>(surfaces.size()) - 1;
     if (spec.vtk) write_vtk(out, *exec, step);
-    if (!spec.checkpoint_file.empty()) blob::write_file(spec.checkpoint_file, frame, pack(surfaces, b));
+    if (!spec.checkpoint_file.empty()) blob::write_file(spec.checkpoint_file, frame, full_dem_checkpoint_pack(surfaces, b));
     progress.update(step, "converged");
   };
   if (spec.resume && !spec.checkpoint_file.empty() && std::filesystem::exists(spec.checkpoint_file)) {
-    ck.resume = unpack(blob::read_file(spec.checkpoint_file, frame), x_bins.size(), &surfaces);
+    ck.resume = full_dem_checkpoint_unpack(blob::read_file(spec.checkpoint_file, frame), x_bins.size(), &surfaces);
     S["resumed_from"] = spec.checkpoint_file;
     DB_INFO("resuming the coupling from " << spec.checkpoint_file);
   }

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/output_dir.hpp"
 #include "core/table_writer.hpp"
@@ -43,5 +44,13 @@ struct FullDemJobSpec {
 /// (SIGINT/SIGTERM: stopped in the preparation or before the next load step; the checkpoint
 /// continues it). Throws UserError (kBadInput / kIo).
 int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary);
+
+/// The payload of the run's checkpoint (core/blob kind kFullDemCheckpoint): a tag, the grain
+/// surfaces (`bins` values each) of the converged steps and the Scheme B checkpoint, and back
+/// (returns the Scheme B part; UserError kIo on a damaged payload, kBadInput on a body with
+/// another number of surface bins).
+std::string full_dem_checkpoint_pack(const std::vector<std::vector<double>>& surfaces, const std::string& scheme_b);
+std::string full_dem_checkpoint_unpack(const std::string& blob, std::size_t bins,
+                                      std::vector<std::vector<double>>* surfaces);
 
 }  // namespace dembeam::coupling

@@ -112,11 +112,14 @@ void put_vec(dem::BlobWriter& w, const Eigen::VectorXd& v) {
   w.i64(v.size());
   for (Eigen::Index i = 0; i < v.size(); ++i) w.f64(v[i]);
 }
-Eigen::VectorXd get_vec(dem::BlobReader& r) {
+/// A vector of `dim` values (or none when `may_be_empty`), all finite.
+Eigen::VectorXd get_vec(dem::BlobReader& r, Eigen::Index dim, bool may_be_empty = false) {
   const std::int64_t n = r.i64();
-  if (n < 0 || n > 100000000) throw UserError("interface accelerator: corrupt checkpoint", exit_code::kIo);
+  if (!(n == dim || (may_be_empty && n == 0))) r.fail("a vector of " + std::to_string(n) + " values, " + std::to_string(dim) + " expected");
+  r.need_items(static_cast<std::uint64_t>(n), sizeof(double));
   Eigen::VectorXd v(n);
   for (std::int64_t i = 0; i < n; ++i) v[i] = r.f64();
+  if (!v.allFinite()) r.fail("a non-finite value");
   return v;
 }
 }  // namespace
@@ -131,21 +134,35 @@ std::string InterfaceAccelerator::save() const {
   return w.b;
 }
 
-void InterfaceAccelerator::load(const std::string& blob) {
-  dem::BlobReader r{blob};
+void InterfaceAccelerator::load(const std::string& blob, Eigen::Index dim) {
+  dem::BlobReader r{blob, 0, "interface accelerator checkpoint"};
   if (r.str() != "dembeam-accelerator-1") throw UserError("not an interface-accelerator checkpoint", exit_code::kIo);
-  have_prev_ = r.i64() != 0;
-  r_prev_ = get_vec(r), hx_prev_ = get_vec(r);
-  omega_ = r.f64();
+  const std::int64_t hp = r.i64();
+  if (hp != 0 && hp != 1) r.fail("a corrupt flag");
+  const bool have_prev = hp == 1;
+  // before the first iteration the previous residual is empty; afterwards it has dim values
+  Eigen::VectorXd r_prev = get_vec(r, dim, !have_prev), hx_prev = get_vec(r, dim, !have_prev);
+  if (r_prev.size() != hx_prev.size()) r.fail("previous residual and H(x) of different sizes");
+  const double omega = r.f64();
+  if (!std::isfinite(omega)) r.fail("a non-finite relaxation factor");
   const std::int64_t n = r.i64();
-  if (n < 0 || n > 100000) throw UserError("interface accelerator: corrupt checkpoint", exit_code::kIo);
-  v_.clear(), w_.clear(), tag_.clear();
+  if (n < 0 || n > spec_.max_columns) r.fail(std::to_string(n) + " secant columns");
+  std::deque<Eigen::VectorXd> v, w;
+  std::deque<int> tag;
   for (std::int64_t k = 0; k < n; ++k) {
-    v_.push_back(get_vec(r));
-    w_.push_back(get_vec(r));
-    tag_.push_back(static_cast<int>(r.i64()));
+    v.push_back(get_vec(r, dim));
+    w.push_back(get_vec(r, dim));
+    tag.push_back(static_cast<int>(r.i64()));
   }
-  step_ = static_cast<int>(r.i64()), used_ = static_cast<int>(r.i64()), dropped_ = static_cast<int>(r.i64());
+  const std::int64_t step = r.i64(), used = r.i64(), dropped = r.i64();
+  for (int t : tag)
+    if (t < 0 || t > step) r.fail("a secant column of a later step");
+  if (step < 0 || step > 100000000 || used < 0 || used > spec_.max_columns || dropped < 0 || dropped > 100000000)
+    r.fail("corrupt counters");
+  r.finish();
+  have_prev_ = have_prev, r_prev_ = std::move(r_prev), hx_prev_ = std::move(hx_prev), omega_ = omega;
+  v_ = std::move(v), w_ = std::move(w), tag_ = std::move(tag);
+  step_ = static_cast<int>(step), used_ = static_cast<int>(used), dropped_ = static_cast<int>(dropped);
 }
 
 }  // namespace dembeam::coupling

@@ -47,7 +47,9 @@ class InterfaceAccelerator {
   double omega() const { return omega_; }
   /// Complete state as a blob (resume of a checkpointed coupling), and back.
   std::string save() const;
-  void load(const std::string& blob);
+  /// load() refuses (UserError kIo) a blob that is damaged or whose vectors do not have `dim`
+  /// values (the interface's size: one per cell).
+  void load(const std::string& blob, Eigen::Index dim);
 
  private:
   AccelerationSpec spec_;

@@ -10,6 +10,7 @@
 #include "coupling/cells/nested_parallel.hpp"
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "core/table_writer.hpp"
 #include "dem/cells/cell_common.hpp"
 
 namespace dembeam::coupling {
@@ -284,17 +285,42 @@ void CellCurveCache::rebuild_curve() {
 }
 
 void CellCurveCache::load(const std::string& blob) {
-  dem::BlobReader r{blob};
+  dem::BlobReader r{blob, 0, "curve set"};
   const double z = r.f64();
   if (z != cell_->depth_m())
     throw UserError("cell cache: depth " + std::to_string(z) + " m does not match the cell at " +
                         std::to_string(cell_->depth_m()) + " m", exit_code::kIo);
   const std::int64_t n = r.i64();
   if (n < 1 || n > 1000000) throw UserError("cell cache: corrupt point count", exit_code::kIo);
-  y_.resize(n), p_.resize(n);
-  for (std::int64_t i = 0; i < n; ++i) y_[i] = r.f64(), p_[i] = r.f64();
-  requested_ = r.f64();
-  cell_->restore(r.str());
+  r.need_items(static_cast<std::uint64_t>(n), 2 * sizeof(double));
+  std::vector<double> y(n), p(n);
+  for (std::int64_t i = 0; i < n; ++i) y[i] = r.f64(), p[i] = r.f64();
+  const double requested = r.f64();
+  const std::string cell_blob = r.str();
+  r.finish();
+  // What the case fixes is checked (the grid of the pushes: point k is the cell's offset after
+  // its move to grid point k, within the round-off of a DEM cell's kinematic pile, 1e-9 D); the
+  // measured p values and the cell's own state are data, guarded by the frame's checksum only.
+  const double D = cell_->diameter_m();
+  auto bad = [&](const std::string& what) {
+    throw UserError("cell cache: the curve of the cell at " + std::to_string(z) + " m " + what, exit_code::kIo);
+  };
+  if (y[0] != 0.0 || p[0] != 0.0) bad("does not start at y = 0, p = 0");
+  double g = 0.0, step = grid_.first_step_D;
+  for (std::int64_t k = 1; k < n; ++k) {
+    g += std::min(step, grid_.max_step_D), step *= grid_.growth;
+    const double target = std::min(g, grid_.limit_D) * D;
+    if (!std::isfinite(p[k]) || !(std::abs(y[k] - target) <= 1e-9 * D) || !(y[k] > y[k - 1]))
+      bad("has point " + std::to_string(k) + " (y " + format_double(y[k]) + " m, p " + format_double(p[k]) +
+          " N/m) off its grid point y = " + format_double(target) + " m");
+  }
+  if (!std::isfinite(requested) || requested < 0.0) bad("has a corrupt largest request");
+  cell_->restore(cell_blob);
+  // the cell at the last point reports that point's p (a cell beyond it made a failed move)
+  if (n >= 2 && cell_->y_m() == y[n - 1] && cell_->p_N_m() != p[n - 1])
+    bad("ends at p = " + format_double(p[n - 1]) + " N/m but its saved state gives " + format_double(cell_->p_N_m()) +
+        " N/m");
+  y_ = std::move(y), p_ = std::move(p), requested_ = requested;
   rebuild_curve();
 }
 
@@ -308,7 +334,7 @@ std::string CurveSet::save() const {
 }
 
 void CurveSet::load(const std::string& blob) {
-  dem::BlobReader r{blob};
+  dem::BlobReader r{blob, 0, "curve set"};
   if (r.str() != "dembeam-curve-set-1") throw UserError("cell cache: not a dembeam curve-set checkpoint", exit_code::kIo);
   if (r.i64() != static_cast<std::int64_t>(caches_.size()))
     throw UserError("cell cache: different number of cells", exit_code::kIo);
@@ -317,6 +343,7 @@ void CurveSet::load(const std::string& blob) {
     caches_[c]->load(b);  // a cell living elsewhere: the points here, the state ...
     if (host_) host_->load(c, b);  // ... where it lives
   }
+  r.finish();
 }
 
 double station_vertical_stress(const beam::py::SoilProfile& soil, double z_m) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "beam/pile_mesh.hpp"
 #include "beam/pile_model.hpp"
@@ -63,6 +64,7 @@ void put_doubles(dem::BlobWriter& w, const double* v, std::size_t n) {
 std::vector<double> get_doubles(dem::BlobReader& r) {
   const std::int64_t n = r.i64();
   if (n < 0 || n > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
+  r.need_items(static_cast<std::uint64_t>(n), sizeof(double));
   std::vector<double> v(n);
   for (auto& x : v) x = r.f64();
   return v;
@@ -86,10 +88,42 @@ CouplingStepReport get_report(dem::BlobReader& r) {
   c.wall_s = r.f64();
   const std::int64_t n = r.i64();
   if (n < 0 || n > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
+  r.need_items(static_cast<std::uint64_t>(n), sizeof(std::int64_t));
   for (std::int64_t k = 0; k < n; ++k) c.iterations_per_substep.push_back(int(r.i64()));
   c.residual_history = get_doubles(r);
   c.message = r.str();
   return c;
+}
+
+bool same_load(const beam::LoadState& a, const beam::LoadState& b) {
+  return a.head_shear_N == b.head_shear_N && a.head_moment_Nm == b.head_moment_Nm && a.load_factor == b.load_factor &&
+         a.head_deflection_m == b.head_deflection_m;
+}
+
+/// True when `load` is a sub-step of the increment from → to of beam/load_path's stepper:
+/// interpolate(from, to, s) for a fraction s = j / 2^k in (0, 1] (halved on cut-backs, doubled
+/// back), s = 1 exactly when `last` (the step's converged end).
+bool on_increment(const beam::LoadState& from, const beam::LoadState& to, const beam::LoadState& load, bool last) {
+  if (last) return same_load(load, beam::interpolate(from, to, 1.0));
+  double t = 0.0, span = 0.0;
+  for (auto [a, b, v] : {std::tuple{from.head_shear_N, to.head_shear_N, load.head_shear_N},
+                         std::tuple{from.head_moment_Nm, to.head_moment_Nm, load.head_moment_Nm},
+                         std::tuple{from.head_deflection_m, to.head_deflection_m, load.head_deflection_m},
+                         std::tuple{from.load_factor, to.load_factor, load.load_factor}})
+    if (std::abs(b - a) > span) span = std::abs(b - a), t = (v - a) / (b - a);
+  if (span == 0.0) return same_load(load, beam::interpolate(from, to, 1.0));
+  if (!(t > 0.0 && t <= 1.0)) return false;
+  for (int k = 0; k <= 62; ++k) {
+    const double s = std::ldexp(std::round(std::ldexp(t, k)), -k);
+    if (s > 0.0 && s <= 1.0 && same_load(load, beam::interpolate(from, to, s))) return true;
+  }
+  return false;
+}
+
+bool all_finite(const std::vector<double>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
 }
 
 }  // namespace
@@ -226,13 +260,14 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
   };
   int first_step = 0;
   if (ckpt && !ckpt->resume.empty()) {
-    dem::BlobReader rd{ckpt->resume};
+    dem::BlobReader rd{ckpt->resume, 0, "Scheme B checkpoint"};
     if (rd.str() != "dembeam-scheme-b-1") throw UserError("not a Scheme B checkpoint", exit_code::kIo);
     first_step = static_cast<int>(rd.i64());
     if (rd.i64() != m || rd.i64() != n || first_step < 0 || first_step > static_cast<int>(targets.size()))
       throw UserError("Scheme B checkpoint: written for a different case (cells, DOFs or steps)", exit_code::kBadInput);
     const std::int64_t nrec = rd.i64();
     if (nrec < 0 || nrec > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
+    rd.need_items(static_cast<std::uint64_t>(nrec), 8 * 5 + 3 * 8);
     for (std::int64_t k = 0; k < nrec; ++k) {
       SubstepRecord rec;
       rec.step = static_cast<int>(rd.i64());
@@ -240,9 +275,31 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
       const std::vector<double> uu = get_doubles(rd);
       rec.u = Eigen::Map<const Eigen::VectorXd>(uu.data(), static_cast<Eigen::Index>(uu.size()));
       rec.x = get_doubles(rd), rec.p = get_doubles(rd);
-      if (rec.u.size() != n || static_cast<int>(rec.x.size()) != m || static_cast<int>(rec.p.size()) != m)
+      if (rec.u.size() != n || static_cast<int>(rec.x.size()) != m || static_cast<int>(rec.p.size()) != m ||
+          !all_finite(uu) || !all_finite(rec.x) || !all_finite(rec.p))
         throw UserError("Scheme B checkpoint: corrupt sub-step record", exit_code::kIo);
       records.push_back(std::move(rec));
+    }
+    // What the case fixes is checked: every load step 1..first_step in order, each ending at its
+    // target as the stepper reaches it, its sub-steps on the way there. The deflections, the
+    // interface offsets and forces, the accelerator's and the cells' states are data, guarded by
+    // the frame's checksum only.
+    {
+      beam::LoadState from;
+      std::size_t k = 0;
+      for (int step = 1; step <= first_step; ++step) {
+        const std::size_t k0 = k;
+        while (k < records.size() && records[k].step == step) ++k;
+        bool ok = k > k0;
+        for (std::size_t j = k0; ok && j < k; ++j) ok = on_increment(from, targets[step - 1], records[j].load, j + 1 == k);
+        if (!ok)
+          throw UserError("Scheme B checkpoint: the sub-step records of load step " + std::to_string(step) +
+                              " do not follow the case's load path", exit_code::kIo);
+        from = records[k - 1].load;
+      }
+      if (k != records.size())
+        throw UserError("Scheme B checkpoint: sub-step records beyond load step " + std::to_string(first_step),
+                        exit_code::kIo);
     }
     // Replay: every spring's trial at the recorded deflections, then commit, in the order of
     // the run; the step result at the last sub-step of every load step.
@@ -258,12 +315,21 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
       accept_substep(rec);
       if (k + 1 == records.size() || records[k + 1].step != rec.step) finish_step(rec.step);
     }
-    const int nreports = static_cast<int>(rd.i64());
-    for (int k = 0; k < nreports; ++k) res.reports.push_back(get_report(rd));
-    acc.load(rd.str());
+    if (rd.i64() != first_step) throw UserError("Scheme B checkpoint: corrupt step reports", exit_code::kIo);
+    for (int k = 0; k < first_step; ++k) {
+      res.reports.push_back(get_report(rd));
+      const CouplingStepReport& c = res.reports.back();
+      std::size_t subs = 0;
+      for (const SubstepRecord& rec : records) subs += rec.step == k + 1;
+      if (c.step != k + 1 || !c.converged || !c.message.empty() || c.substeps != static_cast<int>(subs) ||
+          c.iterations_per_substep.size() != subs || c.cutbacks < 0 || c.iterations < 0)
+        throw UserError("Scheme B checkpoint: corrupt report of load step " + std::to_string(k + 1), exit_code::kIo);
+    }
+    acc.load(rd.str(), m);
     for (int c = 0; c < m; ++c) cells.set_state(c, rd.str());
     res.total_iterations = static_cast<int>(rd.i64());
     res.wall_cells_s = rd.f64(), res.wall_beam_s = rd.f64();
+    rd.finish();
   }
 
   // The load path: beam/load_path.hpp's stepper (targets, cut-back and grow-back, deflection

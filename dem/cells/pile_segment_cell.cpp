@@ -429,6 +429,7 @@ CellPacking packing_from_blob(const std::string& blob) {
     }
     c.message = r.str();
   }
+  r.finish();
   return p;
 }
 
@@ -575,7 +576,9 @@ void PileSegmentCell::restore(const std::string& blob) {
   consolidation_.ufr = r.f64();
   p0_ = r.f64();
   p0_noise_ = r.f64();
-  engine_->restore(r.str());
+  const std::string engine = r.str();
+  r.finish();
+  engine_->restore(engine);
 }
 
 }  // namespace dembeam::dem
