@@ -3,6 +3,14 @@
 # Usage: scripts/tsan.sh [BUILD_DIR=build-tsan] [Catch2 test spec for test_dem, default: all]
 #        TSAN_HYBRID=0 skips test_hybrid (the Scheme A prefetch: cells extended on several
 #        threads at once, threads inside a cell when there are fewer cells than threads).
+#        TSAN_CELLS=1 adds test_dem_cells (the small DEM cells: packing, consolidation, pushes,
+#        the cell cache's concurrent fills on std::threads; its [slow] cases excluded).
+#        TSAN_MPI=1 configures with -DDEMBEAM_MPI=ON and adds the MPI path: test_hybrid_mpi under
+#        mpiexec -np 2 (Scheme B's cells on the other rank) and test_hybrid_mpi_cli (mpiexec -np 2
+#        dembeam run of the small DEM hybrids, Scheme A and B, against one process; the TSan-built
+#        dembeam is the program run). Open MPI itself is not instrumented: its own threads and
+#        the happens-before of messages are not seen (ignore_noninstrumented_modules=1); races
+#        between our threads inside one rank are.
 #
 # GCC's libgomp is not built with TSan, so its barriers look like races (false positives). This
 # script therefore builds with clang and LLVM's OpenMP runtime (libomp, Debian libomp-14-dev),
@@ -88,26 +96,42 @@ echo "tsan.sh: controls ok: deliberate race reported; race-free barrier clean wi
   "($without); archer: $archer"
 
 # --- the DEM tests -----------------------------------------------------------------------------
+mpi=OFF
+[ "${TSAN_MPI:-0}" = 1 ] && mpi=ON
 CC=clang CXX=clang++ cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEMBEAM_TSAN=ON \
-  -DDEMBEAM_BUILD_BENCH=OFF > "$dir/configure.log" 2>&1 || { cat "$dir/configure.log"; exit 1; }
+  -DDEMBEAM_MPI=$mpi -DDEMBEAM_PYTHON=OFF -DDEMBEAM_BUILD_BENCH=OFF > "$dir/configure.log" 2>&1 ||
+  { cat "$dir/configure.log"; exit 1; }
 targets=(test_dem)
 [ "${TSAN_HYBRID:-1}" = 1 ] && targets+=(test_hybrid)
+[ "${TSAN_CELLS:-0}" = 1 ] && targets+=(test_dem_cells)
+[ "$mpi" = ON ] && targets+=(test_hybrid_mpi test_hybrid_mpi_cli dembeam)
 cmake --build "$dir" -j"$jobs" --target "${targets[@]}"
 status=0
-run_one() {  # name binary [spec]
+run_one() {  # name binary [spec] (TSAN_LAUNCH: a launcher, e.g. mpiexec -np 2)
   local name=$1 bin=$2 sp=${3:-}
   local log="$dir/tsan_$name.log" start rc secs reports summary
   start=$(date +%s)
   set +e
-  "$bin" ${sp:+"$sp"} > "$log" 2>&1
+  rm -f "$dir/tsan_$name.report".*
+  # reports of every process (mpiexec's ranks, the dembeam runs a CLI test starts) in files
+  TSAN_OPTIONS="$TSAN_OPTIONS log_path=$dir/tsan_$name.report" ${TSAN_LAUNCH:-} "$bin" ${sp:+"$sp"} > "$log" 2>&1
   rc=$?
   set -e
   secs=$(( $(date +%s) - start ))
-  reports=$(grep -c "WARNING: ThreadSanitizer" "$log" || true)
+  reports=$(cat "$log" "$dir/tsan_$name.report".* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
   summary=$(grep -E "^(All tests passed|test cases:)" "$log" | tail -1)
   echo "tsan $name: OMP_NUM_THREADS=2, ${secs} s, TSan reports=${reports}, exit=${rc}: ${summary} (log: $log)"
   [ "$rc" -eq 0 ] && [ "$reports" -eq 0 ] || status=1
 }
 run_one test_dem "$dir/tests/dem/test_dem" "$spec"
 [ "${TSAN_HYBRID:-1}" = 1 ] && run_one test_hybrid "$dir/tests/hybrid/test_hybrid"
+[ "${TSAN_CELLS:-0}" = 1 ] && run_one test_dem_cells "$dir/tests/dem_cells/test_dem_cells" "~[slow]"
+if [ "$mpi" = ON ]; then
+  mpirun_flags=(--oversubscribe -np 2)
+  [ "$(id -u)" = 0 ] && mpirun_flags=(--allow-run-as-root "${mpirun_flags[@]}")
+  TSAN_LAUNCH="mpiexec ${mpirun_flags[*]} -x TSAN_OPTIONS -x OMP_TOOL_LIBRARIES -x ARCHER_OPTIONS -x OMP_NUM_THREADS" \
+    run_one test_hybrid_mpi "$dir/tests/hybrid/test_hybrid_mpi"
+  # the CLI test starts mpiexec itself (-np 2) on the TSan-built dembeam; the environment is inherited
+  DEMBEAM_CACHE=off run_one test_hybrid_mpi_cli "$dir/tests/hybrid/test_hybrid_mpi_cli" "~[slow]"
+fi
 exit $status
