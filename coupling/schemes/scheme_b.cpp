@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <tuple>
 
@@ -79,17 +80,26 @@ void put_report(dem::BlobWriter& w, const CouplingStepReport& c) {
   put_doubles(w, c.residual_history.data(), c.residual_history.size());
   w.str(c.message);
 }
+/// An i64 field holding an int: refused outside [0, 2^31) (never truncated into range).
+int get_count(dem::BlobReader& r) {
+  const std::int64_t v = r.i64();
+  if (v < 0 || v > std::numeric_limits<int>::max()) r.fail("a count of " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
 CouplingStepReport get_report(dem::BlobReader& r) {
   CouplingStepReport c;
-  c.step = int(r.i64()), c.substeps = int(r.i64()), c.cutbacks = int(r.i64()), c.iterations = int(r.i64());
-  c.beam_iterations = r.i64(), c.columns_used = int(r.i64()), c.columns_dropped = int(r.i64());
-  c.converged = r.i64() != 0;
+  c.step = get_count(r), c.substeps = get_count(r), c.cutbacks = get_count(r), c.iterations = get_count(r);
+  c.beam_iterations = r.i64(), c.columns_used = get_count(r), c.columns_dropped = get_count(r);
+  const std::int64_t conv = r.i64();
+  if (conv != 0 && conv != 1) r.fail("a corrupt flag");
+  c.converged = conv == 1;
   c.displacement_residual = r.f64(), c.force_residual = r.f64(), c.wall_cells_s = r.f64(), c.wall_beam_s = r.f64();
   c.wall_s = r.f64();
   const std::int64_t n = r.i64();
   if (n < 0 || n > 100000000) throw UserError("Scheme B checkpoint: corrupt", exit_code::kIo);
   r.need_items(static_cast<std::uint64_t>(n), sizeof(std::int64_t));
-  for (std::int64_t k = 0; k < n; ++k) c.iterations_per_substep.push_back(int(r.i64()));
+  for (std::int64_t k = 0; k < n; ++k) c.iterations_per_substep.push_back(get_count(r));
   c.residual_history = get_doubles(r);
   c.message = r.str();
   return c;
@@ -262,7 +272,7 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
   if (ckpt && !ckpt->resume.empty()) {
     dem::BlobReader rd{ckpt->resume, 0, "Scheme B checkpoint"};
     if (rd.str() != "dembeam-scheme-b-1") throw UserError("not a Scheme B checkpoint", exit_code::kIo);
-    first_step = static_cast<int>(rd.i64());
+    first_step = get_count(rd);
     if (rd.i64() != m || rd.i64() != n || first_step < 0 || first_step > static_cast<int>(targets.size()))
       throw UserError("Scheme B checkpoint: written for a different case (cells, DOFs or steps)", exit_code::kBadInput);
     const std::int64_t nrec = rd.i64();
@@ -270,7 +280,7 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
     rd.need_items(static_cast<std::uint64_t>(nrec), 8 * 5 + 3 * 8);
     for (std::int64_t k = 0; k < nrec; ++k) {
       SubstepRecord rec;
-      rec.step = static_cast<int>(rd.i64());
+      rec.step = get_count(rd);
       rec.load = get_load(rd);
       const std::vector<double> uu = get_doubles(rd);
       rec.u = Eigen::Map<const Eigen::VectorXd>(uu.data(), static_cast<Eigen::Index>(uu.size()));
@@ -327,7 +337,7 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
     }
     acc.load(rd.str(), m);
     for (int c = 0; c < m; ++c) cells.set_state(c, rd.str());
-    res.total_iterations = static_cast<int>(rd.i64());
+    res.total_iterations = get_count(rd);
     res.wall_cells_s = rd.f64(), res.wall_beam_s = rd.f64();
     rd.finish();
   }

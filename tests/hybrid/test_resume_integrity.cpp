@@ -145,6 +145,10 @@ TEST_CASE("a Scheme B state changed where the case fixes it is refused", "[hybri
   std::memcpy(b.data() + rec0, &step, 8);  // the first record said to be of step 2
   refused(b, "records out of step");
   b = good;
+  step = 1 + (std::int64_t{96} << 40);  // step 1 in its low 32 bits (a fuzzer's finding: it was truncated to 1)
+  std::memcpy(b.data() + rec0, &step, 8);
+  refused(b, "a step number beyond int");
+  b = good;
   std::int64_t big = 100000000;
   std::memcpy(b.data() + rec0 + 8 + 32, &big, 8);  // the u count of the first record
   refused(b, "a count beyond the payload (no allocation of 800 MB)");
