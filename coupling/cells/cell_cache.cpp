@@ -220,6 +220,17 @@ void CellCache::count(const std::function<void(Counters&)>& f) const {
   f(counters_);
 }
 
+Json cell_cache_summary(const CellCache& cache, const std::string& folder) {
+  const CellCache::Counters k = cache.counters();
+  Json cj = Json::object();
+  cj["folder"] = folder.empty() ? std::string("none (--no-cache)") : folder;
+  cj["packings_served"] = k.packings_served, cj["packings_made"] = k.packings_made;
+  cj["cell_starts_served"] = k.starts_served, cj["cell_starts_made"] = k.starts_made;
+  cj["points_served"] = k.points_served, cj["points_pushed"] = k.points_pushed;
+  cj["points_replayed"] = k.points_replayed, cj["curves_written"] = k.curves_written;
+  return cj;
+}
+
 dem::PushReport CellPoint::report() const {
   dem::PushReport r;
   r.y_m = y_m, r.p_N_m = p_N_m, r.p_mean_N_m = p_mean_N_m, r.velocity_m_s = velocity_m_s;

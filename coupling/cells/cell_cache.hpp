@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "core/cache_store.hpp"
+#include "core/table_writer.hpp"
 #include "coupling/cells/dem_cell.hpp"
 #include "coupling/cells/lateral_cell.hpp"
 #include "coupling/cells/size_correction.hpp"
@@ -116,6 +117,9 @@ struct CellCache {
   mutable std::mutex mutex_;
   mutable Counters counters_;
 };
+
+/// The `cell_cache` object of a run's summary: the folder ("" = no cache) and the counters.
+Json cell_cache_summary(const CellCache& cache, const std::string& folder);
 
 /// The packing of `cell` with `seed`: from the cache when there, else made (and stored).
 std::shared_ptr<const dem::CellPacking> cached_packing(const CellCache& cache, const dem::PileCellSpec& cell,

@@ -599,16 +599,7 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   prog.finish();
   out.write("summary.csv", sum.str());
   summary["depths"] = depths;
-  {
-    const CellCache::Counters k = cache->counters();
-    Json cj = Json::object();
-    cj["folder"] = options.cache_dir.empty() ? std::string("none (--no-cache)") : options.cache_dir;
-    cj["packings_served"] = k.packings_served, cj["packings_made"] = k.packings_made;
-    cj["cell_starts_served"] = k.starts_served, cj["cell_starts_made"] = k.starts_made;
-    cj["points_served"] = k.points_served, cj["points_pushed"] = k.points_pushed;
-    cj["points_replayed"] = k.points_replayed, cj["curves_written"] = k.curves_written;
-    summary["cell_cache"] = cj;
-  }
+  summary["cell_cache"] = cell_cache_summary(*cache, options.cache_dir);
   if (!stop_reason_all.empty()) summary["status_reason"] = stop_reason_all;
   if (options.plots && rc == exit_code::kOk) run_plot_script("plot_cells.py", dir);
   return rc;

@@ -439,13 +439,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   const double wall_run = seconds_since(t);
   if (cell_cache) {
     const CellCache::Counters k = cell_cache->counters();
-    Json cj = Json::object();
-    cj["folder"] = spec.cache_dir.empty() ? std::string("none (--no-cache)") : spec.cache_dir;
-    cj["packings_served"] = k.packings_served, cj["packings_made"] = k.packings_made;
-    cj["cell_starts_served"] = k.starts_served, cj["cell_starts_made"] = k.starts_made;
-    cj["points_served"] = k.points_served, cj["points_pushed"] = k.points_pushed;
-    cj["points_replayed"] = k.points_replayed, cj["curves_written"] = k.curves_written;
-    S["cell_cache"] = cj;
+    S["cell_cache"] = cell_cache_summary(*cell_cache, spec.cache_dir);
     DB_INFO("cell cache: cells " << k.starts_served << " from the cache, " << k.starts_made << " consolidated; points "
                                  << k.points_served << " served, " << k.points_pushed << " pushed, "
                                  << k.points_replayed << " replayed; " << k.curves_written << " curves stored");
