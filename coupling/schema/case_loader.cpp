@@ -937,12 +937,6 @@ std::string resolved_case_toml(const CaseSpec& spec) {
                   {"dt_factor", b.dt_factor},
                   {"settle_ufr", b.settle_ufr},
                   {"settle_max_steps", static_cast<std::int64_t>(b.settle_max_steps)},
-                  {"packing_initial_scale", pk.initial_scale},
-                  {"packing_stages", pk.stages},
-                  {"packing_steps_per_stage", pk.steps_per_stage},
-                  {"packing_relax_steps", pk.relax_steps},
-                  {"packing_relax_ufr", pk.relax_ufr},
-                  {"packing_friction", pk.friction},
                   {"inertial_number_max", fd.run.move.inertial_number_max},
                   {"relax_ufr", fd.run.move.relax_ufr},
                   {"relax_max_steps", static_cast<std::int64_t>(fd.run.move.relax_max_steps)},
@@ -952,6 +946,7 @@ std::string resolved_case_toml(const CaseSpec& spec) {
     f.insert_or_assign("packing_stress_Pa", b.packing_stress_Pa);
     if (std::isfinite(b.porosity_parameter)) f.insert_or_assign("porosity_parameter", b.porosity_parameter);
     put_partitioned(f, fd.run.coupling);
+    write_packing_keys(f, pk);
     root.insert_or_assign("full_dem", std::move(f));
     root.insert_or_assign("output", toml::table{{"plots", spec.output.plots}});
   } else {

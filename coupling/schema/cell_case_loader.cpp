@@ -133,6 +133,15 @@ void read_packing_keys(TomlSection& n, dem::PackingControl& packing) {
     return x == -1.0 || (x >= 0 && x <= 2) ? std::string() : std::string("must be -1 (the gravel's f) or in [0, 2]"); }});
 }
 
+void write_packing_keys(toml::table& t, const dem::PackingControl& pk) {
+  t.insert_or_assign("packing_initial_scale", pk.initial_scale);
+  t.insert_or_assign("packing_stages", pk.stages);
+  t.insert_or_assign("packing_steps_per_stage", pk.steps_per_stage);
+  t.insert_or_assign("packing_relax_steps", pk.relax_steps);
+  t.insert_or_assign("packing_relax_ufr", pk.relax_ufr);
+  t.insert_or_assign("packing_friction", pk.friction);
+}
+
 namespace {
 
 void read_numerics(TomlSection n, Numerics& v, bool triaxial) {
@@ -492,24 +501,18 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
                                                     &spec.size_correction));
   const dem::PackingControl& pk = tri ? spec.triaxial.packing : spec.cell.packing;
   const dem::ConsolidationControl& cc = tri ? spec.triaxial.consolidation : spec.cell.consolidation;
-  root.insert_or_assign(
-      "numerics",
-      toml::table{{"local_damping", tri ? spec.triaxial.local_damping : spec.cell.local_damping},
+  toml::table num{{"local_damping", tri ? spec.triaxial.local_damping : spec.cell.local_damping},
                   {"dt_factor", tri ? spec.triaxial.dt_factor : spec.cell.dt_factor},
                   {"threads", tri ? spec.triaxial.threads : spec.cell.threads},
-                  {"packing_initial_scale", pk.initial_scale},
-                  {"packing_stages", pk.stages},
-                  {"packing_steps_per_stage", pk.steps_per_stage},
-                  {"packing_relax_steps", pk.relax_steps},
-                  {"packing_relax_ufr", pk.relax_ufr},
-                  {"packing_friction", pk.friction},
                   {"consolidation_stress_tolerance", cc.stress_tolerance},
                   {"consolidation_ufr", cc.ufr_tolerance},
                   {"consolidation_max_steps", static_cast<std::int64_t>(cc.max_steps)},
                   {"consolidation_pile_force_tolerance", cc.pile_force_tolerance},
                   {"consolidation_criterion",
                    cc.criterion == dem::ConsolidationCriterion::kEnergy ? "energy" : "equilibrium"},
-                  {"consolidation_kinetic_energy_ratio", cc.kinetic_energy_ratio}});
+                  {"consolidation_kinetic_energy_ratio", cc.kinetic_energy_ratio}};
+  write_packing_keys(num, pk);
+  root.insert_or_assign("numerics", std::move(num));
   if (tri) {
     const auto& t = spec.triaxial;
     toml::table tt{{"size_m", t.size_m},

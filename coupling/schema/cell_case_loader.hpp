@@ -100,6 +100,8 @@ toml::table gravel_table_toml(const std::string& preset, const dem::GravelSpec& 
 /// packing_relax_steps, packing_relax_ufr, packing_friction of a table ([numerics] of a cell
 /// case, [full_dem] of a full 3-D DEM pile case) with their rules.
 void read_packing_keys(TomlSection& table, dem::PackingControl& packing);
+/// Those keys of `packing` into a resolved table (what read_packing_keys reads back).
+void write_packing_keys(toml::table& table, const dem::PackingControl& packing);
 
 /// File vocabulary of the enums.
 std::string to_string(CellCaseKind k);
