@@ -108,7 +108,9 @@ int triaxial_body(const CellCaseSpec& spec, const OutputDir& out, const RunOptio
   const dem::TriaxialSpec& t = spec.triaxial;
   // Every saved object is framed (core/blob) with the hash of the resolved cell case.
   const std::uint64_t hash = blob::case_hash({resolved_cell_case_toml(spec)});
-  const blob::Expect pk_frame{blob::Kind::kPacking, 1, hash}, res_frame{blob::Kind::kTriaxialResult, 1, hash};
+  // packing version 2: the porosity search compacts at dem::kPackingDtFactor (a version-1
+  // packing was compacted at the spec's dt_factor and is refused on resume)
+  const blob::Expect pk_frame{blob::Kind::kPacking, 2, hash}, res_frame{blob::Kind::kTriaxialResult, 1, hash};
   dem::TriaxialPacking pk;
   if (options.resume && has(dir, "packing.bin")) {
     pk = triaxial_packing_from_blob(blob::read_file(dir / "packing.bin", pk_frame));

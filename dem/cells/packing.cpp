@@ -282,7 +282,7 @@ StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
   ContactSpec grow = law;
   if (ctrl.friction >= 0) grow.friction = ctrl.friction;
   engine.set_contact(grow);
-  StepReport r = set_stable_dt(engine, 0.95);
+  StepReport r = set_stable_dt(engine, kPackingDtFactor);
   if (!r.ok()) return r;
   r = engine.initialize();
   if (!r.ok()) return r;
@@ -294,11 +294,11 @@ StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
     engine.zero_velocities();  // PFC-style: remove the energy of the overlaps just created
     engine.scale_radii(s + 1 == ctrl.stages ? 1.0 / (ctrl.initial_scale * std::pow(factor, s))
                                             : factor);
-    r = set_stable_dt(engine, 0.95);
+    r = set_stable_dt(engine, kPackingDtFactor);
     if (!r.ok()) return r;
   }
   engine.set_contact(law);
-  r = set_stable_dt(engine, 0.95);
+  r = set_stable_dt(engine, kPackingDtFactor);
   if (!r.ok()) return r;
   for (int s = 0; s < ctrl.relax_steps; s += 100) {
     poll_preparation_stop("packing (relaxation)", engine.counters().steps);

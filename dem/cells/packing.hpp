@@ -189,6 +189,12 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
 /// Sets dt to `factor` × the engine's stable step (call after a stiffness or radius change).
 StepReport set_stable_dt(Engine& engine, double factor);
 
+/// The dt factor of every packing stage of every cell (set_stable_dt's `factor` there): the
+/// radius expansion (grow_grains) and the compactions of the porosity search, in the
+/// pile-segment and in the triaxial cell alike. A cell's own `dt_factor` is that of its runs
+/// after the packing (consolidation at depth, push, shearing), not of its packing.
+inline constexpr double kPackingDtFactor = 0.95;
+
 /// The one rule of a dt factor (the cells' and the soil body's `dt_factor`, set_stable_dt's
 /// `factor`): "" when 0 < factor <= 1 (never above the stable step), else the rule broken.
 std::string dt_factor_rule(double factor);

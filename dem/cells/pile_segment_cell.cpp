@@ -261,7 +261,7 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
       ContactSpec comp = law;
       comp.friction = f;
       e.set_contact(comp);
-      StepReport sr = set_stable_dt(e, 0.95);
+      StepReport sr = set_stable_dt(e, kPackingDtFactor);
       if (sr.ok()) sr = e.initialize();
       if (!sr.ok()) throw UserError("packing trial: " + sr.cause, exit_code::kNumericalFault);
       PorosityTrial t;

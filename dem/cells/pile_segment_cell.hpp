@@ -88,7 +88,7 @@ struct PileCellSpec {
                                    ///< force (false: held at the centre, which locks in the
                                    ///< force of the unequal soil in front and behind)
   double local_damping = 0.7;      ///< PFC local damping α [-] (PFC default, A18)
-  double dt_factor = 0.9;          ///< dt = this × the engine's stable step [-]
+  double dt_factor = 0.9;          ///< dt = this × the engine's stable step [-] (not the packing's: kPackingDtFactor)
   int threads = 1;                 ///< OpenMP threads (0 = OpenMP default); results do not
                                    ///< depend on it (1: best on a shared, loaded machine)
   bool spatial_sort = true;        ///< engine spatial sort (off for exact mirror tests)

@@ -111,7 +111,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
                                  kGrownOverlapTolerance);
       te->add_box_walls(box, 0.0);
       te->particles().add(grains.x, grains.r, gs.density);
-      StepReport sr = set_stable_dt(*te, spec.dt_factor);
+      StepReport sr = set_stable_dt(*te, kPackingDtFactor);
       if (sr.ok()) sr = te->initialize();
       if (!sr.ok()) throw UserError("triaxial packing trial: " + sr.cause, exit_code::kNumericalFault);
       const double vmax = 1e-3 * d_mean(spec) / te->dt();

@@ -37,7 +37,7 @@ struct TriaxialSpec {
   double modulus_strain = 0.002;   ///< fitting window of the initial modulus, 0..this [-]
   int samples = 200;               ///< rows recorded over the compression
   double local_damping = 0.7;      ///< PFC local damping [-]
-  double dt_factor = 0.9;          ///< dt = this × stable step [-]
+  double dt_factor = 0.9;          ///< dt = this × stable step [-] (not the packing's: kPackingDtFactor)
   int threads = 1;                 ///< OpenMP threads (results do not depend on it)
   PackingControl packing;          ///< radius expansion
   ConsolidationControl consolidation;  ///< isotropic servo criteria

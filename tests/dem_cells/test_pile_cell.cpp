@@ -323,6 +323,21 @@ TEST_CASE("porosity control: a small cell reaches its target porosity - one out 
   for (const PorosityTrial& t : c.control.trials) CHECK(t.porosity >= c.porosity);
 }
 
+TEST_CASE("pile cell packing: every packing stage runs at kPackingDtFactor, the spec's dt_factor is not the packing's",
+          "[cells][packing]") {
+  // as the triaxial cell's: a spec that differs only in dt_factor packs the same bits
+  PileCellSpec s = PileSegmentCell::small_spec("126");
+  s.spatial_sort = false;
+  s.dt_factor = 0.5;
+  REQUIRE(s.packing.friction < 0);  // the porosity search (automatic control)
+  const CellPacking b = PileSegmentCell::make_packing(s, 7);
+  const CellPacking& a = small_packing();
+  CHECK(a.steps == b.steps);
+  CHECK(a.x == b.x);
+  CHECK(a.r == b.r);
+  CHECK(a.porosity == b.porosity);
+}
+
 TEST_CASE("small cell, half symmetry: servo state, frictionless mirror, p(0) within noise",
           "[cells][pile]") {
   PileCellSpec s = small_spec_depth(2.0);

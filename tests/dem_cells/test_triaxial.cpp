@@ -251,3 +251,20 @@ TEST_CASE("the stop hook is polled inside a triaxial shearing (every 200 steps),
   }
   CHECK(again.peak_deviator_Pa == full.peak_deviator_Pa);
 }
+
+TEST_CASE("triaxial packing: every packing stage runs at kPackingDtFactor, the spec's dt_factor is not the packing's",
+          "[cells][triaxial][packing]") {
+  // the porosity search's compactions and the growth take the one packing dt factor, as the
+  // pile-segment cell's do: a triaxial spec that differs only in dt_factor packs the same bits
+  TriaxialSpec a = small_triaxial();
+  TriaxialSpec b = a;
+  b.dt_factor = 0.5;
+  REQUIRE(a.packing.friction < 0);  // the porosity search (automatic control)
+  const TriaxialPacking pa = make_triaxial_packing(a, 3);
+  const TriaxialPacking pb = make_triaxial_packing(b, 3);
+  REQUIRE(pa.x.cols() > 0);
+  CHECK(pa.steps == pb.steps);
+  CHECK(pa.x == pb.x);
+  CHECK(pa.r == pb.r);
+  CHECK(pa.porosity == pb.porosity);
+}
