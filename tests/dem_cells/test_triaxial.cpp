@@ -154,7 +154,9 @@ TEST_CASE("triaxial calibration round trip: (kn, f, μ_r) of a forward run are f
     y2[k] = h[4];
   }
   const Eigen::VectorXd c1 = A1.colPivHouseholderQr().solve(y1), c2 = A2.colPivHouseholderQr().solve(y2);
-  const double rms_e = std::sqrt((A1 * c1 - y1).squaredNorm() / n), rms_q = std::sqrt((A2 * c2 - y2).squaredNorm() / n);
+  // the residual standard error of each fit: n − 3 degrees of freedom (3 fitted coefficients)
+  const double dof = static_cast<double>(n) - 3.0;
+  const double rms_e = std::sqrt((A1 * c1 - y1).squaredNorm() / dof), rms_q = std::sqrt((A2 * c2 - y2).squaredNorm() / dof);
   const double alpha = c1[1], b = c1[2], slope = c2[1], t = c2[2];
   REQUIRE(slope > 0);
   REQUIRE(alpha > 0);
