@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/check.hpp"
@@ -148,15 +149,21 @@ void InterfaceAccelerator::load(const std::string& blob, Eigen::Index dim) {
   const std::int64_t n = r.i64();
   if (n < 0 || n > spec_.max_columns) r.fail(std::to_string(n) + " secant columns");
   std::deque<Eigen::VectorXd> v, w;
-  std::deque<int> tag;
+  std::vector<std::int64_t> raw_tag;
   for (std::int64_t k = 0; k < n; ++k) {
     v.push_back(get_vec(r, dim));
     w.push_back(get_vec(r, dim));
-    tag.push_back(static_cast<int>(r.i64()));
+    raw_tag.push_back(r.i64());
   }
   const std::int64_t step = r.i64(), used = r.i64(), dropped = r.i64();
-  for (int t : tag)
-    if (t < 0 || t > step) r.fail("a secant column of a later step");
+  // The raw tags are checked before any conversion: a cast to int would keep the low 32 bits
+  // of a tag outside [0, 2^31) and could bring it into range.
+  std::deque<int> tag;
+  for (const std::int64_t t : raw_tag) {
+    if (t < 0 || t > std::numeric_limits<int>::max()) r.fail("a secant-column step tag of " + std::to_string(t));
+    if (t > step) r.fail("a secant column of a later step");
+    tag.push_back(static_cast<int>(t));
+  }
   if (step < 0 || step > 100000000 || used < 0 || used > spec_.max_columns || dropped < 0 || dropped > 100000000)
     r.fail("corrupt counters");
   r.finish();

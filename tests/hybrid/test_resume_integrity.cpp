@@ -170,3 +170,33 @@ TEST_CASE("the interface accelerator's state must have the interface's size", "[
   CHECK_THROWS_AS(b.load(blob, 2), UserError);
   CHECK_THROWS_AS(b.load(blob + "z", 3), UserError);
 }
+
+TEST_CASE("a secant-column step tag outside int is refused, not truncated into range", "[hybrid][scheme_b][resume]") {
+  AccelerationSpec s;
+  s.method = Acceleration::kIqnIls;
+  InterfaceAccelerator a(s);
+  a.begin_step();
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(3, 0.1), hx = Eigen::VectorXd::LinSpaced(3, 0.2, 0.4);
+  (void)a.next(a.next(x, hx), hx * 0.9);  // one secant column, tagged with step 1
+  const std::string good = a.save();
+  // The payload ends with the last column's tag, then the step, used and dropped counters.
+  const std::size_t tag_at = good.size() - 4 * 8;
+  std::int64_t tag = 0, step = 0;
+  std::memcpy(&tag, good.data() + tag_at, 8);
+  std::memcpy(&step, good.data() + tag_at + 8, 8);
+  REQUIRE(tag == 1);
+  REQUIRE(step == 1);
+  InterfaceAccelerator b(s);
+  auto with_tag = [&](std::int64_t t) {
+    std::string m = good;
+    std::memcpy(m.data() + tag_at, &t, 8);
+    return m;
+  };
+  b.load(with_tag(1), 3);  // the unchanged state loads
+  CHECK(b.save() == good);
+  // 1 + 96 x 2^40 keeps 1 in its low 32 bits: a cast before the check read it as step 1.
+  CHECK_THROWS_WITH(b.load(with_tag(1 + (std::int64_t{96} << 40)), 3), Catch::Contains("step tag"));
+  CHECK_THROWS_WITH(b.load(with_tag(std::int64_t{1} << 31), 3), Catch::Contains("step tag"));
+  CHECK_THROWS_WITH(b.load(with_tag(-1), 3), Catch::Contains("step tag"));
+  CHECK_THROWS_WITH(b.load(with_tag(2), 3), Catch::Contains("a later step"));
+}
