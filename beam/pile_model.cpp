@@ -137,17 +137,25 @@ double PileModel::prescribed_value(int dof) const {
   return dof == kHeadW && control_ == ControlKind::kDisplacement ? load_.head_deflection_m : 0.0;
 }
 
-Status PileModel::evaluate_springs(const double* u) {
+Status PileModel::evaluate_springs(const double* u, const double* du) {
   // Same point as the last successful evaluation since the last commit/revert: the trial
   // results are identical (trial() starts from the unchanged committed state), so reuse them.
-  if (have_eval_ && std::memcmp(last_u_.data(), u, sizeof(double) * dofs()) == 0) return Status::kOk;
+  const std::size_t bytes = sizeof(double) * dofs();
+  if (have_eval_ && std::memcmp(last_u_.data(), u, bytes) == 0 &&
+      (du ? !last_du_.empty() && std::memcmp(last_du_.data(), du, bytes) == 0 : last_du_.empty()))
+    return Status::kOk;
   Status worst = Status::kOk;
   for (std::size_t s = 0; s < springs_.size(); ++s) {
     const SpringStation& st = mesh_.stations[s];
     const BeamElement& el = mesh_.elements[st.element];
+    const Vec4 n = hermite_shape(st.xi, el.length_m);
     Vec4 ue;
     element_dofs(st.element, u, &ue);
-    const double y = hermite_shape(st.xi, el.length_m).dot(ue);
+    double y = n.dot(ue);
+    if (du) {
+      element_dofs(st.element, du, &ue);
+      y += n.dot(ue);
+    }
     SoilResponse resp;
     const Status status = springs_[s]->trial(y, &resp);
     st_y_[s] = y;
@@ -157,19 +165,37 @@ Status PileModel::evaluate_springs(const double* u) {
     else if (status == Status::kRecoverable && worst == Status::kOk) worst = Status::kRecoverable;
   }
   last_u_.assign(u, u + dofs());
+  if (du) last_du_.assign(du, du + dofs());
+  else last_du_.clear();
   have_eval_ = worst == Status::kOk;
   return worst;
 }
 
-void PileModel::assemble_raw(const double* u, double* r) const {
+Vec4 PileModel::element_forces(int e, const double* u, const double* du, Vec4* magnitude) const {
+  const BeamElement& el = mesh_.elements[e];
+  Vec4 ue;
+  element_dofs(e, u, &ue);
+  Vec4 f = element_end_forces(el.bending_stiffness_Nm2, axial_N_, el.length_m, ue, magnitude);
+  if (du) {
+    element_dofs(e, du, &ue);
+    f += k_el_[e] * ue;
+    if (magnitude) *magnitude += k_el_[e].cwiseAbs() * ue.cwiseAbs();
+  }
+  return f;
+}
+
+void PileModel::assemble_raw(const double* u, const double* du, double* r, double* m) const {
   const int n = dofs();
   std::fill(r, r + n, 0.0);
+  if (m) std::fill(m, m + n, 0.0);
+  Vec4 mag;
   for (std::size_t e = 0; e < mesh_.elements.size(); ++e) {
-    Vec4 ue;
-    element_dofs(static_cast<int>(e), u, &ue);
-    const Vec4 re = k_el_[e] * ue - load_.load_factor * q_el_[e];
+    const Vec4 q = load_.load_factor * q_el_[e];
+    const Vec4 re = element_forces(static_cast<int>(e), u, du, m ? &mag : nullptr) - q;
     const int d0 = 2 * mesh_.elements[e].first_node;
     for (int i = 0; i < 4; ++i) r[d0 + i] += re[i];
+    if (m)
+      for (int i = 0; i < 4; ++i) m[d0 + i] += mag[i] + std::abs(q[i]) + std::abs(re[i]);
   }
   for (std::size_t s = 0; s < springs_.size(); ++s) {
     const SpringStation& st = mesh_.stations[s];
@@ -177,30 +203,50 @@ void PileModel::assemble_raw(const double* u, double* r) const {
     const Vec4 f = hermite_shape(st.xi, el.length_m) * (st_p_[s] * st.weight_m);
     const int d0 = 2 * el.first_node;
     for (int i = 0; i < 4; ++i) r[d0 + i] += f[i];
+    if (m)
+      for (int i = 0; i < 4; ++i) m[d0 + i] += std::abs(f[i]);
   }
-  if (std::isfinite(toe_shear_k_)) r[n - 2] += toe_shear_k_ * u[n - 2];
-  if (std::isfinite(toe_moment_k_)) r[n - 1] += toe_moment_k_ * u[n - 1];
-  if (head_.kind == HeadKind::kRotationalSpring)
-    r[kHeadTheta] += head_.rotational_stiffness_Nm_rad * u[kHeadTheta];
-  if (control_ == ControlKind::kForce) r[kHeadW] -= load_.head_shear_N;
+  // Point springs and head loads: one term each (its magnitude).
+  auto add = [&](int i, double v) {
+    r[i] += v;
+    if (m) m[i] += std::abs(v);
+  };
+  auto at = [&](int i) { return du ? u[i] + du[i] : u[i]; };
+  if (std::isfinite(toe_shear_k_)) add(n - 2, toe_shear_k_ * at(n - 2));
+  if (std::isfinite(toe_moment_k_)) add(n - 1, toe_moment_k_ * at(n - 1));
+  if (head_.kind == HeadKind::kRotationalSpring) add(kHeadTheta, head_.rotational_stiffness_Nm_rad * at(kHeadTheta));
+  if (control_ == ControlKind::kForce) add(kHeadW, -load_.head_shear_N);
   if (head_.kind != HeadKind::kFixed && control_ == ControlKind::kForce)
-    r[kHeadTheta] += load_.head_moment_Nm;  // M_h is conjugate to -θ
+    add(kHeadTheta, load_.head_moment_Nm);  // M_h is conjugate to -θ
 }
 
 Status PileModel::residual(const double* u, double* r) {
   const Status s = evaluate_springs(u);
   if (s != Status::kOk) return s;
-  assemble_raw(u, r);
+  assemble_raw(u, nullptr, r, nullptr);
   for (int i = 0; i < dofs(); ++i)
     if (prescribed_[i]) r[i] = row_scale_[i] * (u[i] - prescribed_value(i));
   return Status::kOk;
+}
+
+bool PileModel::split_residual(const double* u, const double* du, double* r, double* m, Status* status) {
+  *status = evaluate_springs(u, du);
+  if (*status != Status::kOk) return true;
+  assemble_raw(u, du, r, m);
+  for (int i = 0; i < dofs(); ++i)
+    if (prescribed_[i]) {
+      const double off = u[i] - prescribed_value(i);
+      r[i] = row_scale_[i] * (off + du[i]);
+      m[i] = row_scale_[i] * (std::abs(off) + std::abs(du[i]) + std::abs(u[i]));
+    }
+  return true;
 }
 
 Status PileModel::raw_residual(const Eigen::VectorXd& u, Eigen::VectorXd* r) {
   const Status s = evaluate_springs(u.data());
   if (s != Status::kOk) return s;
   r->resize(dofs());
-  assemble_raw(u.data(), r->data());
+  assemble_raw(u.data(), nullptr, r->data(), nullptr);
   return Status::kOk;
 }
 
@@ -298,9 +344,7 @@ Status PileModel::profile(const Eigen::VectorXd& u, NodeProfile* out) {
   std::size_t station = 0;
   for (int e = 0; e < ne; ++e) {
     const BeamElement& el = mesh_.elements[e];
-    Vec4 ue;
-    element_dofs(e, u.data(), &ue);
-    Vec4 f = k_el_[e] * ue - load_.load_factor * q_el_[e];
+    Vec4 f = element_forces(e, u.data(), nullptr, nullptr) - load_.load_factor * q_el_[e];
     const std::size_t first_station = station;
     while (station < springs_.size() && mesh_.stations[station].element == e) {
       f += hermite_shape(mesh_.stations[station].xi, el.length_m) *

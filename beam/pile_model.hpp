@@ -78,6 +78,11 @@ class PileModel final : public NonlinearSystem {
   /// Jacobian values (CSC order of jacobian_pattern()) at u; reuses the tangents of the last
   /// residual call when u is the same point.
   Status jacobian(const double* u, double* values) override;
+  /// Residual at the state u + du (du: a correction of the size of u's rounding; nullptr = 0)
+  /// and the magnitudes of its terms; prescribed DOFs enforced. Trial-evaluates every spring
+  /// at u + du. Element internal forces are formed from the element deformations
+  /// (element_end_forces), accurate to a few ulps of the element forces.
+  bool split_residual(const double* u, const double* du, double* r, double* m, Status* status) override;
   /// The Jacobian pattern (values are scratch; refilled by jacobian()).
   SparseJacobian& jacobian_pattern() override { return jac_; }
   /// Row scale s_i of a prescribed DOF [N/m or N m/rad] (diagonal beam stiffness there).
@@ -115,9 +120,13 @@ class PileModel final : public NonlinearSystem {
   Status head_actions(const Eigen::VectorXd& u, double* shear_N, double* moment_Nm);
 
  private:
-  Status evaluate_springs(const double* u);
+  Status evaluate_springs(const double* u, const double* du = nullptr);
   void element_dofs(int e, const double* u, Vec4* ue) const;
-  void assemble_raw(const double* u, double* r) const;  // uses st_p_
+  /// Internal minus external forces at u + du (du may be nullptr) from st_p_; m (may be
+  /// nullptr) receives the magnitudes of the terms of each row.
+  void assemble_raw(const double* u, const double* du, double* r, double* m) const;
+  /// End forces of element e at u + du: from its deformations, plus (K_b - K_g) du_e.
+  Vec4 element_forces(int e, const double* u, const double* du, Vec4* magnitude) const;
   double prescribed_value(int dof) const;
 
   PileMesh mesh_;
@@ -137,7 +146,7 @@ class PileModel final : public NonlinearSystem {
   SparseJacobian jac_;
   LoadState load_;
   // Station state of the last spring evaluation.
-  std::vector<double> st_y_, st_p_, st_k_, last_u_;
+  std::vector<double> st_y_, st_p_, st_k_, last_u_, last_du_;  // last_du_ empty: du = 0
   bool have_eval_ = false;
 };
 

@@ -7,6 +7,7 @@
 #include <vector>
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <kinsol/kinsol.h>
 #include <limits>
@@ -58,7 +59,7 @@ bool all_finite(const double* x, int n) {
 // context last), as the SUNDIALS skeleton requires.
 struct StaticSolver::Kinsol {
   ContextPtr ctx;
-  VectorPtr u, u_scale, f_scale;
+  VectorPtr u, u_scale, f_scale, x, b;  // x, b: the refinement's linear solves
   MatrixPtr J;
   LinSolPtr ls;
   KinMemPtr mem;
@@ -113,6 +114,8 @@ StaticSolver::StaticSolver(NonlinearSystem& system, Backend backend)
   DB_CHECK(k.u, "N_VNew_Serial failed");
   k.u_scale.reset(N_VClone(k.u.get()));
   k.f_scale.reset(N_VClone(k.u.get()));
+  k.x.reset(N_VClone(k.u.get()));
+  k.b.reset(N_VClone(k.u.get()));
   N_VConst(0.0, k.u.get());
   k.J.reset(SUNSparseMatrix(n, n, pat.nonZeros(), CSC_MAT, ctx));
   DB_CHECK(k.J, "SUNSparseMatrix failed (nnz " << pat.nonZeros() << ")");
@@ -166,14 +169,76 @@ Status StaticSolver::scaled_residual_norm(const Eigen::VectorXd& u, const Eigen:
   return Status::kOk;
 }
 
-double StaticSolver::roundoff_floor(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale) {
+double StaticSolver::roundoff_floor(const Eigen::VectorXd& u, const Eigen::VectorXd& du,
+                                    const Eigen::VectorXd& f_scale) {
   SparseJacobian& pat = system_.jacobian_pattern();
-  if (system_.jacobian(u.data(), pat.valuePtr()) != Status::kOk) return 0.0;
-  Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(u.size());
-  for (sunindextype c = 0; c < pat.outerSize(); ++c)
-    for (SparseJacobian::InnerIterator it(pat, c); it; ++it)
-      row_sum[it.row()] += std::abs(it.value() * u[c]);
-  return 64.0 * std::numeric_limits<double>::epsilon() * row_sum.cwiseProduct(f_scale).maxCoeff();
+  const Eigen::Index n = u.size();
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(n), r(n);
+  Status s = Status::kOk;
+  if (system_.split_residual(u.data(), du.data(), r.data(), m.data(), &s)) {
+    // The state u + du is held unrounded: its floor is the evaluation's, the sum of the terms'
+    // magnitudes of each row, plus the correction's products with the Jacobian.
+    if (s != Status::kOk) return 0.0;
+    if (system_.jacobian(u.data(), pat.valuePtr()) != Status::kOk) return 0.0;
+    for (sunindextype c = 0; c < pat.outerSize(); ++c)
+      for (SparseJacobian::InnerIterator it(pat, c); it; ++it) m[it.row()] += std::abs(it.value() * du[c]);
+  } else {
+    // A double u: its representation floor, Σ_j |J_ij u_j|.
+    if (system_.jacobian(u.data(), pat.valuePtr()) != Status::kOk) return 0.0;
+    for (sunindextype c = 0; c < pat.outerSize(); ++c)
+      for (SparseJacobian::InnerIterator it(pat, c); it; ++it) m[it.row()] += std::abs(it.value() * u[c]);
+  }
+  return 64.0 * std::numeric_limits<double>::epsilon() * m.cwiseProduct(f_scale).maxCoeff();
+}
+
+bool StaticSolver::refine(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale, const NewtonOptions& opt,
+                          Eigen::VectorXd* du, NewtonReport* rep) {
+  const Eigen::Index n = u.size();
+  du->setZero(n);
+  Eigen::VectorXd r(n), m(n);
+  Status s = Status::kOk;
+  if (!system_.split_residual(u.data(), du->data(), r.data(), m.data(), &s)) return false;
+  if (s != Status::kOk) return true;
+  double norm = r.cwiseProduct(f_scale).cwiseAbs().maxCoeff();
+  // The tangent at u, factorised once (the correction is of the size of u's rounding).
+  std::function<bool(Eigen::VectorXd&)> solve_in_place;
+  Eigen::PartialPivLU<Eigen::MatrixXd> dense_lu;
+  if (backend_ == Backend::kKinsolKlu) {
+    Kinsol& k = *kin_;
+    std::copy(u.data(), u.data() + n, N_VGetArrayPointer(k.u.get()));
+    if (Kinsol::jacobian_cb(k.u.get(), nullptr, k.J.get(), &k, nullptr, nullptr) != 0) return true;
+    if (SUNLinSolSetup(k.ls.get(), k.J.get()) != SUNLS_SUCCESS) return true;
+    ++rep->factorizations;
+    solve_in_place = [&k, n](Eigen::VectorXd& b) {
+      std::copy(b.data(), b.data() + n, N_VGetArrayPointer(k.b.get()));
+      if (SUNLinSolSolve(k.ls.get(), k.J.get(), k.x.get(), k.b.get(), 0.0) != SUNLS_SUCCESS) return false;
+      std::copy(N_VGetArrayPointer(k.x.get()), N_VGetArrayPointer(k.x.get()) + n, b.data());
+      return b.allFinite();
+    };
+  } else {
+    SparseJacobian& pat = system_.jacobian_pattern();
+    if (system_.jacobian(u.data(), pat.valuePtr()) != Status::kOk) return true;
+    dense_lu.compute(Eigen::MatrixXd(pat));
+    ++rep->factorizations;
+    solve_in_place = [&dense_lu](Eigen::VectorXd& b) {
+      b = dense_lu.solve(b).eval();
+      return b.allFinite();
+    };
+  }
+  Eigen::VectorXd du_trial(n), step(n), r_trial(n);
+  for (int it = 0; it < 10 && norm > opt.residual_tolerance; ++it) {
+    step = -r;
+    if (!solve_in_place(step)) break;
+    du_trial = *du + step;
+    if (!system_.split_residual(u.data(), du_trial.data(), r_trial.data(), m.data(), &s) || s != Status::kOk) break;
+    ++rep->residual_evals;
+    const double norm_trial = r_trial.cwiseProduct(f_scale).cwiseAbs().maxCoeff();
+    if (!(norm_trial <= 0.5 * norm)) break;  // no longer contracting: at the state's floor
+    *du = du_trial, r = r_trial, norm = norm_trial;
+    ++rep->refinements;
+  }
+  rep->residual_final = norm;
+  return true;
 }
 
 int StaticSolver::count_negative_pivots(const Eigen::VectorXd& u) {
@@ -214,9 +279,13 @@ int StaticSolver::count_negative_pivots(const Eigen::VectorXd& u) {
   return static_cast<int>((d.array() < 0.0).count());
 }
 
-void StaticSolver::accept(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale,
+void StaticSolver::accept(Eigen::VectorXd& u, const Eigen::VectorXd& f_scale,
                           const NewtonOptions& opt, NewtonReport* rep) {
-  rep->roundoff_floor = roundoff_floor(u, f_scale);
+  // A Newton iterate stalled above the tolerance is at the representation floor of double u:
+  // refine the state u + du below it (systems with split_residual).
+  Eigen::VectorXd du = Eigen::VectorXd::Zero(u.size());
+  if (rep->residual_final > opt.residual_tolerance) refine(u, f_scale, opt, &du, rep);
+  rep->roundoff_floor = roundoff_floor(u, du, f_scale);
   if (rep->residual_final <= opt.residual_tolerance) {
     rep->converged = true;
   } else {
@@ -233,6 +302,7 @@ void StaticSolver::accept(const Eigen::VectorXd& u, const Eigen::VectorXd& f_sca
     if (!rep->converged) os << "): " << rep->flag_name;
     rep->message = os.str();
   }
+  u += du;  // the state rounded to double
   if (rep->converged && opt.check_stability) rep->negative_pivots = count_negative_pivots(u);
   rep->status = rep->converged ? Status::kOk : Status::kRecoverable;
   Eigen::VectorXd r(u.size());

@@ -30,6 +30,15 @@ class NonlinearSystem {
   virtual Status residual(const double* u, double* r) = 0;
   /// Every value of dR/du at u in the CSC order of jacobian_pattern() (explicit zeros kept).
   virtual Status jacobian(const double* u, double* values) = 0;
+  /// Optional (false: not provided): r = R at the state u + du, a double u with a correction du
+  /// of the size of its rounding, evaluated without rounding u + du to double, and m_i = the
+  /// sum of the magnitudes of the terms row i is formed from (its rounding error is a small
+  /// multiple of eps m_i). A system that provides it lets the solver refine a stalled iterate
+  /// below the representation floor of double u (StaticSolver::solve).
+  virtual bool split_residual(const double* /*u*/, const double* /*du*/, double* /*r*/, double* /*m*/,
+                              Status* /*status*/) {
+    return false;
+  }
 };
 
 /// Controls of one Newton solve.
@@ -62,9 +71,17 @@ struct NewtonReport {
   long factorizations = 0;         ///< linear-solver setups (KLU factor/refactor or LU)
   double residual_initial = 0.0;   ///< max-norm of f_scale R at the initial guess
   double residual_final = 0.0;     ///< max-norm of f_scale R at the returned u
-  /// Round-off floor of the scaled residual at the returned u (computed when the solve ends
-  /// with a usable iterate; 0 if not computed): 64 eps max_i f_i Σ_j |J_ij u_j|.
+  /// Round-off floor of the scaled residual at the returned state (computed when the solve ends
+  /// with a usable iterate; 0 if not computed): 64 eps max_i f_i m_i, with m_i the sum of the
+  /// magnitudes of the terms of row i (NonlinearSystem::split_residual) plus Σ_j |J_ij du_j|
+  /// for a refined state; Σ_j |J_ij u_j| (the representation floor of double u) for a system
+  /// without split_residual.
   double roundoff_floor = 0.0;
+  /// Refinement steps on the state u + du after the Newton iteration stalled above the
+  /// tolerance (0: none). The state's residual is residual_final; u is returned rounded to
+  /// double, which can move its residual up to the representation floor of double u
+  /// (about 10 eps max_i f_i Σ_j |J_ij u_j|, far below any use of u).
+  long refinements = 0;
   /// Converged above residual_tolerance, at (below) roundoff_floor: callers report it.
   bool at_floor = false;
   /// Negative pivots of the LDLT of the tangent's free block at a converged u (rows that are
@@ -105,14 +122,20 @@ class StaticSolver {
   /// Max-norm of f_scale R(u) at u (re-evaluates; leaves the system's trial state at u).
   Status scaled_residual_norm(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale,
                               double* norm, Eigen::VectorXd* r);
-  /// Round-off floor of the scaled residual at u: 64 eps max_i f_i Σ_j |J_ij u_j|.
-  double roundoff_floor(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale);
+  /// Round-off floor of the scaled residual at the state u + du (NewtonReport::roundoff_floor).
+  double roundoff_floor(const Eigen::VectorXd& u, const Eigen::VectorXd& du, const Eigen::VectorXd& f_scale);
+  /// Refinement of a stalled iterate u: du -= J(u)^-1 R(u + du) (split_residual, the Jacobian
+  /// factorised once) while the scaled residual falls by half a step and is above the
+  /// tolerance. Returns false (du = 0) when the system has no split_residual.
+  bool refine(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale, const NewtonOptions& opt,
+              Eigen::VectorXd* du, NewtonReport* rep);
   /// Negative pivots of the tangent's free block at u (see NewtonReport::negative_pivots).
   int count_negative_pivots(const Eigen::VectorXd& u);
   /// The acceptance rules shared by both backends, once the iteration has stopped at u with a
-  /// usable residual: tolerance, else round-off floor (bounded), then the stability count.
-  /// Leaves the system's last trial at u.
-  void accept(const Eigen::VectorXd& u, const Eigen::VectorXd& f_scale, const NewtonOptions& opt,
+  /// usable residual: tolerance, else refinement (refine) and round-off floor (bounded), then
+  /// the stability count. u becomes the (refined) state rounded to double; leaves the
+  /// system's last trial at u.
+  void accept(Eigen::VectorXd& u, const Eigen::VectorXd& f_scale, const NewtonOptions& opt,
               NewtonReport* rep);
 
   struct Kinsol;  // RAII SUNDIALS handles

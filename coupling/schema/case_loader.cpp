@@ -156,9 +156,10 @@ constexpr double kMaxStiffnessSpan = 1e8;
 
 void read_pile(TomlSection pile, beam::PileSpec& p) {
   p.stick_up_m = pile.number_or("stick_up_m", 0.0, non_negative());
-  // The round-off floor of the scaled residual grows as elements^3 (beam/static_solver.hpp):
-  // a 3 m pile converges at 2000 elements with a floor-limited residual near 2e-4 and fails
-  // from 3000; 2000 elements also bound the memory of the stored curves (~0.2 GB).
+  // 2000 elements bound the memory of the stored curves (~0.2 GB). Round-off does not limit
+  // them: element forces are formed from element deformations and a stalled iterate is
+  // refined (beam/static_solver.hpp); a 3 m pile reaches scaled residuals of 2e-11 at 2000
+  // elements and 3e-11 at 4000 (build/tools/beam/beam_residual_floor).
   p.elements = static_cast<int>(pile.integer_or("elements", 100, 1, kMaxElements));
   p.gauss_points = static_cast<int>(pile.integer_or("gauss_points", 3, 1, 5));
   p.axial_load_N = pile.number_or("axial_load_N", 0.0, non_negative());
