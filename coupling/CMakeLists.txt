@@ -15,6 +15,7 @@ target_link_libraries(dembeam_coupling PUBLIC dembeam_beam dembeam_beam_py dembe
 target_sources(dembeam_coupling PRIVATE
   cells/stand_in_cell.cpp
   cells/cell_executor.cpp
+  cells/cell_counters.cpp
   cells/nested_parallel.cpp
   cells/dem_cell.cpp
   cells/cell_cache.cpp

@@ -166,7 +166,7 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   if (spec.vtk) write_vtk(out, *exec, 0);
   const int n_steps = static_cast<int>(beam::step_targets(run.analysis.loading).size());
   Progress progress("load step", std::max(n_steps, 1), options.quiet);
-  const blob::Expect frame{blob::Kind::kFullDemCheckpoint, 1, spec.case_hash};
+  const blob::Expect frame{blob::Kind::kFullDemCheckpoint, kFullDemCheckpointFormat, spec.case_hash};
   SchemeBCheckpoint ck;
   ck.stop = [] { return interrupt_requested(); };
   ck.save = [&](const std::string& b) {
@@ -178,6 +178,7 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   };
   if (spec.resume && !spec.checkpoint_file.empty() && std::filesystem::exists(spec.checkpoint_file)) {
     ck.resume = full_dem_checkpoint_unpack(blob::read_file(spec.checkpoint_file, frame), x_bins.size(), &surfaces);
+    ck.source = spec.checkpoint_file;
     S["resumed_from"] = spec.checkpoint_file;
     DB_INFO("resuming the coupling from " << spec.checkpoint_file);
   }

@@ -45,6 +45,10 @@ struct FullDemJobSpec {
 /// continues it). Throws UserError (kBadInput / kIo).
 int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary);
 
+/// Format version of the run's checkpoint (core/blob kind kFullDemCheckpoint): 2 since the
+/// Scheme B state inside it is of kSchemeBStateFormat 2 (coupling/schemes/scheme_b.hpp).
+inline constexpr std::uint32_t kFullDemCheckpointFormat = 2;
+
 /// The payload of the run's checkpoint (core/blob kind kFullDemCheckpoint): a tag, the grain
 /// surfaces (`bins` values each) of the converged steps and the Scheme B checkpoint, and back
 /// (returns the Scheme B part; UserError kIo on a damaged payload, kBadInput on a body with

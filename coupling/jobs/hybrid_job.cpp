@@ -311,7 +311,8 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   t = Clock::now();
   if (spec.scheme == HybridSpec::Scheme::kMonotonic) {
     std::shared_ptr<CurveSet> set;
-    const blob::Expect curve_set_frame{blob::Kind::kCurveSet, 1, spec.case_hash};
+    const blob::Expect curve_set_frame{blob::Kind::kCurveSet, kCurveSetFormat, spec.case_hash};
+    SchemeAProgress resumed;  // the progress of the checkpoint resumed from
     SchemeAOptions ao;
     ao.grid = spec.grid, ao.threads = spec.threads, ao.prefetch = spec.prefetch;
     ao.analysis.stop_requested = [] { return interrupt_requested(); };  // between load steps and cell extensions
@@ -331,13 +332,16 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
 #endif
       if (!set) set = std::make_shared<CurveSet>(std::move(cells), spec.grid);
       if (spec.resume && !spec.checkpoint_file.empty() && std::filesystem::exists(spec.checkpoint_file)) {
-        set->load(blob::read_file(spec.checkpoint_file, curve_set_frame));
+        resumed = set->load(blob::read_file(spec.checkpoint_file, curve_set_frame), spec.checkpoint_file);
+        ao.resume = &resumed;
         S["resumed_from"] = spec.checkpoint_file;
         DB_INFO("resumed the cells' curves and states from " << spec.checkpoint_file);
       }
     }
     if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
-      ao.on_extend = [&] { blob::write_file(spec.checkpoint_file, curve_set_frame, set->save()); };
+      ao.on_extend = [&](const SchemeAProgress& p) {
+        blob::write_file(spec.checkpoint_file, curve_set_frame, set->save(p));
+      };
     std::vector<beam::SolveReport> reps;
     ao.analysis.on_step = [&](const beam::SolveReport& r, int) { reps.push_back(r); };
     const SchemeAResult ra = run_scheme_a(as, set, ao);
@@ -369,7 +373,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     for (int c = 0; c < set->cells(); ++c) all.push_back(set->shared_cache(c));
     publish_points(all);
     if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
-      blob::write_file(spec.checkpoint_file, curve_set_frame, set->save());
+      blob::write_file(spec.checkpoint_file, curve_set_frame, set->save(ra.progress));
     S["scheme"] = "monotonic";
     S["cell_moves"] = ra.cell_moves;
     S["prefetches"] = ra.prefetches;
@@ -395,10 +399,11 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     ck.stop = [] { return interrupt_requested(); };  // between load steps, after the step's checkpoint
     if (!spec.checkpoint_file.empty()) {
       const std::string file = spec.checkpoint_file;
-      const blob::Expect frame{blob::Kind::kSchemeBState, 1, spec.case_hash};
+      const blob::Expect frame{blob::Kind::kSchemeBState, kSchemeBStateFormat, spec.case_hash};
       ck.save = [file, frame](const std::string& b) { blob::write_file(file, frame, b); };
       if (spec.resume && std::filesystem::exists(file)) {
         ck.resume = blob::read_file(file, frame);
+        ck.source = file;
         S["resumed_from"] = file;
         DB_INFO("resuming the coupling from " << file);
       }
@@ -425,7 +430,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
       for (std::size_t k = 0; k < rb.cell_y[c].size(); ++k)
         curves_t.add_row({double(c), cell_z[c], double(rb.cell_point_step[k]), rb.cell_y[c][k], rb.cell_p[c][k],
                           fitted_p(fit_soil, cell_z[c], D, rb.cell_y[c][k])});
-    mons = ex.monitors();
+    mons = rb.cell_monitors;  // counters of the whole run, a resumed one included
     S["scheme"] = "partitioned";
     S["acceleration"] = to_string(spec.partitioned.acceleration.method);
     Json its = Json::array();

@@ -113,8 +113,13 @@ Status CurveSet::ensure_cell(int c, double y_m, bool is_request) {
   return host_->extend_to({c}, {target}).front();
 }
 
-CellMonitors CurveSet::monitors(int c) const {
+CellMonitors CurveSet::live_monitors(int c) const {
   return host_ ? host_->monitors(c) : caches_[c]->cell().monitors();
+}
+
+CellMonitors CurveSet::monitors(int c) const {
+  const CellMonitors m = live_monitors(c);
+  return carry_.empty() ? m : carry_[c].apply(m);
 }
 
 CurveSet::CurveSet(std::vector<std::shared_ptr<CellCurveCache>> caches) : caches_(std::move(caches)) {
@@ -245,14 +250,18 @@ std::unique_ptr<beam::SoilReaction> CachedCurveSpring::fresh_copy() const {
   return std::make_unique<CachedCurveSpring>(set_, z_, norm_);
 }
 
-std::string CellCurveCache::save() const { return save_with_cell(cell_->checkpoint()); }
+std::string CellCurveCache::save(const CellCounters& counters) const {
+  return save_with_cell(cell_->checkpoint(), counters);
+}
 
-std::string CellCurveCache::save_with_cell(const std::string& cell_blob) const {
+std::string CellCurveCache::save_with_cell(const std::string& cell_blob, const CellCounters& counters) const {
   dem::BlobWriter w;
   w.f64(cell_->depth_m());
   w.i64(static_cast<std::int64_t>(y_.size()));
   for (std::size_t i = 0; i < y_.size(); ++i) w.f64(y_[i]), w.f64(p_[i]);
   w.f64(requested_);
+  w.i64(moves_);
+  put_counters(w, counters);
   w.str(cell_blob);
   return w.b;
 }
@@ -284,8 +293,8 @@ void CellCurveCache::rebuild_curve() {
   if (y_.size() >= 2) curve_ = MonotoneCurve(std::move(xh), std::move(fh));
 }
 
-void CellCurveCache::load(const std::string& blob) {
-  dem::BlobReader r{blob, 0, "curve set"};
+CellCounters CellCurveCache::load(const std::string& blob, const std::string& source) {
+  dem::BlobReader r{blob, 0, source};
   const double z = r.f64();
   if (z != cell_->depth_m())
     throw UserError("cell cache: depth " + std::to_string(z) + " m does not match the cell at " +
@@ -296,6 +305,15 @@ void CellCurveCache::load(const std::string& blob) {
   std::vector<double> y(n), p(n);
   for (std::int64_t i = 0; i < n; ++i) y[i] = r.f64(), p[i] = r.f64();
   const double requested = r.f64();
+  // every point after the first is one move (a failed move adds none): at least n - 1 moves;
+  // the cell moves only when its curve is extended: at most as many moves as the curve
+  const std::int64_t moves = r.i64();
+  if (moves < n - 1 || moves > std::numeric_limits<int>::max())
+    r.fail("a curve of " + std::to_string(n) + " points made by " + std::to_string(moves) + " moves");
+  const CellCounters counters = get_counters(r);
+  if (counters.moves > moves)
+    r.fail("a cell moved " + std::to_string(counters.moves) + " times for a curve extended by " +
+           std::to_string(moves) + " moves");
   const std::string cell_blob = r.str();
   r.finish();
   // What the case fixes is checked (the grid of the pushes: point k is the cell's offset after
@@ -320,30 +338,79 @@ void CellCurveCache::load(const std::string& blob) {
   if (n >= 2 && cell_->y_m() == y[n - 1] && cell_->p_N_m() != p[n - 1])
     bad("ends at p = " + format_double(p[n - 1]) + " N/m but its saved state gives " + format_double(cell_->p_N_m()) +
         " N/m");
-  y_ = std::move(y), p_ = std::move(p), requested_ = requested;
+  y_ = std::move(y), p_ = std::move(p), requested_ = requested, moves_ = static_cast<long>(moves);
   rebuild_curve();
+  return counters;
 }
 
-std::string CurveSet::save() const {
+std::string CurveSet::save(const SchemeAProgress& pr) const {
   dem::BlobWriter w;
-  w.str("dembeam-curve-set-1");
+  w.str("dembeam-curve-set-2");
   w.i64(static_cast<std::int64_t>(caches_.size()));
-  for (int c = 0; c < cells(); ++c)
-    w.str(host_ ? caches_[c]->save_with_cell(host_->cell_checkpoint(c)) : caches_[c]->save());
+  for (int c = 0; c < cells(); ++c) {
+    const CellCounters k = counters_of(monitors(c));
+    w.str(host_ ? caches_[c]->save_with_cell(host_->cell_checkpoint(c), k) : caches_[c]->save(k));
+  }
+  w.i64(pr.next_step), w.i64(pr.next_round);
+  w.i64(pr.cell_moves), w.i64(pr.lazy_moves), w.i64(pr.prefetches), w.i64(pr.dry_solves);
+  DB_CHECK(pr.step_moves.size() == pr.step_dry_solves.size(), "Scheme A progress: one count of each per step");
+  w.i64(static_cast<std::int64_t>(pr.step_moves.size()));
+  for (std::size_t k = 0; k < pr.step_moves.size(); ++k) w.i64(pr.step_moves[k]), w.i64(pr.step_dry_solves[k]);
   return w.b;
 }
 
-void CurveSet::load(const std::string& blob) {
-  dem::BlobReader r{blob, 0, "curve set"};
-  if (r.str() != "dembeam-curve-set-1") throw UserError("cell cache: not a dembeam curve-set checkpoint", exit_code::kIo);
+namespace {
+/// An i64 field holding a count: refused outside [0, 2^31) (never truncated into range).
+int get_count(dem::BlobReader& r, const char* what) {
+  const std::int64_t v = r.i64();
+  if (v < 0 || v > std::numeric_limits<int>::max()) r.fail(std::string(what) + " of " + std::to_string(v));
+  return static_cast<int>(v);
+}
+}  // namespace
+
+SchemeAProgress CurveSet::load(const std::string& blob, const std::string& source) {
+  dem::BlobReader r{blob, 0, source};
+  const std::string tag = r.str();
+  if (tag != "dembeam-curve-set-2")
+    throw UserError(source + ": not a dembeam curve-set checkpoint of this format (tag \"" + tag.substr(0, 40) +
+                        "\", this build reads \"dembeam-curve-set-2\")", exit_code::kIo);
   if (r.i64() != static_cast<std::int64_t>(caches_.size()))
-    throw UserError("cell cache: different number of cells", exit_code::kIo);
+    throw UserError(source + ": different number of cells", exit_code::kIo);
+  std::vector<CellCounters> saved(caches_.size());
+  long curve_moves = 0;
   for (int c = 0; c < cells(); ++c) {
     const std::string b = r.str();
-    caches_[c]->load(b);  // a cell living elsewhere: the points here, the state ...
-    if (host_) host_->load(c, b);  // ... where it lives
+    saved[c] = caches_[c]->load(b, source);  // a cell living elsewhere: the points here, the state ...
+    if (host_) host_->load(c, b);             // ... where it lives
+    curve_moves += caches_[c]->moves();
+  }
+  SchemeAProgress pr;
+  pr.next_step = get_count(r, "a prefetch step");
+  pr.next_round = get_count(r, "a prefetch round");
+  pr.cell_moves = get_count(r, "a move count"), pr.lazy_moves = get_count(r, "a lazy move count");
+  pr.prefetches = get_count(r, "a prefetch count"), pr.dry_solves = get_count(r, "a dry-solve count");
+  const std::int64_t n = r.i64();
+  if (n < 0) r.fail("a load-step count of " + std::to_string(n));
+  r.need_items(static_cast<std::uint64_t>(n), 2 * sizeof(std::int64_t));
+  long step_sum = 0, dry_sum = 0;
+  for (std::int64_t k = 0; k < n; ++k) {
+    pr.step_moves.push_back(get_count(r, "a step's move count"));
+    pr.step_dry_solves.push_back(get_count(r, "a step's dry-solve count"));
+    step_sum += pr.step_moves.back(), dry_sum += pr.step_dry_solves.back();
   }
   r.finish();
+  // what the counts imply of each other and of the curves (every move of the run is a move of a
+  // curve; the constructor's first points are moves of the curves too)
+  if (pr.next_step < 1 || pr.cell_moves > curve_moves || pr.lazy_moves > pr.cell_moves || step_sum > pr.cell_moves ||
+      pr.prefetches > pr.dry_solves || (n > 0 && dry_sum != pr.dry_solves) ||
+      (n == 0 && (pr.cell_moves != 0 || pr.dry_solves != 0 || pr.next_step != 1 || pr.next_round != 0)))
+    r.fail("run counters that contradict each other or the curves (moves " + std::to_string(pr.cell_moves) +
+           " of which lazy " + std::to_string(pr.lazy_moves) + " and per step " + std::to_string(step_sum) +
+           ", curves' moves " + std::to_string(curve_moves) + ", prefetches " + std::to_string(pr.prefetches) +
+           ", dry solves " + std::to_string(pr.dry_solves) + " and per step " + std::to_string(dry_sum) + ")");
+  carry_.assign(caches_.size(), {});
+  for (int c = 0; c < cells(); ++c) carry_[c] = {saved[c], counters_of(live_monitors(c))};
+  return pr;
 }
 
 double station_vertical_stress(const beam::py::SoilProfile& soil, double z_m) {
@@ -365,6 +432,32 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
   const long lazy0 = set->lazy_moves();
   const int n_all = spec.loading.steps();
   out.step_moves.assign(n_all, 0), out.step_dry_solves.assign(n_all, 0), out.step_wall_prefetch_s.assign(n_all, 0.0);
+  // A resumed run: its counts go on from the saved ones, its prefetch from the saved position.
+  SchemeAProgress& pr = out.progress;
+  const SchemeAProgress base = options.resume ? *options.resume : SchemeAProgress{};
+  if (options.resume) {
+    const auto bad = [](const std::string& what) {
+      throw UserError("Scheme A checkpoint: " + what + " (inconsistent content); the file is left as it is",
+                      exit_code::kIo);
+    };
+    if (!base.step_moves.empty() && (static_cast<int>(base.step_moves.size()) != n_all ||
+                                     static_cast<int>(base.step_dry_solves.size()) != n_all))
+      bad("counts of " + std::to_string(base.step_moves.size()) + " load steps, the case has " + std::to_string(n_all));
+    if (base.next_step < 1 || base.next_step > n_all + 1 || base.next_round < 0 ||
+        base.next_round >= options.max_prefetch_rounds || (base.next_step == n_all + 1 && base.next_round != 0))
+      bad("a prefetch position (load step " + std::to_string(base.next_step) + ", round " +
+          std::to_string(base.next_round) + ") beyond the case's " + std::to_string(n_all) + " load steps");
+    if (!base.step_moves.empty()) out.step_moves = base.step_moves, out.step_dry_solves = base.step_dry_solves;
+    out.prefetches = base.prefetches, out.dry_solves = base.dry_solves;
+    pr.next_step = base.next_step, pr.next_round = base.next_round;
+  }
+  const auto snapshot = [&] {  // the counts so far into the progress
+    pr.cell_moves = base.cell_moves + set->total_moves() - moves0;
+    pr.lazy_moves = base.lazy_moves + set->lazy_moves() - lazy0;
+    pr.prefetches = out.prefetches, pr.dry_solves = out.dry_solves;
+    pr.step_moves = out.step_moves, pr.step_dry_solves = out.step_dry_solves;
+  };
+  const auto stop = [&] { return aopt.stop_requested && aopt.stop_requested(); };
   if (options.prefetch) {
     // Look-ahead: before load step k, dry solves of steps 1..k find what the step will ask of
     // every cell; the cells concerned are extended together, until a dry solve asks nothing new.
@@ -373,13 +466,22 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
     dry_opt.record_profiles = false, dry_opt.record_springs = false;
     const int n_steps = spec.loading.steps();
     beam::PileAnalysisSpec partial = spec;
-    for (int k = 1; k <= n_steps; ++k) {
+    const int k_first = pr.next_step, round_first = pr.next_round;
+    // where the prefetch goes on after step k: the next step, or nowhere (steps + 1)
+    const auto after_step = [&](int k, bool dry_complete) {
+      pr.next_step = dry_complete && k < n_steps ? k + 1 : n_steps + 1, pr.next_round = 0;
+    };
+    for (int k = k_first; k <= n_steps; ++k) {
       auto cut = [k](std::vector<double>& v) { if (static_cast<int>(v.size()) > k) v.resize(k); };
       partial.loading = spec.loading;
       cut(partial.loading.head_shear_N), cut(partial.loading.head_moment_Nm), cut(partial.loading.head_deflection_m);
-      bool dry_complete = false;
-      const long mv0 = set->total_moves();
-      for (int round = 0; round < options.max_prefetch_rounds; ++round) {
+      bool dry_complete = false, stopped = false;
+      long mark = set->total_moves();
+      const auto count_moves = [&] {
+        out.step_moves[k - 1] += set->total_moves() - mark;
+        mark = set->total_moves();
+      };
+      for (int round = k == k_first ? round_first : 0; round < options.max_prefetch_rounds; ++round) {
         const auto td = std::chrono::steady_clock::now();
         set->begin_dry();
         const beam::PileAnalysisResult dry = beam::run_pile_analysis(partial, factory, dry_opt);
@@ -395,15 +497,23 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
         out.wall_prefetch_s += seconds_since(te);
         out.step_wall_prefetch_s[k - 1] += seconds_since(te);
         ++out.prefetches;
-        if (options.on_extend) options.on_extend();
-        if (aopt.stop_requested && aopt.stop_requested()) break;  // the real solve stops before step 1
-        if (es != Status::kOk) {
-          dry_complete = false;  // a cell failed or hit its limit: the real solve reports it
+        count_moves();
+        if (es != Status::kOk) dry_complete = false;  // a cell failed or hit its limit: the real solve reports it
+        if (es == Status::kOk && round + 1 < options.max_prefetch_rounds) pr.next_step = k, pr.next_round = round + 1;
+        else after_step(k, dry_complete);
+        if (options.on_extend) {
+          snapshot();
+          options.on_extend(pr);
+        }
+        if (es != Status::kOk) break;
+        if (stop()) {  // the real solve stops before step 1; a resume goes on from pr
+          stopped = true;
           break;
         }
       }
-      out.step_moves[k - 1] += set->total_moves() - mv0;
-      if (aopt.stop_requested && aopt.stop_requested()) break;
+      count_moves();
+      if (!stopped) after_step(k, dry_complete);
+      if (stopped || stop()) break;
       if (!dry_complete) break;  // the real solve stops here too (or extends lazily)
     }
   }
@@ -416,8 +526,9 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
     if (user_cb) user_cb(rep, steps);
   };
   out.analysis = beam::run_pile_analysis(spec, factory, aopt);
-  out.cell_moves = set->total_moves() - moves0;
-  out.lazy_moves = set->lazy_moves() - lazy0;
+  out.cell_moves = base.cell_moves + set->total_moves() - moves0;
+  out.lazy_moves = base.lazy_moves + set->lazy_moves() - lazy0;
+  snapshot();
   for (int c = 0; c < set->cells(); ++c) out.wall_cells_s += set->cache(c).cell_wall_s();
   out.wall_cells_s -= cells0;
   out.wall_total_s = seconds_since(t0);

@@ -21,6 +21,7 @@
 // Loading is taken as monotone and symmetric: p(−y) = −p(y) (cells are pushed towards +y only).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -29,9 +30,27 @@
 #include "beam/pile_analysis.hpp"
 #include "beam/py/py_spec.hpp"
 #include "coupling/schemes/curve_interpolation.hpp"
+#include "coupling/cells/cell_counters.hpp"
 #include "coupling/cells/lateral_cell.hpp"
 
 namespace dembeam::coupling {
+
+/// Format version of the curve set's payload (core/blob kind kCurveSet, the hybrid checkpoint
+/// under scheme = "monotonic"): 2 carries the work counters (CellCounters per cell, the curve's
+/// own move count, SchemeAProgress). A file of another version is refused on --resume.
+inline constexpr std::uint32_t kCurveSetFormat = 2;
+
+/// Where run_scheme_a stands and what it has counted, saved with the curve set: a resumed run
+/// continues its prefetch where the saved one was (no dry solve repeated) and reports the
+/// counts of the whole run (SchemeAResult), as the uninterrupted run does.
+struct SchemeAProgress {
+  int next_step = 1;   ///< prefetch: the load step of the next dry solve (steps + 1: prefetch over)
+  int next_round = 0;  ///< ... and its round (0-based)
+  long cell_moves = 0, lazy_moves = 0;
+  int prefetches = 0, dry_solves = 0;
+  std::vector<long> step_moves;      ///< per load step (empty: nothing counted yet)
+  std::vector<int> step_dry_solves;  ///< per load step (as step_moves)
+};
 
 /// Grid of the cached points and limits, in units of the cell's diameter.
 struct CurveGrid {
@@ -71,16 +90,19 @@ class CellCurveCache {
   LateralCell& cell() { return *cell_; }
   const CurveGrid& grid() const { return grid_; }
   Normalisation norm() const { return {cell_->vertical_stress_Pa(), cell_->diameter_m()}; }
-  /// Moves that extended the curve; wall time in moves [s].
+  /// Moves that extended the curve (of the whole run when it was resumed); wall time in moves
+  /// in this process [s].
   long moves() const { return moves_; }
   double cell_wall_s() const { return wall_s_; }
   std::mutex& mutex() { return mutex_; }
-  /// Points and cell state as a blob, and back (same cell).
-  std::string save() const;
-  void load(const std::string& blob);
+  /// Points, move count, the cell's counters (`counters`, CellMonitors of the whole run) and the
+  /// cell's state as a blob, and back (same cell; `source` names the file in messages). load()
+  /// returns the saved counters.
+  std::string save(const CellCounters& counters) const;
+  CellCounters load(const std::string& blob, const std::string& source = "curve set");
   /// save() with `cell_blob` as the cell's state (the checkpoint of a cell moved by another
   /// process, coupling/schemes/mpi_curve_host.hpp).
-  std::string save_with_cell(const std::string& cell_blob) const;
+  std::string save_with_cell(const std::string& cell_blob, const CellCounters& counters) const;
   /// The points, move count and move time alone, and back: what a cache on another process
   /// needs to read the curve of a cell moved elsewhere (requests are not included: they are
   /// noted where the beam asks).
@@ -148,18 +170,27 @@ class CurveSet {
   /// Cell moves made inside evaluate() (the beam's residual: one cell at a time).
   long lazy_moves() const { return lazy_moves_; }
   long total_moves() const;
-  /// Checkpoint of every cell's curve and state (resume of long runs: the DEM work is kept).
-  /// The same bytes whether the cells live here or are moved by a host.
-  std::string save() const;
-  /// Restores a blob of save() of a set with the same cell depths (UserError kIo otherwise).
-  void load(const std::string& blob);
-  /// Monitors of cell c after its last move (from where the cell lives).
+  /// Checkpoint of every cell's curve, counters and state, and the progress of the run
+  /// (resume of long runs: the DEM work is kept). The same bytes whether the cells live here or
+  /// are moved by a host.
+  std::string save(const SchemeAProgress& progress = {}) const;
+  /// Restores a blob of save() of a set with the same cell depths and returns its progress
+  /// (UserError kIo otherwise, naming `source`). The counters are range-checked and checked
+  /// against what the points imply: a curve's moves at least its points after the first, a
+  /// cell's moves at most its curve's, the run's moves at most all curves' and their parts
+  /// (lazy, per step) at most the run's, the dry solves per step summing to all of them.
+  SchemeAProgress load(const std::string& blob, const std::string& source = "curve set");
+  /// Monitors of cell c after its last move (from where the cell lives); its counters are those
+  /// of the whole run when the set was loaded from a checkpoint.
   CellMonitors monitors(int c) const;
 
  private:
   /// CellCurveCache::ensure(y_m, is_request) of cell c, through the host when there is one.
   Status ensure_cell(int c, double y_m, bool is_request);
+  /// The cell's own monitors, from where it lives.
+  CellMonitors live_monitors(int c) const;
   std::vector<std::shared_ptr<CellCurveCache>> caches_;
+  std::vector<CounterCarry> carry_;  ///< per cell: the counters of a loaded checkpoint
   std::shared_ptr<CurveHost> host_;
   std::vector<double> depths_;
   bool dry_ = false;
@@ -189,11 +220,18 @@ struct SchemeAOptions {
   bool prefetch = true;  ///< extend cells ahead of each load step from a dry solve (in parallel)
   int threads = 0;       ///< threads for the cells (0 = OpenMP default)
   int max_prefetch_rounds = 50;  ///< dry solves per load step at most
-  /// Called after every prefetch extension (e.g. to checkpoint the cells).
-  std::function<void()> on_extend;
+  /// Called after every prefetch extension (e.g. to checkpoint the cells: CurveSet::save of the
+  /// progress passed here).
+  std::function<void(const SchemeAProgress&)> on_extend;
+  /// The progress loaded with the set (CurveSet::load) when the run continues a checkpoint:
+  /// the prefetch goes on from there and the counts add to it. UserError (kIo) when it does not
+  /// fit the case (another number of load steps, a position beyond them).
+  const SchemeAProgress* resume = nullptr;
   beam::AnalysisOptions analysis;
 };
 
+/// The counts are of the whole run, a resumed one included (SchemeAOptions::resume); the wall
+/// times are of this call.
 struct SchemeAResult {
   beam::PileAnalysisResult analysis;
   long cell_moves = 0;       ///< all cells
@@ -209,6 +247,8 @@ struct SchemeAResult {
   std::vector<double> step_wall_prefetch_s;
   double wall_cells_s = 0;   ///< time in cell moves (sum over cells)
   double wall_total_s = 0;
+  /// Where the run stopped and its counts: what CurveSet::save keeps for a resume.
+  SchemeAProgress progress;
 };
 
 /// σ'v at a station from the soil profile (clamped at a small positive floor so that p̂ is

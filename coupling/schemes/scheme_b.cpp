@@ -13,6 +13,7 @@
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
 #include "core/log.hpp"
+#include "coupling/cells/cell_counters.hpp"
 #include "dem/cells/cell_common.hpp"
 
 namespace dembeam::coupling {
@@ -268,10 +269,23 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
     model.revert();
     res.steps.push_back(std::move(sr));
   };
+  // The cells' work counters (coupling/cells/cell_counters.hpp): those of the coupling are
+  // saved (the cells' monitors less what they counted before it: a full body's probe moves) and
+  // carried over a resume; reported = before + coupling.
+  std::vector<CellCounters> before(m);
+  {
+    const std::vector<CellMonitors> mon0 = cells.monitors();
+    for (int c = 0; c < m; ++c) before[c] = counters_of(mon0[c]);
+  }
+  std::vector<CounterCarry> carry(m);
+  for (int c = 0; c < m; ++c) carry[c].at_load = before[c];
   int first_step = 0;
-  if (ckpt && !ckpt->resume.empty()) {
-    dem::BlobReader rd{ckpt->resume, 0, "Scheme B checkpoint"};
-    if (rd.str() != "dembeam-scheme-b-1") throw UserError("not a Scheme B checkpoint", exit_code::kIo);
+  const bool resumed = ckpt && !ckpt->resume.empty();
+  if (resumed) {
+    dem::BlobReader rd{ckpt->resume, 0, ckpt->source};
+    if (const std::string tag = rd.str(); tag != "dembeam-scheme-b-2")
+      throw UserError(ckpt->source + ": not a Scheme B checkpoint of this format (tag \"" + tag.substr(0, 40) +
+                          "\", this build reads \"dembeam-scheme-b-2\")", exit_code::kIo);
     first_step = get_count(rd);
     if (rd.i64() != m || rd.i64() != n || first_step < 0 || first_step > static_cast<int>(targets.size()))
       throw UserError("Scheme B checkpoint: written for a different case (cells, DOFs or steps)", exit_code::kBadInput);
@@ -339,7 +353,17 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
     for (int c = 0; c < m; ++c) cells.set_state(c, rd.str());
     res.total_iterations = get_count(rd);
     res.wall_cells_s = rd.f64(), res.wall_beam_s = rd.f64();
+    // one evaluation moves a cell at most once: no more moves than coupling iterations
+    std::vector<CellCounters> saved(m);
+    for (int c = 0; c < m; ++c) {
+      saved[c] = get_counters(rd);
+      if (saved[c].moves > res.total_iterations)
+        rd.fail("cell " + std::to_string(c) + " moved " + std::to_string(saved[c].moves) + " times in " +
+                std::to_string(res.total_iterations) + " coupling iterations");
+    }
     rd.finish();
+    const std::vector<CellMonitors> now = cells.monitors();
+    for (int c = 0; c < m; ++c) carry[c] = {saved[c], counters_of(now[c])};
   }
 
   // The load path: beam/load_path.hpp's stepper (targets, cut-back and grow-back, deflection
@@ -455,7 +479,7 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
     if (rep.converged) finish_step(i + 1);
     if (rep.converged && ckpt && ckpt->save) {
       dem::BlobWriter w;
-      w.str("dembeam-scheme-b-1");
+      w.str("dembeam-scheme-b-2");
       w.i64(i + 1), w.i64(m), w.i64(n);
       w.i64(static_cast<std::int64_t>(records.size()));
       for (const SubstepRecord& r : records) {
@@ -471,6 +495,8 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
       for (int c = 0; c < m; ++c) w.str(cells.checkpoint(c));
       w.i64(res.total_iterations);
       w.f64(res.wall_cells_s), w.f64(res.wall_beam_s);
+      const std::vector<CellMonitors> live = cells.monitors();
+      for (int c = 0; c < m; ++c) put_counters(w, counters_of(carry[c].apply(live[c])));
       ckpt->save(w.b);
     }
     if (!rep.converged) {
@@ -500,6 +526,17 @@ SchemeBResult run_scheme_b(const beam::PileAnalysisSpec& spec, CellExecutor& cel
        << (ckpt->save && i > 0 ? ", checkpoint written after the last of them" : "")
        << (run.stopped_inside ? "; the step is redone from its start on --resume" : "") << ")";
     res.message = os.str();
+  }
+  {
+    const std::vector<CellMonitors> live = cells.monitors();
+    for (int c = 0; c < m; ++c) {
+      CellMonitors mo = live[c];  // a run from the start: its cells counted all of it
+      if (resumed) {
+        mo = carry[c].apply(live[c]);
+        mo.moves += before[c].moves, mo.steps += before[c].steps, mo.work_s += before[c].work_s;
+      }
+      res.cell_monitors.push_back(mo);
+    }
   }
   res.wall_s = seconds_since(t_start);
   return res;

@@ -26,6 +26,7 @@
 // validation/stability/) and Aitken / IQN-ILS are needed.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -35,6 +36,12 @@
 #include "coupling/schemes/interface_acceleration.hpp"
 
 namespace dembeam::coupling {
+
+/// Format version of the Scheme B state's payload (core/blob kind kSchemeBState, the hybrid
+/// checkpoint under scheme = "partitioned"; inside the full 3-D DEM pile's checkpoint too): 2
+/// carries every cell's work counters (coupling/cells/cell_counters.hpp). A file of another
+/// version is refused on --resume.
+inline constexpr std::uint32_t kSchemeBStateFormat = 2;
 
 struct SchemeBSpec {
   AccelerationSpec acceleration;
@@ -73,18 +80,22 @@ struct SchemeBResult : beam::LoadPathResult {
   std::vector<int> cell_point_step;               ///< load step of each of those points
   int total_iterations = 0;
   double wall_cells_s = 0, wall_beam_s = 0;
+  /// Every cell's monitors at the end; their counters (moves, steps, work_s) are those of the
+  /// whole run, a resumed one included (CellExecutor::monitors counts this process only).
+  std::vector<CellMonitors> cell_monitors;
 };
 
 /// Checkpointing of a long run. `save` is called after every converged load step with a blob
-/// holding everything needed to continue: the cells' states, the interface accelerator, the
-/// coupling reports and, per converged sub-step, the load, the beam's DOFs and the interface
-/// (x, p). Resuming rebuilds the beam's path-dependent springs by replaying those sub-steps
+/// holding everything needed to continue: the cells' states and work counters, the interface
+/// accelerator, the coupling reports and, per converged sub-step, the load, the beam's DOFs and
+/// the interface (x, p). Resuming rebuilds the beam's path-dependent springs by replaying those sub-steps
 /// (each spring's trial at the recorded u, then commit: the state after a commit depends only
 /// on the state before and the deflection), restores the cells, and continues: the result is
 /// bit-identical to the uninterrupted run (timings excepted).
 struct SchemeBCheckpoint {
   std::function<void(const std::string& blob)> save;  ///< may be empty
   std::string resume;  ///< a blob of an earlier `save` of the same case: continue from there
+  std::string source = "Scheme B checkpoint";  ///< names `resume` in messages (its file)
   /// Polled before every load step (after the previous step's `save`) and before every coupling
   /// iteration: true stops the run there (SchemeBResult::interrupted; a step stopped inside is
   /// not saved, the blob saved last continues from its start).

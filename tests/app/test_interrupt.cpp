@@ -3,8 +3,8 @@
 // Scheme B between load steps, after the step's checkpoint) poll it, write what they have and
 // return exit code 6 (README "Exit codes") with summary.json "incomplete" and the reason
 // "interrupted by SIGINT" (SIGTERM). A hybrid run interrupted so continues with --resume to the
-// result of an uninterrupted run, number for number (work and timing columns excepted, as in
-// tests/hybrid/test_hybrid_cli.cpp).
+// result of an uninterrupted run, number for number, its work counters included (timing columns
+// excepted, as in tests/hybrid/test_hybrid_cli.cpp).
 #include <catch2/catch.hpp>
 
 #include "tests/support/cli_process.hpp"
@@ -55,10 +55,9 @@ std::size_t csv_rows(const fs::path& p) {
   return n;
 }
 
-/// CSV text without the work and timing columns.
-std::string physics_only(const fs::path& csv) {
-  return dembeam::test::csv_without(csv, {"wall_s", "work_s", "moves", "steps", "cell_moves", "wall_cells_s",
-                                          "wall_beam_s"});
+/// CSV text without the timing columns.
+std::string without_timings(const fs::path& csv) {
+  return dembeam::test::csv_without(csv, {"wall_s", "work_s", "wall_cells_s", "wall_beam_s"});
 }
 
 fs::path scratch(const std::string& name) {
@@ -157,12 +156,16 @@ void hybrid_interrupt_and_resume(const std::string& case_name) {
   for (const char* f : {"head.csv", "profiles.csv", "py_visited.csv", "py_curves.csv", "cell_curves.csv",
                         "cell_monitors.csv", "coupling_steps.csv", "comparison.csv", "fitted/head.csv"}) {
     INFO(case_name << ": " << f);
-    CHECK(physics_only(cut / f) == physics_only(full / f));
+    CHECK(without_timings(cut / f) == without_timings(full / f));
   }
   const std::string s = slurp(cut / "summary.json");
   CHECK(json_value(s, "status") == "complete");
   CHECK(json_value(s, "exit_code") == "0");
-  CHECK(json_value(s, "head_deflection_hybrid_m") == json_value(slurp(full / "summary.json"), "head_deflection_hybrid_m"));
+  for (const char* k : {"head_deflection_hybrid_m", "cell_moves", "prefetches", "lazy_cell_moves", "dry_solves",
+                        "coupling_iterations"}) {
+    INFO(case_name << ": summary.json " << k);
+    CHECK(json_value(s, k) == json_value(slurp(full / "summary.json"), k));
+  }
   CHECK(contains(slurp(cut / "hybrid_summary.json"), "resumed_from"));
   fs::remove_all(root);
 }

@@ -13,10 +13,11 @@
 //   Scheme A: the p values of the curve points (the cells' measurements), the y values within
 //     1e-9 D of the case's grid point (a DEM cell's kinematic pile arrives within round-off),
 //     the largest request, and a cell's own state (a stand-in's 7 doubles; a DEM cell's grains);
-//     the last p of a cell only together with that cell's state or last y;
+//     the last p of a cell only together with that cell's state or last y; the work counters
+//     and the prefetch position (range- and cross-checked by the reader, never in the physics);
 //   Scheme B: the sub-step deflections u, interface offsets x and forces p, the statistics of
 //     the step reports (iterations, cut-backs, residuals, timings), the interface accelerator's
-//     state and the cells' states.
+//     state, the cells' states and their work counters.
 // Everything else is fixed by the case (counts, tags, depths, the grid, step numbers, the load
 // path's sub-step loads, the report structure) and a change of it must be refused: any such
 // input resuming to a different complete result traps. The data fields cannot be checked
@@ -58,8 +59,10 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 std::vector<double> resume_a(const std::string& payload) {
   auto set = fuzz::tiny_curve_set();
-  set->load(payload);
-  return digest(run_scheme_a(fuzz::tiny_scheme_a_spec(), set).analysis);
+  const SchemeAProgress pr = set->load(payload);
+  SchemeAOptions o;
+  o.resume = &pr;
+  return digest(run_scheme_a(fuzz::tiny_scheme_a_spec(), set, o).analysis);
 }
 std::vector<double> resume_b(const std::string& payload) { return digest(fuzz::tiny_scheme_b(payload, nullptr)); }
 
@@ -121,8 +124,13 @@ Map map_a(const std::string& b) {
       w.f64(k == 0 ? kFixed : (k == n - 1 ? kLastP : kData), c);
     }
     w.f64(kData);  // largest request
+    for (int j = 0; j < 4; ++j) w.i64(kData);  // the curve's moves, the cell's moves, steps, work_s
     w.str(kCellState, c);
   }
+  // the run's progress: the prefetch position and the counts (data: they change no result)
+  for (int j = 0; j < 6; ++j) w.i64(kData);
+  const std::int64_t n = w.i64();
+  for (std::int64_t k = 0; k < 2 * n; ++k) w.i64(kData);
   return w.m;
 }
 
@@ -155,6 +163,7 @@ Map map_b(const std::string& b) {
   for (int c = 0; c < 3; ++c) w.str(kCellState, c);
   w.i64(kData);
   w.f64(kData), w.f64(kData);
+  for (int j = 0; j < 3 * 3; ++j) w.i64(kData);  // every cell's moves, steps, work_s
   return w.m;
 }
 
@@ -207,10 +216,10 @@ Scheme make_a() {
   auto set = fuzz::tiny_curve_set();
   s.refs.push_back({set->save(), {}});
   SchemeAOptions ao;
-  ao.on_extend = [&] { s.refs.push_back({set->save(), {}}); };
+  ao.on_extend = [&](const SchemeAProgress& p) { s.refs.push_back({set->save(p), {}}); };
   const SchemeAResult a = run_scheme_a(fuzz::tiny_scheme_a_spec(), set, ao);
   if (!a.analysis.complete) __builtin_trap();
-  s.refs.push_back({set->save(), {}});
+  s.refs.push_back({set->save(a.progress), {}});
   s.result = digest(a.analysis);
   for (Ref& r : s.refs) {
     r.map = map_a(r.payload);

@@ -21,6 +21,7 @@
 #include "core/blob.hpp"
 #include "core/check.hpp"
 #include "coupling/cells/cell_executor.hpp"
+#include "coupling/jobs/full_dem_job.hpp"
 #include "coupling/schemes/interface_acceleration.hpp"
 #include "coupling/schemes/scheme_a.hpp"
 #include "coupling/schemes/scheme_b.hpp"
@@ -30,7 +31,14 @@ namespace dembeam::fuzz {
 
 /// The case hash of every seed and every target's expected frame.
 inline constexpr std::uint64_t kCaseHash = 0x5eed5eed12345678ull;
-inline blob::Expect expect(blob::Kind k) { return {k, 1, kCaseHash}; }
+/// The frame a target expects: the kind at the format version this build writes.
+inline blob::Expect expect(blob::Kind k) {
+  std::uint32_t v = 1;
+  if (k == blob::Kind::kCurveSet) v = coupling::kCurveSetFormat;
+  if (k == blob::Kind::kSchemeBState) v = coupling::kSchemeBStateFormat;
+  if (k == blob::Kind::kFullDemCheckpoint) v = coupling::kFullDemCheckpointFormat;
+  return {k, v, kCaseHash};
+}
 
 /// The payload of a frame, or the whole input when it does not start with the magic.
 inline std::string payload_of(const std::string& in) {

@@ -1,9 +1,10 @@
 // `dembeam run --resume`: a hybrid run (small DEM cells, cases/hybrid_small) killed with SIGKILL
 // part-way and continued with --resume ends with the outputs of an uninterrupted run, number for
 // number — Scheme A (cells' curves and DEM states) and Scheme B (the whole coupling state, the
-// beam's path-dependent springs replayed). Columns that count work or time are left out of the
-// comparison (wall_s, work_s, moves, steps, cell_moves, wall_*: a resumed run did part of the
-// work before the kill).
+// beam's path-dependent springs replayed), and with the uninterrupted run's work counters (the
+// cells' moves and DEM steps, cell moves per step, prefetches, dry solves, coupling iterations:
+// saved in the checkpoint and carried over). Only the timing columns are left out of the
+// comparison (wall_s, work_s, wall_*: a resumed run did part of the work before the kill).
 #include <catch2/catch.hpp>
 
 #include "tests/support/cli_process.hpp"
@@ -31,10 +32,16 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
 }
 using dembeam::test::wait_exit;
 
-/// CSV text without the work and timing columns.
-std::string physics_only(const fs::path& csv) {
-  return dembeam::test::csv_without(csv, {"wall_s", "work_s", "moves", "steps", "cell_moves", "wall_cells_s",
-                                          "wall_beam_s"});
+/// CSV text without the timing columns.
+std::string without_timings(const fs::path& csv) {
+  return dembeam::test::csv_without(csv, {"wall_s", "work_s", "wall_cells_s", "wall_beam_s"});
+}
+
+std::string text_of(const fs::path& p) {
+  std::ifstream s(p);
+  std::stringstream ss;
+  ss << s.rdbuf();
+  return ss.str();
 }
 
 void kill_and_resume(const std::string& case_name) {
@@ -60,7 +67,16 @@ void kill_and_resume(const std::string& case_name) {
   for (const char* f : {"head.csv", "profiles.csv", "py_visited.csv", "py_curves.csv", "cell_curves.csv",
                         "cell_monitors.csv", "coupling_steps.csv", "comparison.csv", "fitted/head.csv"}) {
     INFO(case_name << ": " << f);
-    CHECK(physics_only(killed / f) == physics_only(full / f));
+    CHECK(without_timings(killed / f) == without_timings(full / f));
+  }
+  {
+    const std::string a = text_of(full / "summary.json"), b = text_of(killed / "summary.json");
+    for (const char* k : {"cell_moves", "prefetches", "lazy_cell_moves", "dry_solves", "coupling_iterations",
+                          "steps_converged", "head_deflection_hybrid_m"}) {
+      INFO(case_name << ": summary.json " << k);
+      CHECK(dembeam::test::json_value(b, k) == dembeam::test::json_value(a, k));
+    }
+    if (case_name == "monotonic") CHECK(dembeam::test::json_value(a, "cell_moves") != "0");
   }
   {
     std::ifstream s(killed / "hybrid_summary.json");

@@ -70,7 +70,8 @@ TEST_CASE("a Scheme A curve set changed where the case fixes it is refused", "[h
   const std::string good = set->save();
   small_set()->load(good);  // the genuine blob loads
   const std::size_t c0 = first_cell(good);
-  // layout of a cell: depth, n, (y, p) × n, largest request, cell state
+  // layout of a cell: depth, n, (y, p) × n, largest request, the curve's moves, the cell's
+  // counters (moves, steps, work_s), cell state
   std::int64_t n;
   std::memcpy(&n, good.data() + c0 + 8, 8);
   REQUIRE(n >= 3);
@@ -97,7 +98,7 @@ TEST_CASE("a Scheme A curve set changed where the case fixes it is refused", "[h
   refused(good + std::string(1, '\0'), "a trailing byte");
   // a stand-in state of another size: a UserError, not an internal error
   b = good;
-  const std::size_t st = pt + 16 * n + 8;  // length of the cell state string
+  const std::size_t st = pt + 16 * n + 8 + 32;  // length of the cell state string
   std::int64_t len;
   std::memcpy(&len, b.data() + st, 8);
   REQUIRE(len == 56);

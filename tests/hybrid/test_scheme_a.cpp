@@ -242,11 +242,12 @@ TEST_CASE("Scheme A cell curves checkpoint and resume: no cell work is redone", 
   REQUIRE(a.analysis.complete);
   const std::string blob = set->save();
   auto fresh = std::make_shared<CurveSet>(make_cells(spec.soil, depths, StandInCell::Path::kMasing));
-  const long built = fresh->total_moves();
   fresh->load(blob);
+  CHECK(fresh->total_moves() == set->total_moves());  // the curves' move counts come with them
   const SchemeAResult b = run_scheme_a(spec, fresh);
   REQUIRE(b.analysis.complete);
-  CHECK(fresh->total_moves() == built);  // nothing beyond the construction's first points
+  CHECK(b.cell_moves == 0);  // nothing moved after the load
+  CHECK(fresh->total_moves() == set->total_moves());
   CHECK(head(b.analysis) == head(a.analysis));
   auto other = std::make_shared<CurveSet>(make_cells(spec.soil, {0.8, 1.6, 3.0}, StandInCell::Path::kMasing));
   CHECK_THROWS_AS(other->load(blob), UserError);
