@@ -47,7 +47,7 @@ add_dependencies(dembeam_coupling dembeam_engine_hash)
 target_include_directories(dembeam_coupling PRIVATE ${DEMBEAM_ENGINE_HASH_DIR})
 set_source_files_properties(cells/cell_cache.cpp PROPERTIES COMPILE_DEFINITIONS DEMBEAM_VERSION="${PROJECT_VERSION}")
 # The full 3-D reference: the DEM soil body around a segmented pile, coupled by Scheme B.
-target_sources(dembeam_coupling PRIVATE cells/full_dem_pile.cpp jobs/full_dem_job.cpp)
+target_sources(dembeam_coupling PRIVATE cells/full_dem_pile.cpp cells/surface_block.cpp jobs/full_dem_job.cpp)
 target_link_libraries(dembeam_coupling PUBLIC dembeam_dem_full3d)
 # The pile run driver: beam analysis -> CSV/JSON outputs -> scripts/plot_pile.py.
 target_sources(dembeam_coupling PRIVATE jobs/pile_job.cpp jobs/pile_tables.cpp)

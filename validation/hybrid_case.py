@@ -14,9 +14,14 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   I=1e-3 relax=1 relax_steps=4000 scheme=A|B tol_d=1e-4 tol_f=1e-3 placement=explicit|adaptive
   adaptive_tol=0.02 max_cells=6 spacing_D=2 grid_first_D=0.004 grid_growth=1.35 grid_max_D=0.04
   limit_D=0.8 seed=1 threads=2 elements=50 L_m=5 y_head_D=0 stiffness_stress_Pa=0
+  block_depth_m=0 block_front_D=8 block_behind_D=4 block_side_D=4 block_below_toe_D=2 block_x=search
+  block_packing_stress_Pa=0
 y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
 stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
 depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
+block_depth_m > 0: a near-surface block of that depth ([hybrid] surface_block_*; its extents,
+porosity-control parameter x (a number, or `search`) and compaction stress from the block_* knobs);
+give `depths` below the block's used depths.
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
@@ -33,7 +38,8 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "placement": "explicit", "adaptive_tol": "0.02", "max_cells": "6", "spacing_D": "2",
          "grid_first_D": "0.004", "grid_growth": "1.35", "grid_max_D": "0.04", "limit_D": "0.8",
          "seed": "1", "threads": "2", "elements": "50", "L_m": "5.0", "y_head_D": "0",
-         "stiffness_stress_Pa": "0"}
+         "stiffness_stress_Pa": "0", "block_depth_m": "0", "block_front_D": "8", "block_behind_D": "4",
+         "block_side_D": "4", "block_below_toe_D": "2", "block_x": "search", "block_packing_stress_Pa": "0"}
 
 
 def resolve(knobs):
@@ -76,6 +82,15 @@ def case_texts(knobs):
                'acceleration = "iqn_ils"',
                "tol_displacement = %s" % f("tol_d"), "tol_force = %s" % f("tol_f"),
                "threads = %d" % int(k["threads"])]
+    if float(k["block_depth_m"]) > 0:
+        hybrid += ["surface_block_depth_m = %s" % f("block_depth_m"),
+                   "surface_block_front_D = %s" % f("block_front_D"),
+                   "surface_block_behind_D = %s" % f("block_behind_D"),
+                   "surface_block_side_D = %s" % f("block_side_D"),
+                   "surface_block_below_toe_D = %s" % f("block_below_toe_D"),
+                   "surface_block_packing_stress_Pa = %s" % f("block_packing_stress_Pa")]
+        if k["block_x"] != "search":
+            hybrid.append("surface_block_porosity_parameter = %s" % f("block_x"))
     if float(k["y_head_D"]) > 0:
         loading = ['control = "displacement"', "max_head_deflection_m = %r" % (float(k["y_head_D"]) * D),
                    "steps = %d" % int(k["steps"])]

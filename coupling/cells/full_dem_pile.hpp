@@ -27,6 +27,7 @@
 // moved by probe_m, relaxed, ΔF/probe), lumped the same way.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,6 +88,8 @@ class FullDemPileExecutor final : public CellExecutor {
   double probed_stiffness_N_m2(int k) const { return k_probe_[static_cast<std::size_t>(k)]; }
   /// Evaluations refused by the move bound so far.
   long refused() const { return refused_; }
+  /// Threads of the body's engine (results do not depend on it).
+  void set_threads(int threads) { body_.engine().set_threads(std::max(threads, 1)); }
 
  private:
   Status move_and_relax(const std::vector<double>& x, std::string* message);

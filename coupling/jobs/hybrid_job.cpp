@@ -126,6 +126,21 @@ CellPlan plan_cells(const HybridSpec& spec) {
     depths.clear();
     return plan;
   }
+  if (spec.surface_block.active()) {
+    // the block's bins on top (cells 0 .. bins − 1), the slice cells below (the loader keeps
+    // them below the block's used depths)
+    if (spec.cell_kind != HybridSpec::CellKind::kDem || spec.scheme != HybridSpec::Scheme::kMonotonic ||
+        spec.placement != HybridSpec::Placement::kExplicit)
+      throw UserError("hybrid: a surface block needs DEM cells, Scheme A and explicit placement", exit_code::kBadInput);
+    if (mpi_ranks::size() > 1)
+      throw UserError("hybrid: a surface block runs in one process (its bins share one body): run it without mpirun",
+                      exit_code::kBadInput);
+    std::vector<double> all = spec.surface_block.bin_depths_m();
+    all.insert(all.end(), depths.begin(), depths.end());
+    depths = all;
+    const auto k0 = [soil](double z, double d) { return k0_estimate(soil, z, d); };
+    plan.factory = surface_block_factory(spec.surface_block, plan.factory, k0);
+  }
   for (std::size_t c = 1; c < depths.size(); ++c)
     if (depths[c] <= depths[c - 1])
       throw UserError("hybrid: cell depths must increase strictly", exit_code::kBadInput);
@@ -244,6 +259,21 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     S["size_correction"]["p_u_factor_b"] = spec.size_correction.b;
     packing_porosity = s0.packing_porosity;
   }
+  if (spec.surface_block.active() && first_cell)
+    if (const auto* bin = dynamic_cast<const SurfaceBlockBin*>(first_cell)) {
+      const dem::SoilBodyReport& br = bin->block().report();
+      Json& B = S["surface_block"];
+      B["depth_m"] = spec.surface_block.depth_m;
+      B["segments"] = spec.surface_block.body.segments;
+      B["bins"] = bin->block().bins();
+      B["used_to_depth_m"] = spec.surface_block.used_bottom_m();
+      B["grains"] = br.grains;
+      B["porosity_interior"] = br.porosity;
+      B["porosity_with_walls"] = br.porosity_with_walls;
+      B["kn_N_m"] = br.kn_N_m;
+      B["preparation_steps"] = static_cast<std::int64_t>(br.steps);
+      B["preparation_wall_s"] = br.wall_s;
+    }
   phases.push_back({"cell_build", seconds_since(t)});
   if (interrupt_requested()) return stop_before_coupling("cell build");
 
@@ -255,7 +285,8 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   beam::PileAnalysisSpec as_fit = as;
   if (spec.cell_kind == HybridSpec::CellKind::kDem) {
     std::vector<CellMonitors> built;  // the cells' monitors after their consolidation, in depth order
-    for (const auto& c : cells) built.push_back(c->monitors());
+    for (const auto& c : cells)       // (the slice cells': a surface block's porosity is its own, reported apart)
+      if (!dynamic_cast<const SurfaceBlockBin*>(c.get())) built.push_back(c->monitors());
 #ifdef DEMBEAM_HAVE_MPI
     if (host)
       for (int c = 0; c < static_cast<int>(depths.size()); ++c) built.push_back(host->monitors(c));

@@ -413,6 +413,71 @@ void read_partitioned(TomlSection& h, SchemeBSpec& b) {
       h.number_or("interface_stiffness_factor", b.interface_stiffness_factor, positive());
 }
 
+/// The near-surface block of a hybrid ([hybrid] surface_block_*; coupling/cells/surface_block.hpp):
+/// its grains, porosity target, coarse graining, pile diameter, stiffness stress, radius
+/// expansion and porosity control, seed and push bound are the cell case's; its extents, the
+/// control's parameter and the compaction stress are its own keys.
+void read_surface_block(TomlSection& h, HybridSpec& y, bool cells_loaded, double toe) {
+  SurfaceBlockSpec& sb = y.surface_block;
+  static const char* const kKeys[] = {"surface_block_segments",      "surface_block_front_D",
+                                      "surface_block_behind_D",      "surface_block_side_D",
+                                      "surface_block_below_toe_D",   "surface_block_porosity_parameter",
+                                      "surface_block_packing_stress_Pa"};
+  sb.depth_m = h.number_or("surface_block_depth_m", 0.0, non_negative());
+  if (!(sb.depth_m > 0.0)) {
+    sb.depth_m = 0.0;
+    for (const char* k : kKeys)
+      if (h.has(k)) h.problem(k, fmt(h.number_or(k, 0.0)), "only used with surface_block_depth_m > 0");  // read: not unknown
+    return;
+  }
+  const std::string depth = fmt(sb.depth_m);
+  if (y.scheme != HybridSpec::Scheme::kMonotonic)
+    h.problem("surface_block_depth_m", depth, "works with scheme = \"monotonic\" (Scheme A)");
+  if (y.placement != HybridSpec::Placement::kExplicit)
+    h.problem("surface_block_depth_m", depth, "works with placement = \"explicit\"");
+  if (y.cell_kind != HybridSpec::CellKind::kDem)
+    h.problem("surface_block_depth_m", depth, "works with cells = \"dem\" (its grains are the cell case's)");
+  if (std::isfinite(toe) && sb.depth_m > toe)
+    h.problem("surface_block_depth_m", depth, "must not exceed the pile's embedded length " + fmt(toe) + " m");
+  dem::SoilBodySpec& b = sb.body;
+  const dem::PileCellSpec& c = y.dem_cell;
+  b.gravel = c.gravel, b.distribution = c.distribution, b.grain_multiplier = c.grain_multiplier;
+  b.porosity = c.porosity, b.pile_diameter_m = c.pile_diameter_m, b.k0 = c.k0;
+  b.local_damping = c.local_damping, b.dt_factor = c.dt_factor, b.stiffness_stress_Pa = c.stiffness_stress_Pa;
+  b.packing = c.packing;  // the cell case's radius expansion and porosity control
+  b.embedded_m = sb.depth_m, b.stick_up_m = 0.0, b.threads = 1;
+  sb.seed = y.dem_seed;
+  sb.move.inertial_number_max = y.dem_options.push.inertial_number_max;
+  sb.move.relax_ufr = y.dem_options.push.relax_ufr;
+  sb.move.max_move_D = 0.0;  // the block moves by one grid step at a time
+  const int segments = std::max(2, static_cast<int>(std::lround(sb.depth_m / c.pile_diameter_m)));
+  b.segments = static_cast<int>(h.integer_or("surface_block_segments", segments, 2, 100000));
+  b.front_D = h.number_or("surface_block_front_D", b.front_D, positive());
+  b.behind_D = h.number_or("surface_block_behind_D", b.behind_D, positive());
+  b.side_D = h.number_or("surface_block_side_D", b.side_D, positive());
+  b.below_toe_D = h.number_or("surface_block_below_toe_D", b.below_toe_D, positive());
+  if (h.has("surface_block_porosity_parameter"))
+    b.porosity_parameter = h.number_or("surface_block_porosity_parameter", 0.0, in_closed(-1.0, 1.0));
+  b.packing_stress_Pa = h.number_or("surface_block_packing_stress_Pa", 0.0, non_negative());
+  if (!cells_loaded) return;  // the cell case's problem is reported on cell_case
+  for (const Problem& q : b.validate("body")) {
+    const std::string k = q.key.rfind("body.", 0) == 0 ? q.key.substr(5) : q.key;
+    const std::string own = "surface_block_" + k;
+    bool mine = false;
+    for (const char* kk : kKeys) mine = mine || own == kk;
+    if (mine) h.problem(own, q.value, q.rule);
+    else h.problem("surface_block_depth_m", depth, "the block's " + k + " = " + q.value + " (from the cell case): " + q.rule);
+  }
+  for (double z : y.cell_depths_m)
+    if (z <= sb.used_bottom_m()) {
+      h.problem("cell_depths_m", fmt(z),
+                "lies in the surface block's depths [0, " + fmt(sb.used_bottom_m()) +
+                    "] m (surface_block_depth_m less its lowest segment): the block's curves are used there; "
+                    "give only deeper cells");
+      break;
+    }
+}
+
 void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& case_dir) {
   HybridSpec& y = spec.hybrid;
   const std::string scheme = h.choice_or("scheme", {"monotonic", "partitioned"}, "monotonic");
@@ -454,6 +519,7 @@ void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& cas
   y.cell_kind = cells == "stand_in" ? HybridSpec::CellKind::kStandIn : HybridSpec::CellKind::kDem;
   const std::string path = h.choice_or("stand_in_path", {"elastic", "masing"}, "masing");
   y.stand_in_path = path == "elastic" ? StandInCell::Path::kElastic : StandInCell::Path::kMasing;
+  bool cells_loaded = false;  // the cell case loaded: the surface block's grains are its
   if (y.cell_kind == HybridSpec::CellKind::kDem) {
     std::string rel = h.string("cell_case");
     if (!rel.empty()) {
@@ -468,6 +534,7 @@ void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& cas
       } else if (cl.spec->kind != CellCaseKind::kPyCell) {
         h.problem("cell_case", '"' + rel + '"', "must be a kind = \"py_cell\" case");
       } else {
+        cells_loaded = true;
         y.dem_cell = cl.spec->cell;
         y.dem_seed = cl.spec->seed;
         y.dem_options.push = cl.spec->push.control;
@@ -493,6 +560,7 @@ void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& cas
   y.dem_options.inertial_flag_factor =
       h.number_or("inertial_flag_factor", y.dem_options.inertial_flag_factor, at_least(1.0));
   y.dem_options.require_relaxed = h.boolean_or("require_relaxed", y.dem_options.require_relaxed);
+  read_surface_block(h, y, cells_loaded, toe);
 
   y.grid.first_step_D = h.number_or("grid_first_step_D", y.grid.first_step_D, positive());
   y.grid.growth = h.number_or("grid_growth", y.grid.growth, in_closed(1.0, 10.0));
@@ -624,6 +692,7 @@ void check_case_limits(TomlSection limits, const CaseSpec& spec) {
                                                                              : spec.analysis.solver.max_deflection_m;
     const double push = y.scheme == HybridSpec::Scheme::kMonotonic ? y.grid.limit_D * D : y_bound;
     add(estimate_cells(y.dem_cell, depths, push, y.dem_options.push, depths.size()));
+    if (y.surface_block.active()) add(estimate_body(y.surface_block.body));
   } else if (spec.kind == CaseKind::kFullDemPile) {
     add(estimate_body(spec.full_dem.run.body));
   }
@@ -918,6 +987,17 @@ std::string resolved_case_toml(const CaseSpec& spec) {
     h.insert_or_assign("grid_limit_D", y.grid.limit_D);
     put_partitioned(h, y.partitioned);
     h.insert_or_assign("threads", y.threads);
+    if (y.surface_block.active()) {  // written only when used (resolved texts of other cases unchanged)
+      const dem::SoilBodySpec& b = y.surface_block.body;
+      h.insert_or_assign("surface_block_depth_m", y.surface_block.depth_m);
+      h.insert_or_assign("surface_block_segments", b.segments);
+      h.insert_or_assign("surface_block_front_D", b.front_D);
+      h.insert_or_assign("surface_block_behind_D", b.behind_D);
+      h.insert_or_assign("surface_block_side_D", b.side_D);
+      h.insert_or_assign("surface_block_below_toe_D", b.below_toe_D);
+      if (std::isfinite(b.porosity_parameter)) h.insert_or_assign("surface_block_porosity_parameter", b.porosity_parameter);
+      h.insert_or_assign("surface_block_packing_stress_Pa", b.packing_stress_Pa);
+    }
     root.insert_or_assign("hybrid", std::move(h));
   }
   if (spec.kind == CaseKind::kFullDemPile) {

@@ -15,6 +15,7 @@
 #include "coupling/schemes/scheme_a.hpp"
 #include "coupling/schemes/scheme_b.hpp"
 #include "coupling/cells/stand_in_cell.hpp"
+#include "coupling/cells/surface_block.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
 
 namespace dembeam::coupling {
@@ -51,6 +52,10 @@ struct HybridSpec {
   /// kDem: the cell case's [gravel] size_correction, read as the map of every cell (both
   /// schemes: SizeCorrectedCell around each DEM cell, coupling/cells/size_correction.hpp)
   SizeCorrection size_correction;
+  /// kDem, Scheme A, explicit placement: the near-surface block whose bins replace the slice
+  /// cells over [0, surface_block.used_bottom_m()] (coupling/cells/surface_block.hpp; inactive
+  /// when its depth is 0)
+  SurfaceBlockSpec surface_block;
 
   CurveGrid grid;                    ///< Scheme A: cached-point grid and push limit (in D)
   SchemeBSpec partitioned;           ///< Scheme B: acceleration, tolerances, interface stiffness

@@ -29,6 +29,7 @@ Box SoilBodySpec::box() const {
 double SoilBodySpec::unit_weight() const { return gravel.density * kGravity * (1.0 - porosity); }
 
 double SoilBodySpec::reference_stress_Pa() const {
+  if (stiffness_stress_Pa > 0) return stiffness_stress_Pa;
   return (1.0 + 2.0 * k0) / 3.0 * unit_weight() * 0.5 * embedded_m;
 }
 
@@ -66,6 +67,8 @@ std::vector<Problem> SoilBodySpec::validate(const std::string& prefix) const {
     req(porosity_parameter >= -1 && porosity_parameter <= 1, "porosity_parameter", porosity_parameter,
         "must be in [-1, 1] (the porosity control's x)");
   req(packing_stress_Pa >= 0, "packing_stress_Pa", packing_stress_Pa, "must be >= 0 (0 = gamma H / 2) [Pa]");
+  req(stiffness_stress_Pa >= 0, "stiffness_stress_Pa", stiffness_stress_Pa,
+      "must be >= 0 (0 = the rule's (1 + 2 K0)/3 gamma L/2) [Pa]");
   return out;
 }
 

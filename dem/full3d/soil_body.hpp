@@ -73,6 +73,10 @@ struct SoilBodySpec {
   /// x of the porosity control for one trial without a search; NaN (default) = search [-]
   double porosity_parameter = std::numeric_limits<double>::quiet_NaN();
   double packing_stress_Pa = 0;    ///< σ_c of the top wall's servo; 0 = γ H / 2 [Pa]
+  /// p_ref of the contact stiffness and of the push speed [Pa]; 0 (default) = the rule's
+  /// (1 + 2 K0)/3 · γ L/2. > 0: another body's stiffness (a near-surface block given the full
+  /// body's one, coupling/cells/surface_block.hpp)
+  double stiffness_stress_Pa = 0;
   /// σ_c used [Pa].
   double compaction_stress_Pa() const { return packing_stress_Pa > 0 ? packing_stress_Pa : 0.5 * unit_weight() * height_m(); }
   /// Body height H = L + below_toe [m].
@@ -81,7 +85,7 @@ struct SoilBodySpec {
   Box box() const;
   /// γ = ρ_s g (1 − n_target) [N/m³].
   double unit_weight() const;
-  /// p_ref of the stiffness rule [Pa].
+  /// p_ref of the stiffness rule, or stiffness_stress_Pa when set [Pa].
   double reference_stress_Pa() const;
   /// All violated rules (empty = valid).
   std::vector<Problem> validate(const std::string& prefix = "body") const;

@@ -414,3 +414,92 @@ TEST_CASE("inputs beyond what the solver can resolve are refused with the rule",
     CHECK(has_problem(rep, "soil.layers[0].p_multiplier", "must be > 0"));
   }
 }
+
+TEST_CASE("hybrid cases: the surface block's keys, its grains from the cell case, one problem per bad key",
+          "[io][case][hybrid]") {
+  const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_small";
+  CaseLoad good = load_case_file(src / "surface_block.toml");
+  INFO(good.report.str());
+  REQUIRE(good.report.ok());
+  const coupling::SurfaceBlockSpec& sb = good.spec->hybrid.surface_block;
+  REQUIRE(sb.active());
+  CHECK(sb.depth_m == 0.3);
+  CHECK(sb.body.segments == 3);  // round(depth / D)
+  CHECK(sb.body.embedded_m == 0.3);
+  CHECK(sb.body.front_D == 3.0);
+  CHECK(sb.body.porosity_parameter == 1.0);
+  CHECK(sb.body.packing_stress_Pa == 0.0);
+  // from cells.toml: grains, multiplier, porosity, diameter, seed, radius expansion
+  const dem::PileCellSpec& c = good.spec->hybrid.dem_cell;
+  CHECK(sb.body.grain_multiplier == 2.0);
+  CHECK(sb.body.grain_multiplier == c.grain_multiplier);
+  CHECK(sb.body.porosity == c.porosity);
+  CHECK(sb.body.pile_diameter_m == 0.1);
+  CHECK(sb.body.packing.stages == c.packing.stages);
+  CHECK(sb.seed == 7);
+  CHECK(sb.bin_depths_m().size() == 2);
+  CHECK(sb.used_bottom_m() == Approx(0.2).epsilon(1e-15));
+  // the resolved case is a fixed point and keeps the block
+  const std::string once = resolved_case_toml(*good.spec);
+  CHECK(once.find("surface_block_segments = 3") != std::string::npos);
+  // (the resolved text names the cell case by its absolute path, so it loads from anywhere)
+  CaseLoad again = load_case_string(once, "resolved.toml");
+  INFO(once << again.report.str());
+  REQUIRE(again.report.ok());
+  CHECK(resolved_case_toml(*again.spec) == once);
+  // a case without the block writes none of its keys
+  CaseLoad plain = load_case_file(src / "monotonic.toml");
+  REQUIRE(plain.report.ok());
+  CHECK_FALSE(plain.spec->hybrid.surface_block.active());
+  CHECK(resolved_case_toml(*plain.spec).find("surface_block") == std::string::npos);
+  // variants, in a folder of this process's own with a copy of the cell case
+  std::ifstream in(src / "surface_block.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_surface_block_keys_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(src / "cells.toml", dir / "cells.toml", fs::copy_options::overwrite_existing);
+  auto load_variant = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    auto pos = t.find(from);
+    REQUIRE(pos != std::string::npos);
+    t.replace(pos, from.size(), to);
+    fs::path tmp = dir / "variant_under_test.toml";
+    { std::ofstream(tmp) << t; }
+    CaseLoad r = load_case_file(tmp);
+    fs::remove(tmp);
+    REQUIRE_FALSE(r.report.ok());
+    return r.report;
+  };
+  auto one = [](const ValidationReport& rep, const std::string& key, const std::string& part) {
+    INFO(rep.str());
+    int n = 0;
+    for (const auto& p : rep.problems()) n += p.key == key && p.rule.find(part) != std::string::npos;
+    return n == 1 && rep.problems().size() == 1;
+  };
+  CHECK(one(load_variant("scheme = \"monotonic\"", "scheme = \"partitioned\""), "hybrid.surface_block_depth_m",
+            "monotonic"));
+  CHECK(one(load_variant("cell_depths_m = [1.0]", "cell_depths_m = [0.15, 1.0]"), "hybrid.cell_depths_m",
+            "lies in the surface block"));
+  {  // (the cell at 1.0 m then lies in the block too: its own problem)
+    const ValidationReport rep = load_variant("surface_block_depth_m = 0.3", "surface_block_depth_m = 2.5");
+    int n = 0;
+    for (const auto& p : rep.problems())
+      n += p.key == "hybrid.surface_block_depth_m" && p.rule.find("embedded length") != std::string::npos;
+    CHECK(n == 1);
+  }
+  CHECK(one(load_variant("surface_block_front_D = 3.0", "surface_block_front_D = 0.6"), "hybrid.surface_block_front_D",
+            "must exceed"));
+  CHECK(one(load_variant("surface_block_depth_m = 0.3", "surface_block_depth_m = 0.3\nsurface_block_segments = 1"),
+            "hybrid.surface_block_segments", ""));
+  // without the block, each of its keys given is one problem of its own
+  {
+    const ValidationReport rep = load_variant("surface_block_depth_m = 0.3", "surface_block_depth_m = 0.0");
+    int n = 0;
+    for (const auto& p : rep.problems()) n += p.rule.find("only used with surface_block_depth_m > 0") != std::string::npos;
+    CHECK(n == 5);  // front, behind, side, below_toe, porosity_parameter
+    CHECK(rep.problems().size() == 5);
+  }
+  fs::remove_all(dir);
+}

@@ -6,6 +6,8 @@ if(TARGET dembeam_dem_full3d)
   target_compile_options(test_dem_full3d PRIVATE $<$<CONFIG:Release>:-O3>)
   if(TARGET dembeam_coupling)
     dembeam_add_test(test_full_dem_pile SOURCES test_full_dem_pile.cpp LIBS dembeam_coupling)
+    # the hybrid's near-surface block (coupling/cells/surface_block) and its hybrid run
+    dembeam_add_test(test_surface_block SOURCES test_surface_block.cpp LIBS dembeam_coupling)
     # `dembeam run` of a full_dem_pile case: zero load, threads, kill and --resume
     dembeam_add_test(test_full_dem_cli SOURCES test_full_dem_cli.cpp LIBS dembeam_core)
     target_compile_definitions(test_full_dem_cli PRIVATE DEMBEAM_EXE="$<TARGET_FILE:dembeam>")

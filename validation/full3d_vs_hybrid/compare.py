@@ -3,7 +3,7 @@
 (driven by run.sh; standard library, matplotlib for the chart when present).
 
     compare.py DEMBEAM OUT [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
-                         [--own-stiffness] [--report-only]
+                         [--own-stiffness] [--surface-block DEPTH] [--report-only]
 
 Per packing seed: one `kind = "full_dem_pile"` run (the pile in one DEM body) and one hybrid
 run per cell count (cases by validation/hybrid_case.py), all displacement-controlled to a head
@@ -11,6 +11,10 @@ deflection of 0.1 D. Same grains (gravel 126 x mult), porosity target 0.43 and c
 law. Same contact stiffness: the body has one (Eq 2 at its mid-embedment mean stress p_ref), so
 the hybrid cells get that one stiffness too (`[cell] stiffness_stress_Pa = p_ref`); with
 --own-stiffness each cell keeps its depth's Eq 2 stiffness instead (the hybrid as used).
+--surface-block DEPTH adds, per cell count, a hybrid with a near-surface block DEPTH m deep
+([hybrid] surface_block_*: the body's extents, porosity-control parameter, compaction stress and
+stiffness; segments of D) whose curves replace the slice cells above DEPTH - D; the slice cells
+of that count below it stay (runs hybridN_block_sS).
 Writes OUT/REPORT.md, OUT/results.csv, OUT/head.csv (all curves) and OUT/comparison.png.
 Every run's wall time and the CPU time of its process (user + system, os.wait4) are reported:
 on a shared machine the CPU time is the figure that does not depend on the other users.
@@ -53,6 +57,11 @@ MODES = {
 def p_ref(L):
     """The body's stiffness stress: (1 + 2 K0)/3 * gamma * L/2 (dem/full3d/soil_body.hpp)."""
     return (1 + 2 * K0) / 3 * RHO * G * (1 - N_TARGET) * 0.5 * L
+
+
+def packing_stress(m):
+    """The body's compaction stress gamma H / 2, H = L + below_toe (dem/full3d/soil_body.hpp)."""
+    return RHO * G * (1 - N_TARGET) * 0.5 * (m["L"] + m["extents"]["below_toe_D"] * D)
 
 
 def full_case(folder, m, mult, seed, threads):
@@ -164,7 +173,7 @@ def main(argv):
         print(__doc__)
         return 2
     dembeam, out = argv[1], argv[2]
-    opts = dict(mode="full", seeds="1,2,3", mult="4", cells="3,5,7", jobs="2", own="0")
+    opts = dict(mode="full", seeds="1,2,3", mult="4", cells="3,5,7", jobs="2", own="0", block="0")
     i = 3
     while i < len(argv):
         a = argv[i]
@@ -178,6 +187,9 @@ def main(argv):
             opts["own"] = "1"
         elif a in ("--seeds", "--mult", "--cells", "--jobs"):
             opts[a[2:]] = argv[i + 1]
+            i += 1
+        elif a == "--surface-block":
+            opts["block"] = argv[i + 1]
             i += 1
         else:
             print("compare.py: unknown argument %s" % a, file=sys.stderr)
@@ -202,6 +214,24 @@ def main(argv):
             name = "hybrid%d_s%d" % (n, sd)
             c = write_case(os.path.join(out, "cases", name), knobs)
             jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
+        block = float(opts["block"])
+        for n in ncells if block > 0 else []:
+            # the block's segments of D; its lowest (the toe) is not used: slice cells below block - D
+            segs = max(2, int(round(block / D)))
+            below = [z for z in m["depths"][n] if z > block - block / segs + 1e-9]
+            e = m["extents"]
+            knobs = dict(mult=mult, seed=sd, L_m=m["L"], y_head_D=0.1, steps=m["steps"],
+                         depths=",".join(str(z) for z in below), limit_D=0.3, threads=1,
+                         block_depth_m=block, block_front_D=e["front_D"], block_behind_D=e["behind_D"],
+                         block_side_D=e["side_D"], block_below_toe_D=e["below_toe_D"],
+                         block_packing_stress_Pa=packing_stress(m))
+            if m["porosity_parameter"] is not None:
+                knobs["block_x"] = m["porosity_parameter"]
+            if opts["own"] != "1":
+                knobs["stiffness_stress_Pa"] = pr
+            name = "hybrid%d_block_s%d" % (n, sd)
+            c = write_case(os.path.join(out, "cases", name), knobs)
+            jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
     print("full3d_vs_hybrid (%s): %d runs, at most %d at once -> %s" % (opts["mode"], len(jobs), parallel, out),
           flush=True)
     cost_file = os.path.join(out, "cost.json")
@@ -223,6 +253,7 @@ def main(argv):
             row["H_last_N"] = hc[-1][1]
             row["H_at_0.1D_N"] = interp(hc, y_eval)
             row["H_at_0.05D_N"] = interp(hc, 0.5 * y_eval)
+            row["H_at_0.025D_N"] = interp(hc, 0.25 * y_eval)
             mm, mz = max_moment(o)
             row["M_max_Nm"], row["M_max_depth_m"] = mm, mz
             for z in m["py_depths"]:
@@ -252,6 +283,9 @@ def main(argv):
             else:
                 row["porosity_cells"] = s.get("fitted_porosity")
                 row["porosity_packing"] = s.get("dem_packing", {}).get("porosity")
+                if "surface_block" in s:
+                    row["block_porosity_interior"] = s["surface_block"].get("porosity_interior")
+                    row["block_grains"] = s["surface_block"].get("grains")
         except (OSError, ValueError, KeyError, IndexError) as e:
             row["error"] = str(e)
         rows.append(row)
@@ -271,16 +305,19 @@ def main(argv):
              "Pile D = %g m, L = %g m, head deflection to 0.1 D in %d steps; hybrid cell stiffness: %s." %
              (D, m["L"], m["steps"], "each depth's own Eq 2" if opts["own"] == "1" else
               "the body's one Eq 2 stiffness at p_ref = %.0f Pa" % pr), "",
-             "| run | exit | H at 0.05D [N] | H at 0.1D [N] | M_max [kN m] at z [m] | porosity | wall [s] | CPU [s] |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| run | exit | H at 0.025D [N] | H at 0.05D [N] | H at 0.1D [N] | M_max [kN m] at z [m] | porosity | wall [s] | CPU [s] |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         por = r.get("porosity_interior") if r["run"].startswith("full") else r.get("porosity_cells")
         por_s = ("%.3f" % por) if isinstance(por, (int, float)) else "-"
         if r["run"].startswith("full") and isinstance(r.get("porosity_with_walls"), (int, float)):
             por_s += " (with walls %.3f)" % r["porosity_with_walls"]
+        if isinstance(r.get("block_porosity_interior"), (int, float)):
+            por_s += " (block %.3f, %d grains)" % (r["block_porosity_interior"], r.get("block_grains") or 0)
         f = lambda k, s=1.0, fmt="%.0f": (fmt % (r[k] * s)) if isinstance(r.get(k), (int, float)) and not math.isnan(r[k]) else "-"  # noqa: E731
-        lines.append("| %s | %d | %s | %s | %s at %s | %s | %.0f | %.0f |" %
-                     (r["run"], r["exit"], f("H_at_0.05D_N"), f("H_at_0.1D_N"), f("M_max_Nm", 1e-3, "%.2f"),
+        lines.append("| %s | %d | %s | %s | %s | %s at %s | %s | %.0f | %.0f |" %
+                     (r["run"], r["exit"], f("H_at_0.025D_N"), f("H_at_0.05D_N"), f("H_at_0.1D_N"),
+                      f("M_max_Nm", 1e-3, "%.2f"),
                       f("M_max_depth_m", 1.0, "%.2f"), por_s, r["wall_s"], r["cpu_s"]))
     lines += ["", "p-y: the last visited point (y [mm], p [kN/m]) of the curve nearest each depth:", "",
               "| run | " + " | ".join("z = %g m" % z for z in m["py_depths"]) + " |",

@@ -4,7 +4,7 @@
 # largest moment and its depth, p–y near three depths, wall and CPU time of every run.
 #
 #   validation/full3d_vs_hybrid/run.sh [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
-#                                      [--jobs 2] [--own-stiffness] [-o OUT]
+#                                      [--jobs 2] [--own-stiffness] [--surface-block DEPTH] [-o OUT]
 #
 #   (default)        the seed's 0.25 m x 5 m pile, gravel 126 x 4, the reference's extents
 #                    (8D front, 4D behind, 4D side, 2D below the toe), 10 steps to 0.1 D, the
@@ -13,6 +13,9 @@
 #                    of the porosity control at its loosest; seed 1 unless --seeds is given
 #   --medium         the seed's pile in a body of the quick extents, 5 steps, one trial
 #   --own-stiffness  the hybrid cells keep their depths' Eq 2 stiffness (default: the body's one)
+#   --surface-block DEPTH  also the hybrids with a near-surface block DEPTH m deep (segments of D,
+#                    the body's extents, porosity control and compaction stress) on top of the
+#                    slice cells below it (README: the remedy)
 #   OUT              default results/validation/full3d_vs_hybrid[_quick]
 #
 # Binary: $DEMBEAM (dembeam), else build/; built into build/ (-j2) when missing. Runs with
@@ -31,9 +34,9 @@ while [ $# -gt 0 ]; do
     --medium) quick=2; args+=(--medium) ;;
     --own-stiffness) args+=(--own-stiffness) ;;
     --seeds) seeds_given=1; args+=(--seeds "$2"); shift ;;
-    --mult|--cells|--jobs) args+=("$1" "$2"); shift ;;
+    --mult|--cells|--jobs|--surface-block) args+=("$1" "$2"); shift ;;
     -o) out="$2"; shift ;;
-    -h|--help) sed -n 2,20p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,23p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
