@@ -271,6 +271,19 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
       B["porosity_interior"] = br.porosity;
       B["porosity_with_walls"] = br.porosity_with_walls;
       B["kn_N_m"] = br.kn_N_m;
+      // where the settled surface lies against the pile's ground level (the body's top before
+      // settling, depth 0 of the bins): the uniform body's level and the grain tops at rest
+      const dem::SoilBody& body = bin->block().executor().body();
+      const double H = body.spec().height_m(), dmax = body.spec().gravel.d_max * body.spec().grain_multiplier;
+      B["body_height_m"] = H;
+      B["ground_z_m"] = br.ground_z_m;
+      std::vector<double> xc;
+      const std::vector<double> top = body.surface_profile(dmax, body.spec().pile_diameter_m, &xc);
+      double sum = 0.0;
+      int n = 0;
+      for (std::size_t i = 0; i < top.size(); ++i)
+        if (xc[i] >= body.spec().pile_diameter_m && std::isfinite(top[i])) sum += top[i], ++n;
+      if (n > 0) B["grain_tops_in_front_z_m"] = sum / n;
       B["preparation_steps"] = static_cast<std::int64_t>(br.steps);
       B["preparation_wall_s"] = br.wall_s;
     }

@@ -110,7 +110,7 @@ TEST_CASE("surface block: zero p at rest in every bin, the bins' reaction is the
   std::cout << " N/m; reaction " << 0.5 * reaction << " N (half body), walls " << walls1 - walls0 << " N\n";
 }
 
-TEST_CASE("surface block: bit-identical on 1 and 2 threads and across a checkpoint; forwards only",
+TEST_CASE("surface block: bit-identical on 1 and 2 threads and across a checkpoint, forwards only",
           "[coupling][full3d][surface_block]") {
   SurfaceBlock& b = *built().block;
   const double D = b.diameter_m();
