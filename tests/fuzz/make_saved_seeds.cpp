@@ -56,8 +56,8 @@ int main(int argc, char** argv) {
     put(dir / "curve_set", "initial.bin", sealed(blob::Kind::kCurveSet, set->save()));
     const coupling::SchemeAResult a = coupling::run_scheme_a(spec, set);
     if (!a.analysis.complete) return 1;
-    put(dir / "curve_set", "after_run.bin", sealed(blob::Kind::kCurveSet, set->save()));
-    put(dir / "resume_semantic", "curve_set.bin", sealed(blob::Kind::kCurveSet, set->save()));
+    put(dir / "curve_set", "after_run.bin", sealed(blob::Kind::kCurveSet, set->save(a.progress)));
+    put(dir / "resume_semantic", "curve_set.bin", sealed(blob::Kind::kCurveSet, set->save(a.progress)));
   }
   // Scheme B and the full-DEM wrapper
   {
