@@ -51,7 +51,9 @@ endif()
 
 if(DEMBEAM_BUILD_BENCH)
   find_package(benchmark QUIET)
-  if(NOT benchmark_FOUND)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)  # bench/bench_beam (Google Benchmark); `dembeam bench` is app/cmd_bench
+  else()
     message(STATUS "Google Benchmark not found: benchmarks are not built")
   endif()
 endif()

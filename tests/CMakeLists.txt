@@ -1,11 +1,8 @@
 # One Catch2 executable per library or feature (test_core, test_beam, test_beam_py, test_dem,
 # test_dem_cells, test_coupling, test_hybrid, test_app), each registered with ctest through
-# dembeam_add_test (cmake/DembeamOptions.cmake). Benchmarks (bench/) are built, not run.
+# dembeam_add_test (cmake/DembeamOptions.cmake). Benchmarks are in bench/ (built, not run).
 foreach(sub core beam beam_py dem dem_cells dem_full3d coupling hybrid validation app python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
 endforeach()
-if(DEMBEAM_BUILD_BENCH AND benchmark_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
-endif()
