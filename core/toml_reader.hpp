@@ -30,6 +30,12 @@ class ValidationReport {
   void add(Problem p) { problems_.push_back(std::move(p)); }
   bool ok() const { return problems_.empty(); }
   const std::vector<Problem>& problems() const { return problems_; }
+  /// True when `key` ("section.key") has a problem already.
+  bool has(const std::string& key) const {
+    for (const Problem& p : problems_)
+      if (p.key == key) return true;
+    return false;
+  }
   /// One line per problem, preceded by a count line.
   std::string str() const;
 

@@ -81,19 +81,34 @@ std::vector<Problem> EngineSpec::validate(const std::string& prefix) const {
 std::vector<Problem> GravelSpec::validate(const std::string& prefix) const {
   std::vector<Problem> out;
   const std::string k = prefix + ".";
-  require(out, d_min > 0 && d_max >= d_min, k + "d_min", d_min, "must be > 0 and <= d_max");
-  require(out, friction >= 0, k + "friction", friction, "must be >= 0");
-  require(out, exponent > 0, k + "exponent", exponent, "must be > 0");
+  require(out, d_min > 0, k + "d_min", d_min, "must be > 0");
+  require(out, d_max > 0, k + "d_max", d_max, "must be > 0");
+  // a rule between two fields is judged only when both are numbers (a NaN one has its problem)
+  if (std::isfinite(d_min) && std::isfinite(d_max) && d_max < d_min)
+    out.push_back(Problem::of(k + "d_max", num(d_max), "must be >= d_min (" + num(d_min) + " m)"));
+  require(out, friction >= 0 && friction <= 2, k + "friction", friction, "must be in [0, 2]");
+  require(out, density > 0, k + "density", density, "must be > 0");
+  require(out, exponent > 0 && exponent < 5, k + "exponent", exponent, "must be in (0, 5)");
   require(out, rolling_friction >= 0 && rolling_friction <= 1, k + "rolling_friction",
           rolling_friction, "must be in [0, 1]");
   require(out, rolling_damping >= 0 && rolling_damping <= 1, k + "rolling_damping",
           rolling_damping, "must be in [0, 1]");
   if (rolling_damping > 0 && rolling_model == RollingModel::kConstantTorque)
     out.push_back(Problem::of(k + "rolling_damping", num(rolling_damping),
-                              "must be 0 with the constant-torque rolling model (it has no rolling spring)"));
-  if (table_p.empty() || table_p.size() != table_k.size())
-    out.push_back(Problem::of(k + "table_p", std::to_string(table_p.size()),
-                              "needs as many calibrated stresses as stiffnesses (>= 1)"));
+                              "must be 0 with the constant-torque rolling model (it has no rolling spring to damp)"));
+  if (table_p.empty()) {
+    out.push_back(Problem::of(k + "table_p", "[]", "needs at least one calibrated stress"));
+  } else if (table_p.size() != table_k.size()) {
+    out.push_back(Problem::of(k + "table_k", std::to_string(table_k.size()) + " values",
+                              "must have one value per calibrated stress (" + std::to_string(table_p.size()) + ")"));
+  } else {
+    for (std::size_t i = 0; i < table_p.size(); ++i) {
+      require(out, table_p[i] > 0, k + "table_p", table_p[i], "must be > 0");
+      require(out, table_k[i] > 0, k + "table_k", table_k[i], "must be > 0");
+      if (i > 0 && !(table_p[i] > table_p[i - 1]))
+        out.push_back(Problem::of(k + "table_p", num(table_p[i]), "stresses must be strictly increasing"));
+    }
+  }
   return out;
 }
 

@@ -641,9 +641,10 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
   whole.analysis = spec.analysis;
   for (const Problem& q : whole.validate()) {
     const std::string& k = q.key;
-    if (k.rfind("body.gravel.", 0) == 0 || k == "body.grain_multiplier") {
-      const std::string key = k == "body.grain_multiplier" ? "grain_multiplier" : k.substr(12);
-      if (!reported("gravel." + key)) g.problem(key, q.value, q.rule);
+    if (k.rfind("body.gravel.", 0) == 0) {
+      report_gravel_problem(g, k.substr(12), q, rep);
+    } else if (k == "body.grain_multiplier") {
+      if (!reported("gravel.grain_multiplier")) g.problem("grain_multiplier", q.value, q.rule);
     } else if (k == "body.pile_diameter_m" || k == "body.embedded_m" || k == "body.stick_up_m") {
       pile.problem("sections", q.value, q.rule);
     } else {

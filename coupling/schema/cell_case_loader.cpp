@@ -33,18 +33,15 @@ void read_gravel(TomlSection g, std::string& preset, dem::GravelSpec& gs, dem::S
   preset = g.choice_or("name", {"126", "532", "custom"}, "126");
   const bool custom = preset == "custom";
   if (!custom) gs = dem::named_gravel(preset);
-  auto num = [&](const char* key, double def, const NumberRule& rule) {
-    return custom ? g.number(key, rule) : g.number_or(key, def, rule);
-  };
+  // the rules of the numbers are GravelSpec::validate's (report_gravel_problems)
+  auto num = [&](const char* key, double def) { return custom ? g.number(key) : g.number_or(key, def); };
   gs.name = custom ? g.string_or("label", "custom") : preset;
   if (!custom && g.has("label")) g.problem("label", "", "only used with name = \"custom\"");
-  gs.d_min = num("d_min_mm", gs.d_min * 1e3, positive()) * 1e-3;
-  gs.d_max = num("d_max_mm", gs.d_max * 1e3, positive()) * 1e-3;
-  if (gs.d_max < gs.d_min)
-    g.problem("d_max_mm", fmt(gs.d_max * 1e3), "must be >= d_min_mm (" + fmt(gs.d_min * 1e3) + ")");
-  gs.friction = num("friction", gs.friction, in_closed(0.0, 2.0));
-  gs.density = g.number_or("density_kg_m3", gs.density, positive());
-  gs.exponent = num("exponent_a", gs.exponent, in_open(0.0, 5.0));
+  gs.d_min = num("d_min_mm", gs.d_min * 1e3) * 1e-3;
+  gs.d_max = num("d_max_mm", gs.d_max * 1e3) * 1e-3;
+  gs.friction = num("friction", gs.friction);
+  gs.density = g.number_or("density_kg_m3", gs.density);
+  gs.exponent = num("exponent_a", gs.exponent);
   const bool has_p = g.has("table_stress_Pa"), has_k = g.has("table_kn_N_m");
   if (custom || has_p || has_k) {
     if (has_p != has_k)
@@ -54,15 +51,9 @@ void read_gravel(TomlSection g, std::string& preset, dem::GravelSpec& gs, dem::S
     if (custom && !has_p)
       g.problem("table_stress_Pa", "", "required key is missing (a custom gravel needs its "
                                        "calibrated stiffness table)");
-    std::vector<double> p = g.numbers("table_stress_Pa", positive());
-    std::vector<double> k = g.numbers("table_kn_N_m", positive());
+    std::vector<double> p = g.numbers("table_stress_Pa");
+    std::vector<double> k = g.numbers("table_kn_N_m");
     if (has_p && has_k) {
-      if (p.empty()) g.problem("table_stress_Pa", "[]", "needs at least one calibrated stress");
-      if (p.size() != k.size())
-        g.problem("table_kn_N_m", std::to_string(k.size()) + " values",
-                  "must have one value per table_stress_Pa (" + std::to_string(p.size()) + ")");
-      else if (!increasing(p))
-        g.problem("table_stress_Pa", "", "stresses must be strictly increasing");
       gs.table_p = p;
       gs.table_k = k;
     }
@@ -74,14 +65,11 @@ void read_gravel(TomlSection g, std::string& preset, dem::GravelSpec& gs, dem::S
   const std::string law = g.choice_or("coarse_graining", kCoarseGrainingLaws, "scaled_stiffness");
   gs.coarse_graining = law == "constant_stiffness" ? dem::CoarseGraining::kConstantStiffness
                                                    : dem::CoarseGraining::kScaledStiffness;
-  gs.rolling_friction = g.number_or("rolling_friction", 0.0, in_closed(0.0, 1.0));
+  gs.rolling_friction = g.number_or("rolling_friction", 0.0);
   const std::string rm = g.choice_or("rolling_model", kRollingModels, "elastic_plastic");
   gs.rolling_model = rm == "constant_torque" ? dem::RollingModel::kConstantTorque
                                              : dem::RollingModel::kElasticPlastic;
-  gs.rolling_damping = g.number_or("rolling_damping", 0.0, in_closed(0.0, 1.0));
-  if (gs.rolling_damping > 0 && gs.rolling_model == dem::RollingModel::kConstantTorque)
-    g.problem("rolling_damping", fmt(gs.rolling_damping),
-              "must be 0 with rolling_model = \"constant_torque\" (it has no rolling spring to damp)");
+  gs.rolling_damping = g.number_or("rolling_damping", 0.0);
   if (size_correction) {
     const std::string sc = g.choice_or("size_correction", kSizeCorrections, "none");
     *size_correction = sc == "eq3" ? SizeCorrectionLaw::kEq3 : SizeCorrectionLaw::kNone;
@@ -99,6 +87,64 @@ void read_gravel_table(TomlSection g, std::string& preset, dem::GravelSpec& grav
                        SizeCorrectionLaw* size_correction) {
   read_gravel(std::move(g), preset, gravel, distribution, grain_multiplier, size_correction);
 }
+
+void report_gravel_problem(TomlSection& g, const std::string& field, const Problem& q,
+                           const ValidationReport& report) {
+  // the [gravel] key of each GravelSpec field, and the file's unit over the spec's
+  struct Key {
+    const char* field;
+    const char* key;
+    double scale;
+  };
+  static const Key keys[] = {{"d_min", "d_min_mm", 1e3},
+                             {"d_max", "d_max_mm", 1e3},
+                             {"friction", "friction", 1.0},
+                             {"density", "density_kg_m3", 1.0},
+                             {"exponent", "exponent_a", 1.0},
+                             {"rolling_friction", "rolling_friction", 1.0},
+                             {"rolling_damping", "rolling_damping", 1.0},
+                             {"table_p", "table_stress_Pa", 1.0},
+                             {"table_k", "table_kn_N_m", 1.0}};
+  std::string key = field;
+  std::string value = q.value;
+  for (const Key& k : keys)
+    if (field == k.field) {
+      key = k.key;
+      if (k.scale != 1.0) {
+        char* end = nullptr;
+        const double v = std::strtod(q.value.c_str(), &end);
+        if (end && *end == '\0' && !q.value.empty()) value = fmt(v * k.scale);
+      }
+    }
+  if (!report.has("gravel." + key)) g.problem(key, value, q.rule);
+}
+
+namespace {
+
+/// The problems of a cell spec's validate() (`prefix` "cell" or "triaxial") on the keys of the
+/// file they come from: `<prefix>.gravel.*` and grain_multiplier on [gravel], local_damping and
+/// dt_factor on [numerics], depth_m on [cell] depths_m, every other key on [<prefix>]. A key
+/// with a problem already (a NaN read, say) keeps that one message.
+void report_cell_spec_problems(TomlSection root, const std::vector<Problem>& problems, const std::string& prefix,
+                               const ValidationReport& report) {
+  TomlSection g = root.section("gravel"), n = root.section("numerics"), own = root.section(prefix);
+  for (const Problem& q : problems) {
+    if (q.key.rfind(prefix + ".", 0) != 0) continue;
+    const std::string key = q.key.substr(prefix.size() + 1);
+    if (key.rfind("gravel.", 0) == 0) {
+      report_gravel_problem(g, key.substr(7), q, report);
+    } else if (key == "grain_multiplier") {
+      if (!report.has("gravel." + key)) g.problem(key, q.value, q.rule);
+    } else if (key == "local_damping" || key == "dt_factor") {
+      if (!report.has("numerics." + key)) n.problem(key, q.value, q.rule);
+    } else {
+      const std::string file_key = key == "depth_m" ? "depths_m" : key;
+      if (!report.has(prefix + "." + file_key)) own.problem(file_key, q.value, q.rule);
+    }
+  }
+}
+
+}  // namespace
 
 namespace {
 
@@ -145,7 +191,7 @@ void write_packing_keys(toml::table& t, const dem::PackingControl& pk) {
 namespace {
 
 void read_numerics(TomlSection n, Numerics& v, bool triaxial) {
-  // local_damping and dt_factor: the cell spec's rules (report_numerics_rules)
+  // local_damping and dt_factor: the cell spec's rules (report_cell_spec_problems)
   v.local_damping = n.number_or("local_damping", v.local_damping);
   v.dt_factor = n.number_or("dt_factor", v.dt_factor);
   v.threads = static_cast<int>(n.integer_or("threads", v.threads, 0, 256));
@@ -168,46 +214,17 @@ void read_numerics(TomlSection n, Numerics& v, bool triaxial) {
   n.finish();
 }
 
-/// The [numerics] keys whose rules are the cell spec's own (its validate(), `prefix` "cell" or
-/// "triaxial"): each broken one reported on [numerics], unless that key has a problem already.
-void report_numerics_rules(TomlSection n, const Numerics& v, const std::vector<Problem>& spec_problems,
-                           const std::string& prefix, const ValidationReport& report) {
-  const auto reported = [&report](const std::string& key) {
-    for (const Problem& q : report.problems())
-      if (q.key == key) return true;
-    return false;
-  };
-  for (const Problem& q : spec_problems) {
-    const std::string key = q.key.substr(q.key.rfind('.') + 1);
-    if (q.key != prefix + "." + key || reported("numerics." + key)) continue;
-    if (key == "dt_factor") n.problem(key, fmt(v.dt_factor), q.rule);
-    else if (key == "local_damping") n.problem(key, fmt(v.local_damping), q.rule);
-  }
-}
-
 // ---- [triaxial] / [calibration] -------------------------------------------------------------
 void read_triaxial(TomlSection t, dem::TriaxialSpec& s) {
-  s.size_m = t.number_or("size_m", s.size_m, positive());
-  s.porosity = t.number_or("porosity", s.porosity, in_open(0.2, 0.7));
-  if (t.has("confining_Pa")) {
-    s.confining_Pa = t.numbers("confining_Pa", positive());
-    if (s.confining_Pa.empty()) t.problem("confining_Pa", "[]", "needs at least one confining stress");
-    else if (!increasing(s.confining_Pa))
-      t.problem("confining_Pa", "", "confining stresses must be strictly increasing");
-  }
-  s.kn_N_m = t.numbers("kn_N_m", positive());
-  if (!s.kn_N_m.empty() && s.kn_N_m.size() != s.confining_Pa.size())
-    t.problem("kn_N_m", std::to_string(s.kn_N_m.size()) + " values",
-              "must have one value per confining stress (" + std::to_string(s.confining_Pa.size()) + ")");
-  s.friction = t.number_or("friction", -1.0, NumberRule{[](double x) {
-    return x == -1.0 || (x >= 0 && x <= 2) ? std::string() : std::string("must be -1 (the gravel's f) or in [0, 2]"); }});
-  s.inertial_number = t.number_or("inertial_number", s.inertial_number, in_open(0.0, 0.1));
-  s.max_axial_strain = t.number_or("max_axial_strain", s.max_axial_strain, in_open(0.0, 0.5));
-  s.modulus_strain = t.number_or("modulus_strain", s.modulus_strain, positive());
-  if (std::isfinite(s.modulus_strain) && std::isfinite(s.max_axial_strain) &&
-      !(s.modulus_strain < s.max_axial_strain))
-    t.problem("modulus_strain", fmt(s.modulus_strain),
-              "must be < max_axial_strain (" + fmt(s.max_axial_strain) + ")");
+  // the rules of these numbers are TriaxialSpec::validate's (report_cell_spec_problems)
+  s.size_m = t.number_or("size_m", s.size_m);
+  s.porosity = t.number_or("porosity", s.porosity);
+  if (t.has("confining_Pa")) s.confining_Pa = t.numbers("confining_Pa");
+  s.kn_N_m = t.numbers("kn_N_m");
+  s.friction = t.number_or("friction", -1.0);
+  s.inertial_number = t.number_or("inertial_number", s.inertial_number);
+  s.max_axial_strain = t.number_or("max_axial_strain", s.max_axial_strain);
+  s.modulus_strain = t.number_or("modulus_strain", s.modulus_strain);
   s.samples = static_cast<int>(t.integer_or("samples", s.samples, 10, 1000000));
   t.finish();
 }
@@ -259,37 +276,26 @@ void read_calibration(TomlSection c, CellCalibrationSpec& cal, std::size_t n_con
 
 // ---- [cell] / [push] ------------------------------------------------------------------------
 void read_cell(TomlSection c, dem::PileCellSpec& s, std::vector<double>& depths) {
-  s.pile_diameter_m = c.number_or("pile_diameter_m", s.pile_diameter_m, positive());
-  const double D = s.pile_diameter_m;
-  auto beyond_radius = [&](const char* key, double def) {
-    double v = c.number_or(key, def, positive());
-    if (std::isfinite(v) && std::isfinite(D) && !(v > 0.5 * D))
-      c.problem(key, fmt(v), "must be > pile_diameter_m / 2 (" + fmt(0.5 * D) +
-                                 "): extents are measured from the pile centre");
-    return v;
-  };
-  s.front_m = beyond_radius("front_m", s.front_m);
-  s.side_m = beyond_radius("side_m", s.side_m);
-  s.behind_m = beyond_radius("behind_m", s.behind_m);
-  s.height_m = c.number_or("height_m", s.height_m, positive());
+  // the rules of these numbers are PileCellSpec::validate's (report_cell_spec_problems, at
+  // every depth)
+  s.pile_diameter_m = c.number_or("pile_diameter_m", s.pile_diameter_m);
+  s.front_m = c.number_or("front_m", s.front_m);
+  s.side_m = c.number_or("side_m", s.side_m);
+  s.behind_m = c.number_or("behind_m", s.behind_m);
+  s.height_m = c.number_or("height_m", s.height_m);
   s.half_symmetry = c.boolean_or("half_symmetry", false);
-  s.porosity = c.number_or("porosity", s.porosity, in_open(0.2, 0.7));
-  depths = c.numbers("depths_m", positive());
+  s.porosity = c.number_or("porosity", s.porosity);
+  depths = c.numbers("depths_m");
   if (!c.has("depths_m")) c.problem("depths_m", "", "required key is missing (depths H of the cells, m)");
   else if (depths.empty()) c.problem("depths_m", "[]", "needs at least one depth");
   else if (!increasing(depths)) c.problem("depths_m", "", "depths must be strictly increasing");
   std::string tp = c.choice_or("top_pressure", kTopPressures, "overburden");
   s.top_pressure = tp == "calibrated_50kPa" ? dem::TopPressure::kCalibrated50 : dem::TopPressure::kOverburden;
-  if (s.top_pressure == dem::TopPressure::kCalibrated50 && !depths.empty() && depths.front() < 1.0)
-    c.problem("depths_m", fmt(depths.front()),
-              "must be >= 1 m with top_pressure = \"calibrated_50kPa\" (50 kPa + γ(H − 1))");
-  s.unit_weight_N_m3 = c.number_or("unit_weight_N_m3", 0.0, non_negative());
-  s.k0 = c.number_or("k0", s.k0, NumberRule{[](double x) {
-    return x > 0 && x <= 3 ? std::string() : std::string("must be in (0, 3]"); }});
-  s.packing_stress_Pa = c.number_or("packing_stress_Pa", s.packing_stress_Pa, positive());
-  s.stiffness_stress_Pa = c.number_or("stiffness_stress_Pa", 0.0, non_negative());
-  s.pile_friction = c.number_or("pile_friction", -1.0, NumberRule{[](double x) {
-    return x == -1.0 || (x >= 0 && x <= 2) ? std::string() : std::string("must be -1 (the gravel's f) or in [0, 2]"); }});
+  s.unit_weight_N_m3 = c.number_or("unit_weight_N_m3", 0.0);
+  s.k0 = c.number_or("k0", s.k0);
+  s.packing_stress_Pa = c.number_or("packing_stress_Pa", s.packing_stress_Pa);
+  s.stiffness_stress_Pa = c.number_or("stiffness_stress_Pa", 0.0);
+  s.pile_friction = c.number_or("pile_friction", -1.0);
   s.pile_servo = c.boolean_or("pile_servo", true);
   c.finish();
 }
@@ -368,12 +374,7 @@ CellCaseLoad load_document(TomlDocument& doc) {
         }
       }
       set_numerics(t, num);
-      report_numerics_rules(root.section("numerics"), num, t.validate("triaxial"), "triaxial", doc.report());
-      if (std::isfinite(t.size_m) && std::isfinite(gravel.d_max) && std::isfinite(mult) &&
-          t.size_m < 4.0 * gravel.d_max * mult)
-        root.section("triaxial").problem("size_m", fmt(t.size_m),
-                                         "must be >= 4 largest grain diameters (" +
-                                             fmt(4.0 * gravel.d_max * mult) + " m)");
+      report_cell_spec_problems(root, t.validate("triaxial"), "triaxial", doc.report());
       unused_section(root, "cell", "triaxial");
       unused_section(root, "push", "triaxial");
     } else if (kind == "py_cell") {
@@ -384,13 +385,12 @@ CellCaseLoad load_document(TomlDocument& doc) {
       read_cell(root.section("cell"), s, spec.depths_m);
       read_push(root.section("push"), spec.push);
       set_numerics(s, num);
-      if (!spec.depths_m.empty()) s.depth_m = spec.depths_m.front();
-      report_numerics_rules(root.section("numerics"), num, s.validate("cell"), "cell", doc.report());
-      if (std::isfinite(s.height_m) && std::isfinite(gravel.d_max) && std::isfinite(mult) &&
-          s.height_m < 1.5 * gravel.d_max * mult)
-        root.section("cell").problem("height_m", fmt(s.height_m),
-                                     "must be >= 1.5 largest grain diameters (" +
-                                         fmt(1.5 * gravel.d_max * mult) + " m)");
+      // the spec's rules at every depth (its depth-dependent ones included); depth_m = the first
+      for (auto d = spec.depths_m.rbegin(); d != spec.depths_m.rend(); ++d) {
+        s.depth_m = *d;
+        report_cell_spec_problems(root, s.validate("cell"), "cell", doc.report());
+      }
+      if (spec.depths_m.empty()) report_cell_spec_problems(root, s.validate("cell"), "cell", doc.report());
       unused_section(root, "triaxial", "py_cell");
       unused_section(root, "calibration", "py_cell");
     }

@@ -90,6 +90,11 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec);
 void read_gravel_table(TomlSection g, std::string& preset, dem::GravelSpec& gravel,
                        dem::SizeDistribution& distribution, double& grain_multiplier,
                        SizeCorrectionLaw* size_correction = nullptr);
+/// A problem of GravelSpec::validate on field `field` (d_min, table_p, ...) reported on the
+/// [gravel] key it is read from (d_min_mm, table_stress_Pa, ...), its value in the file's unit;
+/// nothing when that key has a problem already. The numeric rules of [gravel] are the spec's.
+void report_gravel_problem(TomlSection& gravel, const std::string& field, const Problem& problem,
+                           const ValidationReport& report);
 /// That table resolved (every default filled in): loading it again gives the same values.
 /// `size_correction` is written when given.
 toml::table gravel_table_toml(const std::string& preset, const dem::GravelSpec& gravel,

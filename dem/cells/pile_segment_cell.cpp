@@ -7,6 +7,7 @@
 
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "core/table_writer.hpp"
 
 namespace dembeam::dem {
 namespace {
@@ -57,17 +58,21 @@ Box PileCellSpec::box() const {
 std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   std::vector<Problem> out = gravel.validate(prefix + ".gravel");
   const std::string k = prefix + ".";
+  // a rule on a derived bound is judged only when the bound is a number (a NaN input has its
+  // own problem)
   require_rule(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
   require_rule(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity,
                "must be in (0.2, 0.7): radius expansion without prestress");
   require_rule(out, pile_diameter_m > 0, k + "pile_diameter_m", pile_diameter_m, "must be > 0");
-  require_rule(out, front_m > 0.5 * pile_diameter_m, k + "front_m", front_m, "must be > D/2");
-  require_rule(out, side_m > 0.5 * pile_diameter_m, k + "side_m", side_m, "must be > D/2");
-  require_rule(out, behind_m > 0.5 * pile_diameter_m, k + "behind_m", behind_m, "must be > D/2");
+  const double r = 0.5 * pile_diameter_m;
+  const std::string beyond = "must be > pile_diameter_m / 2 (" + format_double(r) +
+                             "): extents are measured from the pile centre";
+  for (const auto& [key, v] : {std::pair{"front_m", front_m}, {"side_m", side_m}, {"behind_m", behind_m}})
+    require_rule(out, !std::isfinite(r) || v > r, k + key, v, beyond);
   require_rule(out, height_m > 0, k + "height_m", height_m, "must be > 0");
   const double dmax = gravel.d_max * grain_multiplier;
-  require_rule(out, height_m >= 1.5 * dmax, k + "height_m", height_m,
-               "must be >= 1.5 largest grain diameters");
+  require_rule(out, !std::isfinite(dmax) || !(height_m > 0) || height_m >= 1.5 * dmax, k + "height_m", height_m,
+               "must be >= 1.5 largest grain diameters (" + format_double(1.5 * dmax) + " m)");
   require_rule(out, push_sign == 1 || push_sign == -1, k + "push_sign", push_sign, "must be +1 or -1");
   require_rule(out, depth_m > 0, k + "depth_m", depth_m, "must be > 0");
   require_rule(out, unit_weight_N_m3 >= 0, k + "unit_weight_N_m3", unit_weight_N_m3, "must be >= 0");
@@ -75,13 +80,15 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   require_rule(out, packing_stress_Pa > 0, k + "packing_stress_Pa", packing_stress_Pa, "must be > 0");
   require_rule(out, stiffness_stress_Pa >= 0, k + "stiffness_stress_Pa", stiffness_stress_Pa,
                "must be >= 0 (0: the depth's mean stress)");
-  require_rule(out, pile_friction <= 1.0, k + "pile_friction", pile_friction, "must be <= 1 (-1: gravel f)");
+  require_rule(out, pile_friction == -1.0 || (pile_friction >= 0 && pile_friction <= 1.0), k + "pile_friction",
+               pile_friction, "must be -1 (the gravel's f) or in [0, 1]");
   require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
                "must be in [0, 1)");
   const std::string dt_rule = dt_factor_rule(dt_factor);
   require_rule(out, dt_rule.empty(), k + "dt_factor", dt_factor, dt_rule);
-  if (top_pressure == TopPressure::kCalibrated50)
-    require_rule(out, depth_m >= 1.0, k + "depth_m", depth_m, "must be >= 1 m with top_pressure 50 kPa+");
+  if (top_pressure == TopPressure::kCalibrated50 && depth_m > 0)
+    require_rule(out, depth_m >= 1.0, k + "depth_m", depth_m,
+                 "must be >= 1 m with top_pressure = \"calibrated_50kPa\" (50 kPa + γ(H − 1))");
   return out;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "core/table_writer.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
 
 namespace dembeam::dem {
@@ -37,22 +38,35 @@ double TriaxialSpec::kn_at(std::size_t i) const {
 std::vector<Problem> TriaxialSpec::validate(const std::string& prefix) const {
   std::vector<Problem> out = gravel.validate(prefix + ".gravel");
   const std::string k = prefix + ".";
+  // a rule on a derived bound is judged only when the bound is a number (a NaN input has its
+  // own problem)
   require_rule(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
   require_rule(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity, "must be in (0.2, 0.7)");
-  require_rule(out, size_m >= 4.0 * gravel.d_max * grain_multiplier, k + "size_m", size_m,
-               "must be >= 4 largest grain diameters");
-  require_rule(out, !confining_Pa.empty(), k + "confining_Pa", 0, "needs at least one confining stress");
-  for (double p : confining_Pa) require_rule(out, p > 0, k + "confining_Pa", p, "must be > 0");
-  require_rule(out, kn_N_m.empty() || kn_N_m.size() == confining_Pa.size(), k + "kn_N_m",
-               static_cast<double>(kn_N_m.size()), "must be empty or one per confining stress");
+  const double dmax = gravel.d_max * grain_multiplier;
+  require_rule(out, size_m > 0, k + "size_m", size_m, "must be > 0");
+  require_rule(out, !std::isfinite(dmax) || !(size_m > 0) || size_m >= 4.0 * dmax, k + "size_m", size_m,
+               "must be >= 4 largest grain diameters (" + format_double(4.0 * dmax) + " m)");
+  if (confining_Pa.empty())
+    out.push_back(Problem::of(k + "confining_Pa", "[]", "needs at least one confining stress"));
+  for (std::size_t i = 0; i < confining_Pa.size(); ++i) {
+    require_rule(out, confining_Pa[i] > 0, k + "confining_Pa", confining_Pa[i], "must be > 0");
+    require_rule(out, i == 0 || confining_Pa[i] > confining_Pa[i - 1], k + "confining_Pa", confining_Pa[i],
+                 "confining stresses must be strictly increasing");
+  }
+  if (!kn_N_m.empty() && kn_N_m.size() != confining_Pa.size())
+    out.push_back(Problem::of(k + "kn_N_m", std::to_string(kn_N_m.size()) + " values",
+                              "must have one value per confining stress (" + std::to_string(confining_Pa.size()) + ")"));
   for (double v : kn_N_m) require_rule(out, v > 0, k + "kn_N_m", v, "must be > 0");
-  require_rule(out, friction <= 2.0, k + "friction", friction, "must be <= 2 (-1: gravel f)");
+  require_rule(out, friction == -1.0 || (friction >= 0 && friction <= 2.0), k + "friction", friction,
+               "must be -1 (the gravel's f) or in [0, 2]");
   require_rule(out, inertial_number > 0 && inertial_number < 0.1, k + "inertial_number", inertial_number,
                "must be in (0, 0.1)");
   require_rule(out, max_axial_strain > 0 && max_axial_strain < 0.5, k + "max_axial_strain",
                max_axial_strain, "must be in (0, 0.5)");
-  require_rule(out, modulus_strain > 0 && modulus_strain < max_axial_strain, k + "modulus_strain",
-               modulus_strain, "must be in (0, max_axial_strain)");
+  require_rule(out, modulus_strain > 0, k + "modulus_strain", modulus_strain, "must be > 0");
+  require_rule(out, !std::isfinite(max_axial_strain) || !(modulus_strain > 0) || modulus_strain < max_axial_strain,
+               k + "modulus_strain", modulus_strain,
+               "must be < max_axial_strain (" + format_double(max_axial_strain) + ")");
   require_rule(out, samples >= 10, k + "samples", samples, "must be >= 10");
   require_rule(out, local_damping >= 0 && local_damping < 1, k + "local_damping", local_damping,
                "must be in [0, 1)");

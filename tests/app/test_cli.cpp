@@ -67,6 +67,25 @@ TEST_CASE("usage errors exit with code 2", "[cli]") {
   CHECK(dembeam("check --help").code == 0);
 }
 
+TEST_CASE("check refuses a cell case's pile_friction = 1.5 with the cell spec's rule: file, line, key, value", "[cli]") {
+  // the rule is PileCellSpec::validate's (<= 1), reported by the loader on the file's key; a
+  // loader copy of it once accepted [0, 2] and the case failed at run time
+  fs::path d = scratch("pile_friction");
+  std::string text = slurp(kSrc / "cases" / "py_cell_small" / "case.toml");
+  const std::size_t at = text.find("[cell]\n");
+  REQUIRE(at != std::string::npos);
+  text.insert(at + 7, "pile_friction = 1.5\n");
+  int line = 1;
+  for (std::size_t i = 0; i < at + 7; ++i) line += text[i] == '\n';
+  { std::ofstream(d / "bad.toml") << text; }
+  Run r = dembeam("check '" + (d / "bad.toml").string() + "'");
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find((d / "bad.toml").string() + ":" + std::to_string(line) +
+                   ": key 'cell.pile_friction' = 1.5: must be -1 (the gravel's f) or in [0, 1]") != std::string::npos);
+  CHECK(r.out.find("1 problem") != std::string::npos);
+}
+
 TEST_CASE("check prints a resolved case that checks again to itself", "[cli]") {
   fs::path d = scratch("check");
   Run r = dembeam("check '" + kGood.string() + "'");

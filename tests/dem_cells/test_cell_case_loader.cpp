@@ -127,7 +127,7 @@ TEST_CASE("cell loader: every bad-input rule has its message", "[cells][loader]"
       {"[case]\nname = \"a b\"\nkind = \"triaxial\"\n", "", "case.name", "letters"},
       {"[case]\nname = \"x\"\nkind = \"shear\"\n", "", "case.kind", "one of"},
       {T, "[gravel]\nname = \"999\"\n", "gravel.name", "one of"},
-      {T, "[gravel]\nd_min_mm = 20\nd_max_mm = 10\n", "gravel.d_max_mm", "must be >= d_min_mm"},
+      {T, "[gravel]\nd_min_mm = 20\nd_max_mm = 10\n", "gravel.d_max_mm", "must be >= d_min"},
       {T, "[gravel]\nfriction = -1\n", "gravel.friction", ""},
       {T, "[gravel]\nname = \"custom\"\nd_min_mm = 5\nd_max_mm = 6\nfriction = 0.2\nexponent_a = 1\n",
        "gravel.table_stress_Pa", "required"},
@@ -266,5 +266,84 @@ TEST_CASE("cell loader: dt_factor follows the cell specs' one rule at both of it
         CHECK(p.line > 0);
       }
     }
+  }
+}
+
+TEST_CASE("cell loader: the number rules of [cell], [triaxial] and [gravel] are the specs' own, at both sides of each bound",
+          "[cells][loader]") {
+  // the loader has no copy of these rules: it reports the spec's validate() on the file's key, so
+  // a value the spec refuses is refused at load (with file, line, key, value, rule) and one it
+  // accepts loads. pile_friction = 1.5 is the case where a copy in the loader ([0, 2]) and the
+  // spec (<= 1) disagreed: it loaded and failed at run time.
+  struct Probe {
+    bool tri;
+    std::string table, key, value;
+    bool ok;
+    std::string spec_key, file_key;  // the spec's key, the file's
+  };
+  const std::vector<Probe> probes = {
+      {false, "cell", "pile_friction", "1.5", false, "cell.pile_friction", "cell.pile_friction"},
+      {false, "cell", "pile_friction", "1.0", true, "cell.pile_friction", ""},
+      {false, "cell", "pile_friction", "-1.0", true, "cell.pile_friction", ""},
+      {false, "cell", "pile_friction", "-0.5", false, "cell.pile_friction", "cell.pile_friction"},
+      {false, "cell", "k0", "3.0", true, "cell.k0", ""},
+      {false, "cell", "k0", "3.5", false, "cell.k0", "cell.k0"},
+      {false, "cell", "porosity", "0.7", false, "cell.porosity", "cell.porosity"},
+      {false, "cell", "porosity", "0.69", true, "cell.porosity", ""},
+      {false, "cell", "front_m", "0.125", false, "cell.front_m", "cell.front_m"},  // D = 0.25 m: > D/2
+      {false, "cell", "front_m", "0.13", true, "cell.front_m", ""},
+      {false, "gravel", "friction", "2.5", false, "cell.gravel.friction", "gravel.friction"},
+      {false, "gravel", "d_max_mm", "1.0", false, "cell.gravel.d_max", "gravel.d_max_mm"},
+      {true, "triaxial", "porosity", "0.2", false, "triaxial.porosity", "triaxial.porosity"},
+      {true, "triaxial", "friction", "2.5", false, "triaxial.friction", "triaxial.friction"},
+      {true, "triaxial", "friction", "2.0", true, "triaxial.friction", ""},
+      {true, "gravel", "exponent_a", "5.0", false, "triaxial.gravel.exponent", "gravel.exponent_a"},
+  };
+  for (const Probe& p : probes) {
+    INFO("[" << p.table << "] " << p.key << " = " << p.value << (p.tri ? " (triaxial)" : " (py_cell)"));
+    std::string text = p.tri ? kTriaxial : kPy;
+    // the table may be in the base text already: the key goes right under its header
+    const std::string header = "[" + p.table + "]\n";
+    const std::size_t at = text.find(header);
+    const std::string line = p.key + " = " + p.value + "\n";
+    if (at == std::string::npos) text += header + line;
+    else text.insert(at + header.size(), line);
+    int key_line = 1;
+    for (std::size_t i = 0; i < text.find(line); ++i) key_line += text[i] == '\n';
+    const CellCaseLoad l = load_cell_case_string(text, "probe.toml");
+    INFO(all_problems(l));
+    CHECK(l.report.ok() == p.ok);
+    if (p.ok) continue;
+    REQUIRE(l.report.problems().size() == 1);
+    const Problem& q = l.report.problems().front();
+    CHECK(q.file == "probe.toml");
+    CHECK(q.line == key_line);
+    CHECK(q.key == p.file_key);
+    CHECK(std::stod(q.value) == std::stod(p.value));  // in the file's unit (d_max_mm in mm)
+    // the rule is the spec's: the same text its validate() gives on the same spec
+    const CellCaseLoad base = load_cell_case_string(p.tri ? kTriaxial : kPy, "ok.toml");
+    REQUIRE(base.report.ok());
+    bool same_rule = false;
+    std::vector<Problem> spec_problems;
+    if (p.tri) {
+      dem::TriaxialSpec t = base.spec->triaxial;
+      if (p.key == "porosity") t.porosity = std::stod(p.value);
+      if (p.key == "friction") t.friction = std::stod(p.value);
+      if (p.key == "exponent_a") t.gravel.exponent = std::stod(p.value);
+      spec_problems = t.validate("triaxial");
+    } else {
+      dem::PileCellSpec c = base.spec->cell;
+      const double v = std::stod(p.value);
+      if (p.key == "pile_friction") c.pile_friction = v;
+      if (p.key == "k0") c.k0 = v;
+      if (p.key == "porosity") c.porosity = v;
+      if (p.key == "front_m") c.front_m = v;
+      if (p.table == "gravel" && p.key == "friction") c.gravel.friction = v;
+      if (p.key == "d_max_mm") c.gravel.d_max = v * 1e-3;
+      spec_problems = c.validate("cell");
+    }
+    for (const Problem& sp : spec_problems)
+      if (sp.key == p.spec_key && sp.rule == q.rule) same_rule = true;
+    CHECK(same_rule);
   }
 }
