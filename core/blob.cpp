@@ -41,6 +41,7 @@ std::string kind_name(Kind k) {
     case Kind::kHybridCheckpoint: return "hybrid checkpoint";
     case Kind::kCacheEntry: return "cell cache entry";
     case Kind::kFullDemCheckpoint: return "full 3-D DEM pile checkpoint";
+    case Kind::kDemEngineState: return "DEM engine state";
   }
   return "object of unknown kind " + std::to_string(static_cast<std::uint32_t>(k));
 }

@@ -35,7 +35,8 @@ enum class Kind : std::uint32_t {
   kTriaxialResult = 7,  ///< one triaxial test result
   kHybridCheckpoint = 8, ///< a hybrid run checkpoint (curve set or Scheme B state)
   kCacheEntry = 9,      ///< an entry of the cell cache (core/cache_store)
-  kFullDemCheckpoint = 10  ///< a full 3-D DEM pile run checkpoint (Scheme B state, heave rows)
+  kFullDemCheckpoint = 10, ///< a full 3-D DEM pile run checkpoint (Scheme B state, heave rows)
+  kDemEngineState = 11  ///< a DEM engine state on its own (dem::Engine::save_checkpoint)
 };
 /// "Scheme A curve set", ... (messages).
 std::string kind_name(Kind k);
@@ -44,7 +45,7 @@ inline constexpr char kMagic[8] = {'D', 'E', 'M', 'B', 'E', 'A', 'M', '\x1a'};
 inline constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8;
 inline constexpr std::size_t kTrailerBytes = 8;
 
-/// FNV-1a, 64 bit (the checksum of the frame and of the DEM engine checkpoint).
+/// FNV-1a, 64 bit (the checksum of the frame).
 std::uint64_t fnv1a64(const char* data, std::size_t n, std::uint64_t h = 14695981039346656037ull);
 inline std::uint64_t fnv1a64(std::string_view s) { return fnv1a64(s.data(), s.size()); }
 

@@ -1,8 +1,10 @@
-// Full-state checkpoint/restore of the Engine: binary, versioned, FNV-1a-64 checksummed.
-// Layout: magic "DBDEMCKP" (8 bytes) | u32 version | u64 payload bytes | payload | u64 FNV-1a
-// of the payload. Everything that the next step reads is stored (particles in slot order,
-// full neighbour list with planar history and pair forces, wall candidates, servo state, counters), so a
-// restored run continues bit-identically.
+// Full-state checkpoint/restore of the Engine: one core/blob payload with no frame of its own.
+// The object that holds an engine state frames it (a cell state, a py-cell or full-DEM
+// checkpoint, a cache entry: core/blob's magic, kind, version and FNV-1a-64); on its own, in a
+// file, it is the core/blob kind kDemEngineState at version kEngineStateVersion
+// (save_checkpoint / load_checkpoint). Everything that the next step reads is stored (particles
+// in slot order, full neighbour list with planar history and pair forces, wall candidates,
+// servo state, counters), so a restored run continues bit-identically.
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -19,18 +21,6 @@
 
 namespace dembeam::dem {
 namespace {
-
-constexpr char kMagic[8] = {'D', 'B', 'D', 'E', 'M', 'C', 'K', 'P'};
-constexpr std::uint32_t kVersion = 9;  // 2: full neighbour list, planar history, specs field by
-                                       // field; 3: compact pair forces of the upper entries;
-                                       // 4: history and results per pair (each pair once);
-                                       // 5: the checksum is core/blob's FNV-1a-64 (the
-                                       // standard offset basis; 4 had one digit short);
-                                       // 6: any number of cylinder walls (segmented pile);
-                                       // 7: a cylinder's closed bottom (pile toe);
-                                       // 8: each cylinder's lateral force servo;
-                                       // 9: the rolling model, its damping and springs
-
 
 // The payload fields are written and read with core/blob's BlobWriter / BlobReader (reads never
 // run past the payload, counts that cannot fit are refused), extended by Eigen matrices (rows,
@@ -117,17 +107,6 @@ void get_v3(Reader& r, Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) v[k] = 
 
 }  // namespace
 
-std::uint64_t checkpoint_checksum(const char* d, std::size_t n) { return blob::fnv1a64(d, n); }
-
-void reseal_checkpoint(std::string& blob) {
-  constexpr std::size_t head = 8 + 4 + 8;
-  if (blob.size() < head + 8) return;
-  const std::uint64_t len = blob.size() - head - 8;
-  std::memcpy(blob.data() + 12, &len, 8);
-  const std::uint64_t h = checkpoint_checksum(blob.data() + head, len);
-  std::memcpy(blob.data() + head + len, &h, 8);
-}
-
 std::string Engine::checkpoint() const {
   DB_CHECK(!observing_, "checkpoint() read by a step observer (inside advance() the pair results are an earlier step's)");
   Writer w;
@@ -167,43 +146,13 @@ std::string Engine::checkpoint() const {
     w.put(c.servo_max_velocity); w.put(c.servo_force_scale);
   }
 
-  std::string out(kMagic, 8);
-  const std::uint32_t ver = kVersion;
-  const std::uint64_t len = w.b.size();
-  out.append(reinterpret_cast<const char*>(&ver), 4);
-  out.append(reinterpret_cast<const char*>(&len), 8);
-  out += w.b;
-  const std::uint64_t h = checkpoint_checksum(w.b.data(), w.b.size());
-  out.append(reinterpret_cast<const char*>(&h), 8);
-  return out;
+  return std::move(w.b);
 }
 
 void Engine::restore(const std::string& blob) {
-  constexpr std::size_t head = 8 + 4 + 8;
-  if (blob.size() < head + 8)
-    throw UserError("checkpoint too short (" + std::to_string(blob.size()) +
-                        " bytes): truncated or not a dembeam DEM checkpoint", exit_code::kIo);
-  if (std::memcmp(blob.data(), kMagic, 8) != 0)
-    throw UserError("not a dembeam DEM checkpoint (bad magic number)", exit_code::kIo);
-  std::uint32_t ver;
-  std::uint64_t len, h;
-  std::memcpy(&ver, blob.data() + 8, 4);
-  std::memcpy(&len, blob.data() + 12, 8);
-  if (ver != kVersion)
-    throw UserError("checkpoint format version " + std::to_string(ver) +
-                        " is not supported by this build (reads version " +
-                        std::to_string(kVersion) + ")", exit_code::kIo);
-  if (blob.size() != head + len + 8)
-    throw UserError("checkpoint truncated or padded: header announces " +
-                        std::to_string(head + len + 8) + " bytes, file has " +
-                        std::to_string(blob.size()), exit_code::kIo);
-  std::memcpy(&h, blob.data() + head + len, 8);
-  if (checkpoint_checksum(blob.data() + head, len) != h)
-    throw UserError("checkpoint checksum mismatch (FNV-1a): the file is corrupted", exit_code::kIo);
-
   Reader r;
-  r.b = std::string_view(blob).substr(head, len);
-  r.source = "DEM checkpoint";
+  r.b = blob;
+  r.source = "DEM engine state";
   get_specs(r, contact_, spec_, counters_);
   time_ = r.get<double>();
   initialized_ = r.get<std::uint8_t>();
@@ -264,15 +213,13 @@ void Engine::restore(const std::string& blob) {
 }
 
 void Engine::save_checkpoint(const std::filesystem::path& file) const {
-  write_file_atomic(file, checkpoint());
+  blob::write_file(file, {blob::Kind::kDemEngineState, kEngineStateVersion, 0}, checkpoint());
 }
 
 void Engine::load_checkpoint(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw UserError("cannot read checkpoint " + file.string(), exit_code::kIo);
-  std::string blob((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string payload = blob::read_file(file, {blob::Kind::kDemEngineState, kEngineStateVersion, 0});
   try {
-    restore(blob);
+    restore(payload);
   } catch (const UserError& e) {
     throw UserError(file.string() + ": " + e.what(), exit_code::kIo);
   }

@@ -226,14 +226,18 @@ class Engine {
   double time() const { return time_; }
   const EngineCounters& counters() const { return counters_; }
 
-  /// Full state as a versioned, checksummed binary blob; restore() continues bit-identically.
+  /// Full state as one core/blob payload (no frame of its own: the saved object that holds it
+  /// frames, versions and checksums it); restore() continues bit-identically.
   std::string checkpoint() const;
-  /// Restores a blob from checkpoint(). Throws UserError (kIo) with a clear message on a bad
-  /// magic number, wrong version, truncation or checksum mismatch.
+  /// Restores a payload of checkpoint(). Throws UserError (kIo) when it does not parse (counts
+  /// that do not fit, trailing bytes, inconsistent content).
   void restore(const std::string& blob);
-  /// checkpoint() written atomically to `file`.
+  /// checkpoint() written atomically to `file`, framed by core/blob (kind kDemEngineState,
+  /// version kEngineStateVersion).
   void save_checkpoint(const std::filesystem::path& file) const;
-  /// restore() from `file` (UserError kIo when unreadable or corrupt).
+  /// restore() from a file of save_checkpoint(): UserError (kIo) naming the file when it is
+  /// unreadable, damaged, of another kind or version (the unframed files of engine layout 9 and
+  /// before: bad magic number) or does not parse.
   void load_checkpoint(const std::filesystem::path& file);
 
   /// Grain–grain contacts of the current list with overlap > 0: slots (i, j) and the normal
@@ -361,12 +365,14 @@ class Engine {
   std::int32_t best_slot_ = -1;
 };
 
-/// FNV-1a-64 of `n` bytes: the checksum a checkpoint carries over its payload.
-std::uint64_t checkpoint_checksum(const char* data, std::size_t n);
-/// Rewrites the payload length and checksum of a checkpoint blob to match its bytes (tests and
-/// fuzzing: damage behind a valid checksum reaches the payload parser). No-op below the
-/// minimum size.
-void reseal_checkpoint(std::string& blob);
+/// The core/blob version of a DEM engine state saved on its own (save_checkpoint). The layout
+/// history of the payload: 2 full neighbour list, planar history, specs field by field; 3
+/// compact pair forces of the upper entries; 4 history and results per pair; 5 core/blob's
+/// FNV-1a-64; 6 any number of cylinder walls; 7 a cylinder's closed bottom; 8 each cylinder's
+/// lateral force servo; 9 the rolling model, its damping and springs; 10 no frame of its own
+/// (one core/blob payload, the same bytes as 9's payload). A change of the payload bumps it
+/// and the version of every saved object that holds an engine state.
+inline constexpr std::uint32_t kEngineStateVersion = 10;
 
 /// Number of OpenMP threads the engine will use for `requested` (0 = default).
 int effective_threads(int requested);

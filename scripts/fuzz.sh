@@ -10,7 +10,7 @@
 # The checkpoint target has no committed seeds (a binary corpus goes stale with every change of
 # the checkpoint format): when tests/fuzz/corpus/checkpoint is empty, its seeds are written by
 # the current build (make_checkpoint_seeds) into build-fuzz/seeds/checkpoint at every run, and
-# the grown corpus is discarded when the checkpoint format version of the seeds changes. The
+# the grown corpus is discarded when the seeds change (a change of the engine state format). The
 # saved-format targets' seeds are real saved objects of tiny cases, written by make_saved_seeds
 # into build-fuzz/seeds/saved/TARGET when that program is newer than them; their grown corpus is
 # discarded when the seeds change. One process, one job.
@@ -36,13 +36,14 @@ if [ "$target" = checkpoint ] && [ -z "$(ls -A "$seeds" 2>/dev/null)" ]; then
   seeds="$dir/seeds/checkpoint"
   rm -rf "$seeds"
   "$dir/tests/fuzz/make_checkpoint_seeds" "$seeds"
-  # u32 format version at bytes 8..11 of every blob
-  ver=$(dd if="$(ls "$seeds"/* | head -1)" bs=1 skip=8 count=4 2>/dev/null | od -An -tu4 | tr -d ' ')
-  if [ "$(cat "$dir/corpus/checkpoint.version" 2>/dev/null)" != "$ver" ]; then
-    echo "checkpoint format version $ver: starting a fresh grown corpus"
+  # the states carry no version of their own (a core/blob payload): the seeds' checksum stands
+  # for the format
+  sum=$(cat "$seeds"/* | cksum | cut -d' ' -f1)
+  if [ "$(cat "$dir/corpus/checkpoint.seeds" 2>/dev/null)" != "$sum" ]; then
+    echo "checkpoint: new seeds, starting a fresh grown corpus"
     rm -rf "$dir/corpus/checkpoint"
     mkdir -p "$dir/corpus/checkpoint"
-    echo "$ver" > "$dir/corpus/checkpoint.version"
+    echo "$sum" > "$dir/corpus/checkpoint.seeds"
   fi
 fi
 case "$target" in

@@ -45,9 +45,10 @@ struct FullDemJobSpec {
 /// continues it). Throws UserError (kBadInput / kIo).
 int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary);
 
-/// Format version of the run's checkpoint (core/blob kind kFullDemCheckpoint): 2 since the
-/// Scheme B state inside it is of kSchemeBStateFormat 2 (coupling/schemes/scheme_b.hpp).
-inline constexpr std::uint32_t kFullDemCheckpointFormat = 2;
+/// Format version of the run's checkpoint (core/blob kind kFullDemCheckpoint): that of the
+/// Scheme B state inside it, kSchemeBStateFormat (coupling/schemes/scheme_b.hpp): 2 its work
+/// counters, 3 its DEM engine states as core/blob payloads (dem::kEngineStateVersion 10).
+inline constexpr std::uint32_t kFullDemCheckpointFormat = 3;
 
 /// The payload of the run's checkpoint (core/blob kind kFullDemCheckpoint): a tag, the grain
 /// surfaces (`bins` values each) of the converged steps and the Scheme B checkpoint, and back

@@ -39,9 +39,10 @@ namespace dembeam::coupling {
 
 /// Format version of the Scheme B state's payload (core/blob kind kSchemeBState, the hybrid
 /// checkpoint under scheme = "partitioned"; inside the full 3-D DEM pile's checkpoint too): 2
-/// carries every cell's work counters (coupling/cells/cell_counters.hpp). A file of another
-/// version is refused on --resume.
-inline constexpr std::uint32_t kSchemeBStateFormat = 2;
+/// carries every cell's work counters (coupling/cells/cell_counters.hpp); 3: the cells' DEM
+/// engine states inside are core/blob payloads with no frame of their own
+/// (dem::kEngineStateVersion 10). A file of another version is refused on --resume.
+inline constexpr std::uint32_t kSchemeBStateFormat = 3;
 
 struct SchemeBSpec {
   AccelerationSpec acceleration;

@@ -354,7 +354,9 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
   const fs::path ck = out / "depth_1m" / "checkpoint.bin";
   const std::string good = slurp(ck);
   REQUIRE(good.compare(0, 8, std::string("DEMBEAM\x1a", 8)) == 0);  // the core/blob frame
-  REQUIRE(good.find("DBDEMCKP") != std::string::npos);              // around the engine state
+  // one frame: the engine state inside is a payload (no inner frame, old or new)
+  REQUIRE(good.find("DBDEMCKP") == std::string::npos);
+  REQUIRE(good.find(std::string("DEMBEAM\x1a", 8), 8) == std::string::npos);
   REQUIRE(good.size() > 1000);
   // a resume of the intact checkpoint is fine (the run was complete: nothing is redone)
   Run again = dembeam({"py-cell", (d / "cell.toml").string(), "--resume", out.string(), "-q"});
@@ -367,7 +369,16 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
   std::memcpy(wrong.data() + 12, &other, 4);
   std::string flipped = good;
   flipped[good.size() / 2] ^= 0x5a;  // a byte inside the payload (a curve row or the engine state)
-  std::string old_format = good.substr(good.find("DBDEMCKP"));  // the unframed layout of before
+  // the frame of before (version 1: an engine state framed inside), intact behind its checksum
+  std::string old_format = good;
+  const std::uint32_t one = 1;
+  std::memcpy(old_format.data() + 12, &one, 4);
+  {  // its checksum made good again: core/blob's FNV-1a-64 of everything before the trailer
+    std::uint64_t h = 14695981039346656037ull;
+    for (std::size_t i = 0; i + 8 < old_format.size(); ++i)
+      h = (h ^ static_cast<unsigned char>(old_format[i])) * 1099511628211ull;
+    std::memcpy(old_format.data() + old_format.size() - 8, &h, 8);
+  }
   struct Damage {
     const char* what;
     std::string blob;
@@ -379,7 +390,7 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
       {"newer version", wrong, "format version " + std::to_string(other) + " is newer than this build"},
       {"0 bytes", "", "empty file (0 bytes)"},
       {"trailing garbage", good + "xyz", "trailing garbage: 3 bytes"},
-      {"old unframed format", old_format, "bad magic"},
+      {"format of before", old_format, "format version 1 is older than this build reads (" + std::to_string(version) + ")"},
   };
   for (const Damage& dm : cases) {
     INFO(dm.what);

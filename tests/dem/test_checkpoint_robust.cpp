@@ -1,13 +1,13 @@
-// The DEM checkpoint reader against damaged content behind a VALID checksum (what the fuzz
-// target tests/fuzz/fuzz_checkpoint.cpp does at random, here systematically and in every CI
-// run, under ASan + UBSan there): every byte of the payload of a real checkpoint is overwritten
-// with 0x02 and 0xFF (invalid bool and enum bytes, negative sizes), and every 8-byte window that
-// holds a count-like value with absurd counts (2^31, 2^61, 2^63 + 1, 2^64 − 1: sizes whose byte count overflows), then the
-// length and FNV-1a checksum are recomputed ("re-sealed"). restore() must either accept the blob
-// (and then write a blob that restores again) or throw UserError — never another exception, a
-// huge allocation, an out-of-bounds read or undefined behaviour. Only the outer header layout
-// is assumed (magic | u32 version | u64 payload bytes | payload | u64 FNV-1a), not the payload
-// layout, so the test follows format changes by itself.
+// The DEM engine state reader against damaged content (what the fuzz target
+// tests/fuzz/fuzz_checkpoint.cpp does at random, here systematically and in every CI run, under
+// ASan + UBSan there). The state is one core/blob payload with no frame of its own, so damage
+// reaches the parser as it is (inside a saved object it would sit behind that object's valid
+// checksum): every byte of a real state is overwritten with 0x02 and 0xFF (invalid bool and enum
+// bytes, negative sizes), and every 8-byte window that holds a count-like value with absurd
+// counts (2^31, 2^61, 2^63 + 1, 2^64 − 1: sizes whose byte count overflows). restore() must
+// either accept the state (and then write one that restores again) or throw UserError — never
+// another exception, a huge allocation, an out-of-bounds read or undefined behaviour. The payload
+// layout is not assumed, so the test follows format changes by itself.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/blob.hpp"
 #include "core/check.hpp"
 #include "dem/engine.hpp"
 
@@ -23,10 +24,6 @@ using namespace dembeam;
 using namespace dembeam::dem;
 
 namespace {
-
-constexpr std::size_t kHead = 8 + 4 + 8;
-
-void reseal(std::string& b) { reseal_checkpoint(b); }
 
 /// A small engine with every part of the state in use: two grains in contact (pair history),
 /// a servo and a kinematic plane wall, the pile, after a few steps.
@@ -100,16 +97,15 @@ Outcome try_restore(const std::string& blob, std::string* what) {
 TEST_CASE("checkpoint reader: damaged payload behind a valid checksum is refused or accepted, never a crash",
           "[dem][checkpoint]") {
   const std::string good = sample_checkpoint();
-  REQUIRE(good.size() > kHead + 8 + 64);
+  REQUIRE(good.size() > 64);
   {
     std::string what;
     REQUIRE(try_restore(good, &what) == Outcome::kAccepted);
   }
-  const std::size_t len = good.size() - kHead - 8;
+  const std::size_t len = good.size();
   std::vector<std::string> failures;
   long refused = 0, accepted = 0;
-  auto probe = [&](std::string b, const std::string& label) {
-    reseal(b);
+  auto probe = [&](const std::string& b, const std::string& label) {
     std::string what;
     switch (try_restore(b, &what)) {
       case Outcome::kAccepted: ++accepted; break;
@@ -122,7 +118,7 @@ TEST_CASE("checkpoint reader: damaged payload behind a valid checksum is refused
   for (std::size_t i = 0; i < len; ++i) {
     for (unsigned char v : {0x02, 0xFF}) {
       std::string b = good;
-      b[kHead + i] = static_cast<char>(v);
+      b[i] = static_cast<char>(v);
       probe(b, "byte " + std::to_string(i) + " = " + std::to_string(v));
     }
   }
@@ -132,12 +128,12 @@ TEST_CASE("checkpoint reader: damaged payload behind a valid checksum is refused
   long windows = 0;
   for (std::size_t i = 0; i + 8 <= len; ++i) {
     std::uint64_t was = 0;
-    std::memcpy(&was, good.data() + kHead + i, 8);
+    std::memcpy(&was, good.data() + i, 8);
     if (was >= (1ull << 32)) continue;
     ++windows;
     for (std::uint64_t v : counts) {
       std::string b = good;
-      std::memcpy(b.data() + kHead + i, &v, 8);
+      std::memcpy(b.data() + i, &v, 8);
       probe(b, "u64 at " + std::to_string(i) + " = " + std::to_string(v));
     }
   }
@@ -153,11 +149,13 @@ TEST_CASE("checkpoint reader: damaged payload behind a valid checksum is refused
 
 TEST_CASE("checkpoint bytes are pinned: the layout of a small engine's checkpoint is unchanged",
           "[dem][checkpoint]") {
-  // The checkpoint of sample_engine() (every part of the state in use), its wall-time counters
-  // (the only bytes that differ between equal runs) set to zero and re-sealed, has this size
-  // and FNV-1a-64. The engine's arithmetic is deterministic (no FMA contraction in dem/, the
-  // linear law, no libm call), so a change of either number is a change of the format: bump
-  // the checkpoint version with it and pin the new bytes.
+  // The state of sample_engine() (every part of the state in use), its wall-time counters (the
+  // only bytes that differ between equal runs) set to zero, has this size and FNV-1a-64. The
+  // engine's arithmetic is deterministic (no FMA contraction in dem/, the linear law, no libm
+  // call), so a change of either number is a change of the format: bump kEngineStateVersion and
+  // the version of every saved object holding an engine state with it, and pin the new bytes.
+  // (Layout 10 is layout 9's payload without its frame: 2199 − 28 bytes; the checksum is now of
+  // the payload alone.)
   const auto eng = sample_engine();
   std::string b = eng->checkpoint();
   const EngineCounters& k = eng->counters();
@@ -165,11 +163,19 @@ TEST_CASE("checkpoint bytes are pinned: the layout of a small engine's checkpoin
   std::memcpy(counters.data(), &k.steps, 8);
   std::memcpy(counters.data() + 8, &k.rebuilds, 8);
   std::memcpy(counters.data() + 16, &k.listed_pairs, 8);
-  const std::size_t at = b.find(counters, kHead);
+  const std::size_t at = b.find(counters);
   REQUIRE(at != std::string::npos);
   REQUIRE(b.find(counters, at + 1) == std::string::npos);  // found once: the counters
   std::memset(b.data() + at + 24, 0, sizeof k.phase_s);
-  reseal(b);
-  CHECK(b.size() == 2199u);
-  CHECK(checkpoint_checksum(b.data(), b.size()) == 0xfc228b99a6c19d60ull);
+  CHECK(b.size() == 2171u);
+  CHECK(blob::fnv1a64(b) == 0x5d8799915511b8ecull);
+  // the same bytes as layout 9's payload: framed as layout 9 was, they give its pinned checksum
+  std::string v9 = "DBDEMCKP";
+  const std::uint32_t ver = 9;
+  const std::uint64_t len = b.size(), h = blob::fnv1a64(b);
+  v9.append(reinterpret_cast<const char*>(&ver), 4).append(reinterpret_cast<const char*>(&len), 8);
+  v9 += b;
+  v9.append(reinterpret_cast<const char*>(&h), 8);
+  CHECK(v9.size() == 2199u);
+  CHECK(blob::fnv1a64(v9) == 0xfc228b99a6c19d60ull);
 }

@@ -6,11 +6,15 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <vector>
 
+#include "core/blob.hpp"
 #include "core/check.hpp"
 #include "dem/engine.hpp"
 #include "dem/pair_kernel.hpp"
@@ -18,6 +22,7 @@
 
 using namespace dembeam;
 using namespace dembeam::dem;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -518,30 +523,64 @@ TEST_CASE("a checkpoint taken before initialize() restores and then runs like th
   CHECK(same_state(*ref, restored));
 }
 
-TEST_CASE("checkpoint corruption is detected with a clear message", "[dem][checkpoint]") {
+TEST_CASE("a saved engine state is one core/blob frame: damage, another version and the unframed layout of before are refused naming the file",
+          "[dem][checkpoint]") {
   auto eng = small_box(frictional(0.3), base(2e-5), 64, 1);
   REQUIRE(eng->initialize().ok());
   REQUIRE(eng->advance(10).ok());
-  const std::string blob = eng->checkpoint();
+  const std::string payload = eng->checkpoint();
+  const fs::path file = fs::temp_directory_path() / ("dembeam_engine_frame_" + std::to_string(::getpid()) + ".bin");
+  eng->save_checkpoint(file);
+  std::string good;
+  {
+    std::ifstream in(file, std::ios::binary);
+    good.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // one frame around the payload, nothing framed inside it
+  REQUIRE(good.size() == blob::kHeaderBytes + payload.size() + blob::kTrailerBytes);
+  CHECK(good.compare(0, 8, std::string(blob::kMagic, 8)) == 0);
+  CHECK(good.substr(blob::kHeaderBytes, payload.size()) == payload);
+  CHECK(payload.find("DBDEMCKP") == std::string::npos);
+  CHECK(payload.find(std::string(blob::kMagic, 8)) == std::string::npos);
+  std::uint32_t kind = 0, version = 0;
+  std::memcpy(&kind, good.data() + 8, 4);
+  std::memcpy(&version, good.data() + 12, 4);
+  CHECK(kind == static_cast<std::uint32_t>(blob::Kind::kDemEngineState));
+  CHECK(version == kEngineStateVersion);
   Engine other(ContactSpec{}, EngineSpec{});
   auto message = [&](const std::string& b) {
+    { std::ofstream(file, std::ios::binary | std::ios::trunc) << b; }
     try {
-      other.restore(b);
+      other.load_checkpoint(file);
     } catch (const UserError& e) {
       CHECK(e.exit_code() == 3);
-      return std::string(e.what());
+      const std::string m = e.what();
+      CHECK(m.find(file.string()) != std::string::npos);
+      return m;
     }
     return std::string("no error");
   };
-  std::string flipped = blob;
-  flipped[blob.size() / 2] ^= 0x10;
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
   CHECK_THAT(message(flipped), Catch::Contains("checksum mismatch"));
-  CHECK_THAT(message(blob.substr(0, blob.size() - 100)), Catch::Contains("truncated"));
-  std::string version = blob;
-  version[8] = 99;  // a version this build does not read
-  CHECK_THAT(message(version), Catch::Contains("version 99"));
+  CHECK_THAT(message(good.substr(0, good.size() - 100)), Catch::Contains("truncated"));
+  std::string newer = good;
+  newer[12] = 99;  // a version this build does not read
+  CHECK_THAT(message(newer), Catch::Contains("version 99 is newer"));
+  // layout 9 wrote its own frame: "DBDEMCKP" | u32 9 | u64 bytes | payload | u64 FNV-1a
+  std::string old = "DBDEMCKP";
+  const std::uint32_t v9 = 9;
+  const std::uint64_t len = payload.size(), h = blob::fnv1a64(payload);
+  old.append(reinterpret_cast<const char*>(&v9), 4).append(reinterpret_cast<const char*>(&len), 8);
+  old += payload;
+  old.append(reinterpret_cast<const char*>(&h), 8);
+  CHECK_THAT(message(old), Catch::Contains("bad magic"));
   CHECK_THAT(message("hello world, this is not a checkpoint"), Catch::Contains("bad magic"));
-  CHECK_NOTHROW(other.restore(blob));
+  CHECK(message(good) == "no error");
+  CHECK(same_state(*eng, other));
+  // an unframed payload that does not parse is refused too, never misread
+  CHECK_THROWS_AS(other.restore(payload.substr(0, payload.size() - 100)), UserError);
+  fs::remove(file);
 }
 
 TEST_CASE("a time step above the stable one is refused with a message", "[dem][guard]") {

@@ -1,5 +1,6 @@
 // Seed corpus of the checkpoint fuzz target, made by the CURRENT build: a few valid DEM
-// checkpoint blobs of tiny engines (so no committed binary goes stale when the checkpoint
+// engine states of tiny engines (Engine::checkpoint() payloads; the last one also as a saved
+// file, Engine::save_checkpoint's core/blob frame) (so no committed binary goes stale when the checkpoint
 // format changes). scripts/fuzz.sh runs it before `fuzz.sh checkpoint` when the seed folder is
 // empty or older than this build. Usage: make_checkpoint_seeds DIR
 //   blob 1: 2 grains between two fixed walls, never initialised (empty lists)
@@ -114,6 +115,7 @@ int main(int argc, char** argv) {
     e.pile().velocity = {-0.002, 0, 0};
     if (!check(e.set_dt(0.1 * e.stable_dt())) || !check(e.initialize()) || !check(e.advance(30))) return 1;
     put(dir, "servo_pile_6.ckp", e.checkpoint());
+    e.save_checkpoint(dir / "servo_pile_6_file.bin");
   }
   return 0;
 }

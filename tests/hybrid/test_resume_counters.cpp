@@ -306,17 +306,20 @@ TEST_CASE("a hybrid checkpoint of the format before the work counters is refused
       std::filesystem::temp_directory_path() / ("dembeam_test_old_ckpt_" + std::to_string(::getpid()) + ".bin");
   for (auto [kind, now] : {std::pair{blob::Kind::kCurveSet, kCurveSetFormat},
                            std::pair{blob::Kind::kSchemeBState, kSchemeBStateFormat}}) {
-    REQUIRE(now == 2);
-    blob::write_file(f, {kind, now - 1, 7}, "payload of the old format");
-    try {
-      (void)blob::read_file(f, {kind, now, 7});
-      FAIL("accepted");
-    } catch (const UserError& e) {
-      const std::string m = e.what();
-      INFO(m);
-      CHECK(e.exit_code() == exit_code::kIo);
-      CHECK(m.find(f.string()) != std::string::npos);
-      CHECK(m.find("format version 1 is older than this build reads (2)") != std::string::npos);
+    REQUIRE(now == 3);  // 2: the work counters; 3: the DEM engine states without a frame of their own
+    for (std::uint32_t old = 1; old < now; ++old) {
+      blob::write_file(f, {kind, old, 7}, "payload of the old format");
+      try {
+        (void)blob::read_file(f, {kind, now, 7});
+        FAIL("accepted");
+      } catch (const UserError& e) {
+        const std::string m = e.what();
+        INFO(m);
+        CHECK(e.exit_code() == exit_code::kIo);
+        CHECK(m.find(f.string()) != std::string::npos);
+        CHECK(m.find("format version " + std::to_string(old) + " is older than this build reads (3)") !=
+              std::string::npos);
+      }
     }
   }
   std::filesystem::remove(f);
