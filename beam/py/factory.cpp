@@ -6,19 +6,9 @@
 
 #include "beam/py/py_spring.hpp"
 #include "core/check.hpp"
+#include "core/overloaded.hpp"
 
 namespace dembeam::beam::py {
-namespace {
-
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
-
-}  // namespace
-
 int find_layer(const SoilProfile& soil, double z_m) {
   const auto& L = soil.layers;
   if (L.empty() || !(z_m >= L.front().top_m)) return -1;

@@ -5,15 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#include "core/overloaded.hpp"
+
 namespace dembeam::beam::py {
 namespace {
-
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
 
 double table_max_p(const TableCurve& c) {
   double m = 0.0;
