@@ -621,10 +621,10 @@ int run_interruptible(const CellCaseSpec& spec, const OutputDir& out, const RunO
   summary["case"] = spec.name;
   summary["kind"] = kind;
   summary["status"] = "incomplete";
-  // stresses beyond the gravel's range (coupling/schema/limits.hpp): warned, never silent
+  // stresses beyond the gravel's range and thin segments (coupling/schema/limits.hpp): warned, never silent
   Json warnings = Json::array();
   if (spec.kind == CellCaseKind::kPyCell)
-    for (const std::string& w : cell_stress_warnings(spec.cell, spec.depths_m)) {
+    for (const std::string& w : cell_warnings(spec.cell, spec.depths_m)) {
       DB_WARN(w);
       warnings.push_back(w);
     }

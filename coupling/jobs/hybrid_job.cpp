@@ -203,10 +203,10 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   const std::vector<double>& depths = plan.depths;
   const std::shared_ptr<const CellCache>& cell_cache = plan.cell_cache;
   const PackingSource& packing = plan.packing;
-  {  // stresses beyond the gravel's range (coupling/schema/limits.hpp): warned, never silent
+  {  // stresses beyond the gravel's range and thin segments (coupling/schema/limits.hpp): warned, never silent
     Json wj = Json::array();
     if (spec.cell_kind == HybridSpec::CellKind::kDem)
-      for (const std::string& w : cell_stress_warnings(spec.dem_cell, depths)) {
+      for (const std::string& w : cell_warnings(spec.dem_cell, depths)) {
         DB_WARN(w);
         wj.push_back(w);
       }

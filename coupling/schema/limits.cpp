@@ -216,6 +216,25 @@ std::vector<std::string> cell_stress_warnings(const dem::PileCellSpec& cell, con
   return out;
 }
 
+std::string segment_height_warning(const dem::PileCellSpec& cell) {
+  const double d_mean = 0.5 * (cell.gravel.d_min + cell.gravel.d_max) * cell.grain_multiplier;
+  if (!(d_mean > 0)) return "";
+  const double grains = cell.height_m / d_mean;
+  if (grains >= kMinSegmentGrains) return "";
+  return "the segment (height_m " + sig3(cell.height_m) + " m) is " + sig3(grains) +
+         " mean grain diameters high (grains x " + sig3(cell.grain_multiplier) + ", d " + sig3(d_mean) +
+         " m), fewer than " + sig3(kMinSegmentGrains) +
+         ": K and p_u of so thin a periodic slice are biased high (validation/coarse_graining, cell-height "
+         "study); make the segment at least " + sig3(kMinSegmentGrains * d_mean) + " m high";
+}
+
+std::vector<std::string> cell_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths) {
+  std::vector<std::string> out = cell_stress_warnings(cell, depths);
+  std::string h = segment_height_warning(cell);
+  if (!h.empty()) out.push_back(std::move(h));
+  return out;
+}
+
 std::vector<std::string> body_stress_warnings(const dem::SoilBodySpec& body) {
   const double sv = body.unit_weight() * body.embedded_m;
   std::string w = stress_range_warning(body.gravel, body.embedded_m, sv, (1.0 + 2.0 * body.k0) / 3.0 * sv);

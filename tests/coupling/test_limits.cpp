@@ -171,3 +171,32 @@ TEST_CASE("absurd depths and stresses warn: the rule and the committed cases", "
     CHECK(cell_stress_warnings(l.spec->hybrid.dem_cell, l.spec->hybrid.cell_depths_m).empty());
   }
 }
+
+TEST_CASE("a segment fewer than 8 grains high warns once, with the height that does not", "[io][limits]") {
+  dem::PileCellSpec c;  // soil 126: d̄ = (12.5 + 16) / 2 mm
+  const double d = 0.5 * (0.0125 + 0.016);
+  c.grain_multiplier = 3.0;
+  c.height_m = 0.999 * kMinSegmentGrains * 3.0 * d;  // just under 8 grains of × 3
+  const std::string w = segment_height_warning(c);
+  INFO(w);
+  CHECK(w.find("fewer than 8") != std::string::npos);
+  CHECK(w.find("at least 0.342 m high") != std::string::npos);  // 8 × 3 × 14.25 mm
+  const std::vector<std::string> all = cell_warnings(c, {1.0, 2.0, 3.0});
+  REQUIRE(all.size() == 1);  // the height rule once, not once per depth
+  CHECK(all[0] == w);
+  c.height_m = 1.001 * kMinSegmentGrains * 3.0 * d;
+  CHECK(segment_height_warning(c).empty());
+  CHECK(cell_warnings(c, {1.0, 2.0}).empty());
+  // the stress rule and the height rule together
+  c.height_m = 0.1;
+  CHECK(cell_warnings(c, {1.0, 1e6}).size() == 2);
+  // the seed's cell (0.2 m of true grains, 14 grains high) does not warn; the default hybrid's
+  // coarse cell (0.1 m of grains × 2.5, 2.8 grains high) does
+  CellCaseLoad seed = load_cell_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/py_cell_126/case.toml");
+  REQUIRE(seed.report.ok());
+  CHECK(segment_height_warning(seed.spec->cell).empty());
+  CaseLoad hybrid = load_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/hybrid_seed_126/case.toml");
+  REQUIRE(hybrid.report.ok());
+  CHECK(segment_height_warning(hybrid.spec->hybrid.dem_cell).find("2.81 mean grain diameters high") !=
+        std::string::npos);
+}
