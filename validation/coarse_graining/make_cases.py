@@ -4,11 +4,12 @@ stiffness law and packing seed, all at 1.5 m with the hybrid's cell geometry and
 porosity, so that only the coarse graining differs.
 
     make_cases.py OUTDIR [--multipliers 4,3,2,1.5,1] [--seeds 1,2,3] [--laws scaled_stiffness,constant_stiffness]
-                         [--size-correction none|eq3]
+                         [--size-correction none|eq3] [--height 0.125]
 
 --size-correction eq3 names the cases cg_s<s>_<law>_eq3_seed<n>: the same cells with their curves
 mapped to the true grain size by Eq 3 ([gravel] size_correction; report.py checks them against
-the post-mapped uncorrected runs).
+the post-mapped uncorrected runs). --height H (m) other than 0.125 names them
+cg_s<s>_<law>_h<H>_seed<n> (the cell-height study of README.md).
 """
 import argparse
 import os
@@ -29,7 +30,7 @@ pile_diameter_m = 0.25
 front_m = 0.75
 side_m = 0.5
 behind_m = 0.375
-height_m = 0.125
+height_m = {height}
 half_symmetry = true
 porosity = {porosity}
 depths_m = [1.5]
@@ -61,6 +62,8 @@ def main():
     ap.add_argument("--porosity", type=float, default=0.40)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--size-correction", default="none", choices=["none", "eq3"])
+    ap.add_argument("--height", type=float, default=0.125,
+                    help="cell (segment) height in m; other than 0.125 adds _h<height> to the names")
     a = ap.parse_args()
     os.makedirs(a.outdir, exist_ok=True)
     names = []
@@ -70,10 +73,11 @@ def main():
                 continue  # s = 1: both laws are the same cell
             for seed in [int(x) for x in a.seeds.split(",")]:
                 tag = "" if a.size_correction == "none" else "_" + a.size_correction
-                name = "cg_s%g_%s%s_seed%d" % (s, law.split("_")[0], tag, seed)
+                htag = "" if a.height == 0.125 else "_h%g" % a.height
+                name = "cg_s%g_%s%s%s_seed%d" % (s, law.split("_")[0], tag, htag, seed)
                 with open(os.path.join(a.outdir, name + ".toml"), "w") as f:
                     f.write(CELL.format(name=name, s=s, law=law, seed=seed, sc=('size_correction = "%s"\n' % a.size_correction) if tag else "",
-                                        porosity=a.porosity, threads=a.threads))
+                                        porosity=a.porosity, threads=a.threads, height=a.height))
                 names.append(name)
     print("\n".join(names))
 
