@@ -23,7 +23,7 @@ import math
 import os
 import re
 
-from report import eq3_factors, stats, D_MM
+from report import eq3_factors, stats, write_csv, D_MM
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -78,14 +78,6 @@ def table(rows):
             t[k + "_ratio_se"] = 0.0 if (s, h) == (1.0, 0.125) else t[k + "_ratio"] * math.sqrt(se2 + ref_se2[k])
         out.append(t)
     return out
-
-
-def write_csv(path, rows, keys):
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("%.6g" % r[k]) if isinstance(r.get(k), float) else r.get(k, "") for k in keys})
 
 
 def plot(tab, png):
