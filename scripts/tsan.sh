@@ -119,7 +119,8 @@ run_one() {  # name binary [spec] (TSAN_LAUNCH: a launcher, e.g. mpiexec -np 2)
   set -e
   secs=$(( $(date +%s) - start ))
   reports=$(cat "$log" "$dir/tsan_$name.report".* 2>/dev/null | grep -c "WARNING: ThreadSanitizer" || true)
-  summary=$(grep -E "^(All tests passed|test cases:)" "$log" | tail -1)
+  # Catch2's summary, or the MPI test's own "PASSED: ..." line
+  summary=$(grep -E "^(All tests passed|test cases:|PASSED:|FAILED:)" "$log" | tail -1 || true)
   echo "tsan $name: OMP_NUM_THREADS=2, ${secs} s, TSan reports=${reports}, exit=${rc}: ${summary} (log: $log)"
   [ "$rc" -eq 0 ] && [ "$reports" -eq 0 ] || status=1
 }
