@@ -224,7 +224,7 @@ std::string segment_height_warning(const dem::PileCellSpec& cell) {
   return "the segment (height_m " + sig3(cell.height_m) + " m) is " + sig3(grains) +
          " mean grain diameters high (grains x " + sig3(cell.grain_multiplier) + ", d " + sig3(d_mean) +
          " m), fewer than " + sig3(kMinSegmentGrains) +
-         ": K and p_u of so thin a periodic slice are biased high (validation/coarse_graining, cell-height "
+         ": K and p_u of so thin a slice are biased high (validation/coarse_graining, cell-height "
          "study); make the segment at least " + sig3(kMinSegmentGrains * d_mean) + " m high";
 }
 

@@ -90,11 +90,11 @@ inline constexpr double kCrushingStressPa = 10e6;
 std::string stress_range_warning(const dem::GravelSpec& g, double depth_m, double sigma_v_Pa, double mean_Pa);
 /// The warnings of pile-segment cells `cell` at `depths` (one per depth that breaks the rule).
 std::vector<std::string> cell_stress_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths);
-/// The warning rule for a thin segment: a pile-segment cell is periodic in the vertical, and its
-/// K and p_u depend on the segment height h counted in mean grain diameters (grains × s) until h
-/// spans about kMinSegmentGrains of them (validation/coarse_graining, cell-height study: at 1.5 m
-/// in soil 126 a cell 4.4 grains high gives p_u 7–12 % and K 5–10 % above the same grains 8.8
-/// grains high). Empty when h / (s d̄) ≥ kMinSegmentGrains.
+/// The warning rule for a thin segment: a pile-segment cell is a slice between frictionless top
+/// and bottom walls, and its K and p_u fall as the segment height h grows, counted in mean grain
+/// diameters (grains × s) (validation/coarse_graining, cell-height study: at 1.5 m in soil 126 a
+/// cell 4.4 grains high gives K 11–14 % and p_u 10–14 % above the same grains 8.8 grains high, and
+/// they fall further, without a plateau yet, above that). Empty when h / (s d̄) ≥ kMinSegmentGrains.
 inline constexpr double kMinSegmentGrains = 8.0;
 std::string segment_height_warning(const dem::PileCellSpec& cell);
 /// Every warning of pile-segment cells `cell` at `depths`: cell_stress_warnings, then the
