@@ -133,7 +133,16 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   B["porosity_with_walls"] = br.porosity_with_walls;
   B["porosity_control"] = porosity_control_json(br.control);
   log_porosity_control(br.control);
+  // the settled ground against the pile's ground level (the body's top H, depth 0)
+  B["ground_level_m"] = run.body.height_m();
   B["ground_z_m"] = br.ground_z_m;
+  B["ground_standard_error_m"] = br.ground_standard_error_m;
+  B["level_ground"] = run.body.level_ground;
+  if (run.body.level_ground) {
+    B["fill_first_ground_z_m"] = br.fill_first_ground_z_m;
+    B["fill_ground_z_m"] = br.fill_ground_z_m;
+    B["fill_grains"] = br.fill_grains;
+  }
   B["unbalanced_force_ratio"] = br.ufr;
   B["vertical_residual"] = br.vertical_residual;
   B["steps"] = static_cast<double>(br.steps);
@@ -238,6 +247,13 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
       if (x_bins[i] > 0.5 * D && std::isfinite(surfaces.back()[i] - surfaces[0][i]))
         heave_max = std::max(heave_max, surfaces.back()[i] - surfaces[0][i]);
     S["max_heave_in_front_m"] = heave_max;
+  }
+  {  // the grain tops at rest in front of the pile (x ≥ D), against the pile's ground level
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < x_bins.size(); ++i)
+      if (x_bins[i] >= D && std::isfinite(surfaces[0][i])) sum += surfaces[0][i], ++n;
+    if (n > 0) S["body"]["grain_tops_in_front_z_m"] = sum / n;
   }
   for (const auto& [name, w] : phases) S["wall_s"][name] = w;
   if (!rb.message.empty()) S["message"] = rb.message;

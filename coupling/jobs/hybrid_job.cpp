@@ -271,12 +271,15 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
       B["porosity_interior"] = br.porosity;
       B["porosity_with_walls"] = br.porosity_with_walls;
       B["kn_N_m"] = br.kn_N_m;
-      // where the settled surface lies against the pile's ground level (the body's top before
-      // settling, depth 0 of the bins): the uniform body's level and the grain tops at rest
+      // where the settled surface lies against the pile's ground level (the body's top H, depth 0
+      // of the bins): the measured ground (mass-equivalent level) and the grain tops at rest
       const dem::SoilBody& body = bin->block().executor().body();
       const double H = body.spec().height_m(), dmax = body.spec().gravel.d_max * body.spec().grain_multiplier;
       B["body_height_m"] = H;
       B["ground_z_m"] = br.ground_z_m;
+      B["ground_standard_error_m"] = br.ground_standard_error_m;
+      B["fill_ground_z_m"] = br.fill_ground_z_m;
+      B["fill_grains"] = br.fill_grains;
       std::vector<double> xc;
       const std::vector<double> top = body.surface_profile(dmax, body.spec().pile_diameter_m, &xc);
       double sum = 0.0;

@@ -16,6 +16,7 @@ namespace dembeam::dem {
 
 namespace {
 constexpr double kGravity = 9.81;  // [m/s²]
+constexpr double kFillMargin = 3.0;  // the fill settles to H + this × d_max (header) [-]
 }  // namespace
 
 Box SoilBodySpec::box() const {
@@ -135,35 +136,45 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
   SoilBody b;
   b.spec_ = spec;
   const double D = spec.pile_diameter_m, H = spec.height_m();
-  const double dmin = spec.gravel.d_min * spec.grain_multiplier;
+  const double dmin = spec.gravel.d_min * spec.grain_multiplier, dmax = spec.gravel.d_max * spec.grain_multiplier;
   const double p_ref = spec.reference_stress_Pa();
-  b.engine_ = make_cell_engine(spec.gravel, p_ref, spec.grain_multiplier, spec.local_damping, 0.2 * dmin, spec.threads,
-                               /*spatial_sort=*/true, kGrownOverlapTolerance);
-  Engine& e = *b.engine_;
-  b.report_.kn_N_m = e.contact().kn;
   const PorosityControl& pc = spec.packing.control;
-  // walls: all fixed and frictionless (see the header); with the control the top wall starts
-  // at the height of the growth porosity n_g (the grains of the target porosity of the box in
-  // a box of porosity n_g: the soil volume is ∝ the height, the pile's exclusion being a
-  // vertical cylinder through the whole box)
+  PorosityTrial own;
+  if (!trial) trial = &own;  // the first preparation of a levelled body reports through its caller
+  // the fill's height from a first preparation without it (header, "Ground"): the settled
+  // ground of a body scales with the height it is prepared in
+  double H_f = H;
+  std::int64_t steps = 0;
+  if (spec.level_ground) {
+    SoilBodySpec first = spec;
+    first.level_ground = false;
+    SoilBody b0 = build_once(first, seed, control, x, nullptr);
+    steps += b0.report_.steps;
+    if (!b0.report_.step.ok() || !b0.report_.settled) {  // its report says why
+      b0.spec_ = spec;
+      *trial = PorosityTrial{};
+      trial->parameter = x;
+      trial->generation_porosity = control ? pc.generation_porosity_at(x, spec.porosity) : spec.porosity;
+      trial->friction = pc.friction_at(x, spec.gravel.friction);
+      trial->porosity = std::numeric_limits<double>::quiet_NaN();
+      trial->steps = steps;
+      return b0;
+    }
+    b.report_.fill_first_ground_z_m = b0.report_.ground_z_m;
+    H_f = H * (H + kFillMargin * dmax) / b0.report_.ground_z_m;
+  }
+  const bool fill = H_f > H;
+  // walls: all fixed and frictionless (see the header); the grains are prepared in the box of
+  // the fill's height (H without the fill); with the control the top wall starts at the height
+  // of the growth porosity n_g (the grains of the target porosity of the box in a box of
+  // porosity n_g: the soil volume is ∝ the height, the pile's exclusion being a vertical
+  // cylinder through the whole box)
   const Box box = spec.box();
-  Box gbox = box;
+  Box fbox = box;
+  fbox.hi[2] = H_f;
+  Box gbox = fbox;
   const double ng = control ? pc.generation_porosity_at(x, spec.porosity) : spec.porosity;
-  if (control) gbox.hi[2] = box.lo[2] + (box.hi[2] - box.lo[2]) * (1.0 - spec.porosity) / (1.0 - ng);
-  const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
-  auto plane = [&](const char* name, const Eigen::Vector3d& point, const Eigen::Vector3d& n) {
-    PlaneWall w;
-    w.name = name;
-    w.point = point;
-    w.normal = n;
-    return e.add_plane(w);
-  };
-  plane("base", box.lo, ez);
-  b.top_ = plane("top", gbox.hi, -ez);
-  plane("front", box.hi, -ex);
-  plane("back", box.lo, ex);
-  b.mirror_ = plane("mirror", box.lo, ey);
-  plane("side", box.hi, -ey);
+  if (control) gbox.hi[2] = fbox.lo[2] + (fbox.hi[2] - fbox.lo[2]) * (1.0 - spec.porosity) / (1.0 - ng);
   // the pile: segments over the embedded length, then the stick-up
   SegmentedPileSpec ps;
   ps.radius = 0.5 * D;
@@ -171,7 +182,62 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
   ps.closed_toe = true;  // a closed-ended pile: grains under the toe stay under it
   ps.z_edges = equal_segments(H - spec.embedded_m, H, spec.segments);
   if (spec.stick_up_m > 0) ps.z_edges.push_back(H + spec.stick_up_m);
-  b.pile_ = SegmentedPile::attach(e, ps);
+  // an engine with the body's walls (top wall at z_top) and a pile of `pile`
+  auto make_engine = [&](double z_top, const SegmentedPileSpec& pile) {
+    b.engine_ = make_cell_engine(spec.gravel, p_ref, spec.grain_multiplier, spec.local_damping, 0.2 * dmin,
+                                 spec.threads, /*spatial_sort=*/true, kGrownOverlapTolerance);
+    Engine& e = *b.engine_;
+    const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+    auto plane = [&](const char* name, const Eigen::Vector3d& point, const Eigen::Vector3d& n) {
+      PlaneWall w;
+      w.name = name;
+      w.point = point;
+      w.normal = n;
+      return e.add_plane(w);
+    };
+    plane("base", box.lo, ez);
+    b.top_ = plane("top", Eigen::Vector3d(box.hi[0], box.hi[1], z_top), -ez);
+    plane("front", box.hi, -ex);
+    plane("back", box.lo, ex);
+    b.mirror_ = plane("mirror", box.lo, ey);
+    plane("side", box.hi, -ey);
+    b.pile_ = SegmentedPile::attach(e, pile);
+  };
+  // settled: the unbalanced-force ratio AND the global vertical residual |Σ F_z| / W below
+  // settle_ufr at two checks in a row (just after gravity is switched on the ratio is already
+  // small, the contact forces of the grown packing dwarfing the weights, while the body has
+  // not yet taken its weight)
+  auto settle = [&](StepReport r) {
+    Engine& e = *b.engine_;
+    e.planes()[static_cast<std::size_t>(b.top_)].point[2] = H + 1e3 * D;  // a free surface
+    e.force_rebuild();
+    e.set_gravity({0.0, 0.0, -kGravity});
+    if (r.ok()) r = set_stable_dt(e, spec.dt_factor);
+    const ParticleStore& p = e.particles();
+    const double W = p.m.sum() * kGravity;
+    std::int64_t n = 0;
+    int passed = 0;
+    b.report_.settled = false;
+    while (r.ok() && n < spec.settle_max_steps) {
+      poll_preparation_stop("soil body (settling)", e.counters().steps);
+      r = e.advance(200);
+      n += 200;
+      b.report_.ufr = e.monitors().unbalanced_force_ratio;
+      b.report_.vertical_residual = std::fabs(p.f.row(2).sum()) / W;
+      passed = b.report_.ufr < spec.settle_ufr && b.report_.vertical_residual < spec.settle_ufr ? passed + 1 : 0;
+      if (passed >= 2) {
+        b.report_.settled = true;
+        break;
+      }
+    }
+    return r;
+  };
+  // preparation: the pile's top segment raised through the fill (no grain enters it from above)
+  SegmentedPileSpec prep = ps;
+  if (fill) prep.z_edges.back() = std::max(prep.z_edges.back(), gbox.hi[2] + dmax);
+  make_engine(gbox.hi[2], prep);
+  Engine& e = *b.engine_;
+  b.report_.kn_N_m = e.contact().kn;
   // grains: the cells' radius expansion in the box, around the pile, under the top wall
   Gradation g;
   g.d_min_m = spec.gravel.d_min;
@@ -183,9 +249,9 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
   exc.radius = 0.5 * D;
   PackingControl grow = spec.packing;
   if (grow.friction < 0) grow.friction = spec.gravel.friction;  // the control grows with the gravel's f
-  StepReport r = grow_grains(e, box, gbox, exc, g, spec.porosity, grow, seed);
+  StepReport r = grow_grains(e, fbox, gbox, exc, g, spec.porosity, grow, seed);
   b.report_.grains = static_cast<int>(e.particles().size());
-  if (trial) {
+  {
     trial->parameter = x;
     trial->generation_porosity = ng;
     trial->friction = pc.friction_at(x, spec.gravel.friction);
@@ -221,69 +287,122 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
     top.velocity.setZero();
   }
   b.report_.step = r;
-  if (r.ok()) {
-    // free surface under gravity: the top wall goes far above the grains
-    e.planes()[static_cast<std::size_t>(b.top_)].point[2] = H + 1e3 * D;
-    e.force_rebuild();
-    e.set_gravity({0.0, 0.0, -kGravity});
-    r = set_stable_dt(e, spec.dt_factor);
-    // settled: the unbalanced-force ratio AND the global vertical residual |Σ F_z| / W below
-    // settle_ufr at two checks in a row (just after gravity is switched on the ratio is already
-    // small, the contact forces of the grown packing dwarfing the weights, while the body has
-    // not yet taken its weight)
-    const ParticleStore& p = e.particles();
-    const double W = p.m.sum() * kGravity;
-    std::int64_t n = 0;
-    int passed = 0;
-    while (r.ok() && n < spec.settle_max_steps) {
-      poll_preparation_stop("soil body (settling)", e.counters().steps);
-      r = e.advance(200);
-      n += 200;
-      b.report_.ufr = e.monitors().unbalanced_force_ratio;
-      b.report_.vertical_residual = std::fabs(p.f.row(2).sum()) / W;
-      passed = b.report_.ufr < spec.settle_ufr && b.report_.vertical_residual < spec.settle_ufr ? passed + 1 : 0;
-      if (passed >= 2) {
-        b.report_.settled = true;
-        break;
+  if (r.ok()) r = settle(r);
+  steps += b.engine_->counters().steps;
+  if (r.ok() && fill) {
+    // levelling: the fill's ground must lie above H + d_max (grains to remove everywhere), every
+    // grain whose centre lies above H is removed, the rest settle again in the body's engine
+    b.report_.fill_grains = b.report_.grains;
+    b.report_.fill_ground_z_m = b.measure_ground(nullptr, nullptr);
+    if (!b.report_.settled) {
+      // not settled: reported as such below (the fill is not levelled)
+    } else if (!(b.report_.fill_ground_z_m >= H + dmax)) {
+      std::ostringstream os;
+      os << "the fill settled to a ground at " << b.report_.fill_ground_z_m << " m, below the pile's ground "
+         << H << " m + d_max " << dmax << " m (a fill sized from a first preparation settling to "
+         << b.report_.fill_first_ground_z_m << " m)";
+      r.status = Status::kFatal;
+      r.cause = os.str();
+    } else {
+      const ParticleStore& p = b.engine_->particles();
+      std::vector<Eigen::Index> keep;
+      for (Eigen::Index i = 0; i < p.size(); ++i)
+        if (p.x(2, i) <= H) keep.push_back(i);
+      Eigen::Matrix3Xd pos(3, static_cast<Eigen::Index>(keep.size()));
+      Eigen::VectorXd rad(static_cast<Eigen::Index>(keep.size()));
+      for (std::size_t k = 0; k < keep.size(); ++k) {
+        pos.col(static_cast<Eigen::Index>(k)) = p.x.col(keep[k]);
+        rad[static_cast<Eigen::Index>(k)] = p.r[keep[k]];
       }
+      const double density = b.engine_->contact().density;
+      b.engine_.reset();  // the fill's engine goes before the body's is made
+      make_engine(H + 1e3 * D, ps);
+      b.engine_->particles().add(pos, rad, density);
+      b.report_.grains = static_cast<int>(b.engine_->particles().size());
+      r = set_stable_dt(*b.engine_, spec.dt_factor);
+      if (r.ok()) r = b.engine_->initialize();
+      if (r.ok()) r = settle(r);
+      steps += b.engine_->counters().steps;
     }
-    b.report_.step = r;
   }
-  b.report_.steps = e.counters().steps;
+  b.report_.step = r;
+  b.report_.steps = steps;
   if (b.report_.step.ok()) {
-    // porosity of the interior; the ground level of a uniform body of that porosity
-    double vs = 0.0;
-    const ParticleStore& p = e.particles();
-    for (Eigen::Index i = 0; i < p.size(); ++i) vs += 4.0 / 3.0 * std::numbers::pi * std::pow(p.r[i], 3);
-    const double A = (box.hi[0] - box.lo[0]) * (box.hi[1] - box.lo[1]);
-    const double Ap = 0.5 * std::numbers::pi * 0.25 * D * D;  // half pile
-    const double z_toe = H - spec.embedded_m;
-    // first guess with the target porosity, then with the measured one (the interior's top
-    // depends on the ground level)
-    double n_b = spec.porosity;
-    for (int it = 0; it < 3; ++it) {
-      b.report_.ground_z_m = (vs / (1.0 - n_b) + Ap * z_toe) / (A - Ap);
-      Box in = b.interior_box();
-      if (!(in.hi[2] > in.lo[2])) break;
-      n_b = e.porosity(in);  // the interior lies in front of the pile (no pile inside)
-    }
-    b.report_.porosity = n_b;
+    const Engine& eb = *b.engine_;
+    b.report_.ground_z_m = b.measure_ground(&b.report_.ground_standard_error_m, &b.report_.ground_columns);
+    // porosity of the interior (2 d_max below the measured ground)
+    const Box in = b.interior_box();
+    b.report_.porosity = in.hi[2] > in.lo[2] ? eb.porosity(in) : std::numeric_limits<double>::quiet_NaN();
     // the cells' definition: the whole box (its wall layers included, the pile excluded), up
     // to 2 d_max below the ground (the free surface's ragged layer excluded)
+    const double Ap = 0.5 * std::numbers::pi * 0.25 * D * D;  // half pile
+    const double z_toe = H - spec.embedded_m;
     Box wb = box;
-    wb.hi[2] = b.report_.ground_z_m - 2.0 * spec.gravel.d_max * spec.grain_multiplier;
+    wb.hi[2] = b.report_.ground_z_m - 2.0 * dmax;
     if (wb.hi[2] > z_toe) {
       const double v = wb.volume(), vp = Ap * (wb.hi[2] - z_toe);
-      b.report_.porosity_with_walls = 1.0 - (1.0 - e.porosity(wb)) * v / (v - vp);
+      b.report_.porosity_with_walls = 1.0 - (1.0 - eb.porosity(wb)) * v / (v - vp);
     }
   }
-  if (trial) {
+  {
     trial->porosity = b.report_.step.ok() ? b.report_.porosity : std::numeric_limits<double>::quiet_NaN();
     trial->steps = b.report_.steps;
     trial->converged = trial->converged && b.report_.settled && b.report_.step.ok();
   }
   b.report_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return b;
+}
+
+double SoilBody::measure_ground(double* se, int* columns) const {
+  // the interior in plan (in front of the pile, 2 d_max clear of it and of the walls), cut into
+  // columns of side ≥ 2 d_max; per column the mass-equivalent level above z_a = ground − 2 d_max
+  // at the porosity of the 4 d_max below z_a; three passes from the guess (z_a moves the slab)
+  const Engine& e = *engine_;
+  const double dmax = spec_.gravel.d_max * spec_.grain_multiplier, m = 2.0 * dmax;
+  const Box box = spec_.box();
+  const double x0 = 0.5 * spec_.pile_diameter_m + m, x1 = box.hi[0] - m, y0 = box.lo[1] + m, y1 = box.hi[1] - m;
+  const int nx = std::max(1, static_cast<int>(std::floor((x1 - x0) / m)));
+  const int ny = std::max(1, static_cast<int>(std::floor((y1 - y0) / m)));
+  const ParticleStore& p = e.particles();
+  // first guess: the mean over the columns of their highest grain top (above the ground by
+  // up to a grain, so z_a lies in the bulk)
+  std::vector<double> top(static_cast<std::size_t>(nx * ny), -std::numeric_limits<double>::infinity());
+  double z_high = box.lo[2];
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    const double t = p.x(2, i) + p.r[i];
+    z_high = std::max(z_high, t);
+    const int ix = static_cast<int>(std::floor((p.x(0, i) - x0) / (x1 - x0) * nx));
+    const int iy = static_cast<int>(std::floor((p.x(1, i) - y0) / (y1 - y0) * ny));
+    if (ix < 0 || ix >= nx || iy < 0 || iy >= ny) continue;
+    double& c = top[static_cast<std::size_t>(ix * ny + iy)];
+    c = std::max(c, t);
+  }
+  z_high += dmax;
+  double z = 0.0, sd = 0.0;
+  for (double t : top) z += std::isfinite(t) ? t : box.lo[2];
+  z /= nx * ny;
+  for (int pass = 0; pass < 3; ++pass) {
+    const double za = z - m, zlo = std::max(box.lo[2] + m, za - 2.0 * m);
+    double sum = 0.0, sum2 = 0.0;
+    for (int ix = 0; ix < nx; ++ix)
+      for (int iy = 0; iy < ny; ++iy) {
+        Box up, slab;
+        up.lo = {x0 + (x1 - x0) * ix / nx, y0 + (y1 - y0) * iy / ny, za};
+        up.hi = {x0 + (x1 - x0) * (ix + 1) / nx, y0 + (y1 - y0) * (iy + 1) / ny, z_high};
+        slab.lo = {up.lo[0], up.lo[1], zlo};
+        slab.hi = {up.hi[0], up.hi[1], za};
+        const double A = (up.hi[0] - up.lo[0]) * (up.hi[1] - up.lo[1]);
+        const double solid = (1.0 - e.porosity(up)) * up.volume();
+        const double zc = za + solid / ((1.0 - e.porosity(slab)) * A);
+        sum += zc, sum2 += zc * zc;
+      }
+    const int nc = nx * ny;
+    z = sum / nc;
+    sd = nc > 1 ? std::sqrt(std::max(0.0, (sum2 - nc * z * z) / (nc - 1))) : 0.0;
+  }
+  if (se) *se = sd / std::sqrt(static_cast<double>(nx * ny));
+  if (columns) *columns = nx * ny;
+  return z;
 }
 
 Box SoilBody::interior_box() const {

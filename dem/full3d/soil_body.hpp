@@ -4,7 +4,8 @@
 // Geometry (pile axis = z through the origin, push along +x, z = 0 at the body's base):
 //   x ∈ [−behind, front], y ∈ [0, side] (half symmetry: the plane y = 0 through the pile axis
 //   along the push direction is a frictionless mirror wall), z ∈ [0, H], H = embedded length +
-//   below_toe; ground level = H before settling, a free surface after it. Defaults: 8D in front,
+//   below_toe; ground level = H (the pile's ground, depth 0 of everything), a free surface after
+//   the preparation (see "Ground" below). Defaults: 8D in front,
 //   4D behind, 4D to the side, 2D below the toe. The far walls (front, back, side) and the base
 //   are fixed and frictionless (rollers: the vertical stress is the overburden, no silo effect).
 //   The pile is a SegmentedPile (dem/segmented_pile.hpp) from the toe to the ground, plus a
@@ -24,6 +25,22 @@
 //   trial at that x (no search; e.g. a parameter searched once, reused for other seeds).
 //   Legacy (packing.friction ≥ 0): grown at the target in the box with that friction, top
 //   wall taken away, settled; the porosity is whatever the settling gives (reported).
+// Ground (fill and level, the default level_ground): a body grown at the target porosity in
+//   the box of height H settles below H (0.16 m of grain tops in front of the pile on the 5 m
+//   pile, validation/full3d_vs_hybrid/README.md), so the pile's top would stand out of the soil.
+//   Instead: a first preparation as above in the box of height H settles to a ground z_0
+//   (measured as ground_z_m); the grains of the target porosity of the taller box
+//   H_f = H (H + 3 d_max) / z_0 are prepared the same way (the pile's top segment raised through
+//   the fill; the settled ground scales with the height prepared), so that they settle to about
+//   H + 3 d_max; every grain whose centre lies above H is removed and the rest settled again in
+//   the body's own engine (the pile as specified; the contact histories start anew). The soil
+//   then holds, in expectation, the solid of a body of its porosity up to H exactly (a sphere of
+//   a centre below H reaching above it is balanced by one above H that would have reached below
+//   it, whatever the sizes). The removed fill loaded every depth by γ × 3 d_max more during the
+//   settling than after it (its unloading loosens the body a little: the contacts' elastic
+//   overlaps). A fill that settles below H + d_max is a failed preparation. The cost: two
+//   preparations per trial of the porosity control. level_ground = false: the first
+//   preparation only (its ground lies below H).
 // Contact stiffness (the rule, stated): kn = ks = GravelSpec::stiffness_at(p_ref, s), seed Eq 2
 //   with the gravel's coarse-graining law (× s by default, as the cells),
 //   k = k_ref (p/p_ref)^a anchored at the gravel's Table 1, at the mean stress of the pile's
@@ -77,11 +94,14 @@ struct SoilBodySpec {
   /// (1 + 2 K0)/3 · γ L/2. > 0: another body's stiffness (a near-surface block given the full
   /// body's one, coupling/cells/surface_block.hpp)
   double stiffness_stress_Pa = 0;
+  /// Fill to above the pile's ground and level the settled body at it (header, "Ground");
+  /// false: the ground settles below the pile's
+  bool level_ground = true;
   /// σ_c used [Pa].
   double compaction_stress_Pa() const { return packing_stress_Pa > 0 ? packing_stress_Pa : 0.5 * unit_weight() * height_m(); }
   /// Body height H = L + below_toe [m].
   double height_m() const { return embedded_m + below_toe_D * pile_diameter_m; }
-  /// The body's box before settling [m].
+  /// The body's box, ground at its top z = H [m].
   Box box() const;
   /// γ = ρ_s g (1 − n_target) [N/m³].
   double unit_weight() const;
@@ -102,8 +122,19 @@ struct SoilBodyReport {
   /// porosity of the whole box below 2 d_max under the ground, the layers at the walls and the
   /// base included, the pile excluded: the definition of the cells' porosity (their box) [-]
   double porosity_with_walls = 0;
-  double ground_z_m = 0;           ///< level of a uniform body of the same solid volume at
-                                   ///< that porosity (the free surface, for depths) [m]
+  /// The settled ground measured: per column of side ≥ 2 d_max of the interior in plan (in
+  /// front of the pile, 2 d_max clear of it and of the walls) the level z_a + V_s / ((1 − n) A)
+  /// of its solid V_s above z_a = ground − 2 d_max at the porosity n of the 4 d_max below z_a
+  /// (the mass-equivalent level of a surface of grains); the mean over the columns [m]. With
+  /// the fill it is the pile's ground H within the grain scale.
+  double ground_z_m = 0;
+  double ground_standard_error_m = 0;  ///< standard error of ground_z_m over its columns [m]
+  int ground_columns = 0;              ///< columns of ground_z_m
+  double fill_first_ground_z_m = 0;    ///< ground of the first preparation, which sizes the
+                                       ///< fill (the same measure; 0 without the fill) [m]
+  double fill_ground_z_m = 0;          ///< the fill's settled ground before levelling (the same
+                                       ///< measure; 0 without the fill) [m]
+  int fill_grains = 0;                 ///< grains of the fill before levelling (0 without) [-]
   double kn_N_m = 0;               ///< contact stiffness of the rule [N/m]
   int grains = 0;                  ///< number of grains
   double wall_s = 0;               ///< wall time [s]
@@ -139,6 +170,9 @@ class SoilBody {
   /// Box of the interior, where the porosity is measured: in front of the pile, 2 d_max clear
   /// of the pile, of every wall and of the ground [m].
   Box interior_box() const;
+  /// The measured ground of the grains now (SoilBodyReport::ground_z_m; first guess: the mean
+  /// of the columns' highest grain tops) [m]; its standard error [m] and columns (may be null).
+  double measure_ground(double* se, int* columns) const;
   /// Index of the mirror plane y = 0 in engine().planes().
   int mirror_plane() const { return mirror_; }
 

@@ -126,3 +126,32 @@ TEST_CASE("soil body: the porosity control keeps its closest trial, and one tria
   // the wall layers are looser than the interior (the cells' box porosity includes them)
   CHECK(r.porosity_with_walls > r.porosity);
 }
+
+TEST_CASE("soil body: the settled ground is the pile's ground level, and without the fill it is not",
+          "[dem][full3d][body][ground]") {
+  // The fill is levelled at the pile's ground H (every grain centre above H removed, the rest
+  // settled again): the mass-equivalent level of the interior columns is H in expectation (a
+  // sphere of a centre below H reaching above it balances one above H that would have reached
+  // below it). Tolerance (derived): half a d_max (the ground of a surface of grains is defined
+  // to half a grain: the re-settling rolls the surface layer's grains) + 3 standard errors of
+  // the measurement over its columns.
+  const SoilBody& b = body();
+  const SoilBodyReport& r = b.report();
+  REQUIRE(r.step.ok());
+  REQUIRE(r.settled);
+  const SoilBodySpec& s = b.spec();
+  const double H = s.height_m(), dmax = s.gravel.d_max * s.grain_multiplier;
+  std::cout << "levelled body: ground " << r.ground_z_m << " m (SE " << r.ground_standard_error_m << ", "
+            << r.ground_columns << " columns), pile's ground " << H << " m; the fill's " << r.fill_grains
+            << " grains (sized from a first preparation settling to " << r.fill_first_ground_z_m << " m) settled to "
+            << r.fill_ground_z_m << " m, " << r.grains << " kept\n";
+  REQUIRE(r.ground_columns >= 2);
+  CHECK(r.fill_ground_z_m >= H + dmax);
+  CHECK(r.fill_first_ground_z_m < H);
+  CHECK(r.grains < r.fill_grains);
+  const double tol = 0.5 * dmax + 3.0 * r.ground_standard_error_m;
+  CHECK(std::fabs(r.ground_z_m - H) <= tol);
+  // the first preparation (the same body without the fill, which sizes the fill) settles below
+  // the pile's ground by more than the tolerance: the measurement tells the two apart
+  CHECK(H - r.fill_first_ground_z_m > tol);
+}

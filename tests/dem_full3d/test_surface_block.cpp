@@ -74,6 +74,15 @@ TEST_CASE("surface block: zero p at rest in every bin, the bins' reaction is the
   for (double p : b.visited_p_N_m().front()) CHECK(p == 0.0);
   const dem::Engine& e = b.executor().body().engine();
   const dem::SegmentedPile& pile = b.executor().body().pile();
+  // the block's settled ground is the pile's ground level (depth 0 of the bins), within half a
+  // d_max + 3 standard errors of the measurement (test_soil_body: the same fill and levelling)
+  {
+    const dem::SoilBodyReport& r = b.report();
+    const dem::SoilBodySpec& s = b.executor().body().spec();
+    const double dmax = s.gravel.d_max * s.grain_multiplier;
+    INFO("block ground " << r.ground_z_m << " m (SE " << r.ground_standard_error_m << "), pile's ground " << s.height_m());
+    CHECK(std::fabs(r.ground_z_m - s.height_m()) <= 0.5 * dmax + 3.0 * r.ground_standard_error_m);
+  }
   double net0, walls0;
   balance(e, &net0, &walls0);
   const double pile0 = pile.total_force(e)[0];
