@@ -39,8 +39,8 @@ TEST_CASE("soil body at rest: vertical stress is the overburden γ(z_g − z)", 
   // Slabs 2 d_max thick from one d_max above the base to one d_max below the ground, in
   // columns of D clear of the pile (its shaft friction carries part of the weight near it).
   // Tolerance per slab (derived): 3 standard errors of the column mean (force-chain scatter)
-  // + γ d_max/2 (the ground of a surface of grains is defined to half a grain: z_g comes from
-  // the solid volume at the interior porosity) + the unbalanced-force ratio of the state times
+  // + γ d_max/2 (the ground of a surface of grains is defined to half a grain: z_g is the
+  // measured mass-equivalent level of the interior columns) + the unbalanced-force ratio of the state times
   // the slab's stress (the residual of equilibrium).
   const std::vector<StressSlab> slabs = b.vertical_stress(2.0 * dmax, r.ground_z_m - dmax, s.pile_diameter_m,
                                                           s.pile_diameter_m);
