@@ -28,6 +28,7 @@ target_sources(dembeam_coupling PRIVATE
   schemes/interface_acceleration.cpp
   schemes/scheme_b.cpp
   schemes/adaptive_placement.cpp
+  schemes/fidelity_refinement.cpp
   jobs/hybrid_job.cpp
   jobs/cell_jobs.cpp
   jobs/cell_job_blobs.cpp

@@ -15,13 +15,17 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   adaptive_tol=0.02 max_cells=6 spacing_D=2 grid_first_D=0.004 grid_growth=1.35 grid_max_D=0.04
   limit_D=0.8 seed=1 threads=2 elements=50 L_m=5 y_head_D=0 stiffness_stress_Pa=0
   block_depth_m=0 block_front_D=8 block_behind_D=4 block_side_D=4 block_below_toe_D=2 block_x=search
-  block_packing_stress_Pa=0
+  block_packing_stress_Pa=0 fidelity=fixed fidelity_s=4,3,2.5,2 fidelity_tol=0.05 fidelity_order=1
+  fidelity_height=scaled
 y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
 stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
 depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
 block_depth_m > 0: a near-surface block of that depth ([hybrid] surface_block_*; its extents,
 porosity-control parameter x (a number, or `search`) and compaction stress from the block_* knobs);
 give `depths` below the block's used depths.
+fidelity = adaptive|uniform: each cell's grain multiplier from the ladder fidelity_s ([hybrid] fidelity_*,
+coupling/schemes/fidelity_refinement.hpp); the cells.toml multiplier stays `mult` (the segment height's
+reference when fidelity_height = scaled).
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
@@ -39,7 +43,9 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "grid_first_D": "0.004", "grid_growth": "1.35", "grid_max_D": "0.04", "limit_D": "0.8",
          "seed": "1", "threads": "2", "elements": "50", "L_m": "5.0", "y_head_D": "0",
          "stiffness_stress_Pa": "0", "block_depth_m": "0", "block_front_D": "8", "block_behind_D": "4",
-         "block_side_D": "4", "block_below_toe_D": "2", "block_x": "search", "block_packing_stress_Pa": "0"}
+         "block_side_D": "4", "block_below_toe_D": "2", "block_x": "search", "block_packing_stress_Pa": "0",
+         "fidelity": "fixed", "fidelity_s": "4,3,2.5,2", "fidelity_tol": "0.05", "fidelity_order": "1",
+         "fidelity_height": "scaled"}
 
 
 def resolve(knobs):
@@ -53,6 +59,8 @@ def resolve(knobs):
         raise ValueError("scheme must be A or B, not %r" % k["scheme"])
     if k["placement"] not in ("explicit", "adaptive"):
         raise ValueError("placement must be explicit or adaptive, not %r" % k["placement"])
+    if k["fidelity"] not in ("fixed", "adaptive", "uniform"):
+        raise ValueError("fidelity must be fixed, adaptive or uniform, not %r" % k["fidelity"])
     return k
 
 
@@ -82,6 +90,11 @@ def case_texts(knobs):
                'acceleration = "iqn_ils"',
                "tol_displacement = %s" % f("tol_d"), "tol_force = %s" % f("tol_f"),
                "threads = %d" % int(k["threads"])]
+    if k["fidelity"] != "fixed":
+        hybrid += ['fidelity = "%s"' % k["fidelity"],
+                   "fidelity_multipliers = [%s]" % ", ".join(repr(float(x)) for x in k["fidelity_s"].split(",")),
+                   "fidelity_tolerance = %s" % f("fidelity_tol"), "fidelity_order = %s" % f("fidelity_order"),
+                   'fidelity_height = "%s"' % k["fidelity_height"]]
     if float(k["block_depth_m"]) > 0:
         hybrid += ["surface_block_depth_m = %s" % f("block_depth_m"),
                    "surface_block_front_D = %s" % f("block_front_D"),

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 
 #include "beam/pile_analysis.hpp"
@@ -76,12 +77,53 @@ void scheme_a_tables(const beam::PileAnalysisSpec& as, CurveSet& set, const Sche
   S["head_stiffness_zero_load"]["K_yy_N_m"] = hs.stiffness(0, 0);
 }
 
+/// The refinement's passes into fidelity.csv (one row per pass and cell) and the summary.
+void fidelity_summary(const FidelityResult& r, const FidelitySpec& f, const OutputDir& out, Json& S) {
+  CsvTable t({"pass", "cell", "z_m", "rung", "grain_multiplier", "sensitivity_m", "curve_error", "contribution_m",
+              "estimate_m", "y_head_m", "refined", "cells_made", "cell_moves", "cells_work_s", "cpu_s"});
+  const std::vector<double>& z = r.cells->depths();
+  for (std::size_t p = 0; p < r.passes.size(); ++p) {
+    const FidelityPass& q = r.passes[p];
+    for (std::size_t c = 0; c < q.rung.size(); ++c) {
+      const bool refined = std::find(q.refined.begin(), q.refined.end(), static_cast<int>(c)) != q.refined.end();
+      t.add_row({double(p), double(c), z[c], double(q.rung[c]), f.multipliers[static_cast<std::size_t>(q.rung[c])],
+                 q.sensitivity_m[c], q.curve_error[c], q.contribution_m[c], q.estimate_m, q.head_deflection_m,
+                 refined ? 1.0 : 0.0, double(q.cells_made), double(q.cell_moves), q.cells_work_s, q.cpu_s});
+    }
+  }
+  out.write("fidelity.csv", t.str());
+  Json& F = S["fidelity"];
+  F["mode"] = to_string(f.mode);
+  F["multipliers"] = Json(f.multipliers);
+  F["tolerance"] = f.tolerance;
+  F["order"] = f.order;
+  F["converged"] = r.converged;
+  F["complete"] = r.complete;
+  F["message"] = r.message;
+  F["passes"] = static_cast<int>(r.passes.size());
+  std::vector<double> s_end, rungs;
+  for (int k : r.rung) s_end.push_back(f.multipliers[static_cast<std::size_t>(k)]), rungs.push_back(k);
+  F["grain_multiplier"] = Json(s_end);
+  if (!r.passes.empty()) {
+    F["estimate_m"] = r.passes.back().estimate_m;
+    F["head_deflection_m"] = r.passes.back().head_deflection_m;
+  }
+  int cells_made = 0;
+  for (const auto& l : r.ladder) cells_made += static_cast<int>(l.size());
+  F["cells_made"] = cells_made;
+  F["cell_moves"] = r.cell_moves;
+  F["cells_work_s"] = r.cells_work_s;
+}
+
 /// What the cells of a run are, the same on every MPI rank: how to build one, where.
 struct CellPlan {
   CellFactory factory;
   std::vector<double> depths;  ///< empty: adaptive placement (the cells are chosen during the run)
   std::shared_ptr<const CellCache> cell_cache;  ///< DEM cells only
   PackingSource packing;                        ///< DEM cells only
+  /// Fidelity refinement: cell c at rung k of the ladder (the cell case at grain multiplier s_k,
+  /// its segment height × s_k / s when scaled); empty otherwise.
+  RungCellFactory rungs;
 };
 
 CellPlan plan_cells(const HybridSpec& spec) {
@@ -106,6 +148,21 @@ CellPlan plan_cells(const HybridSpec& spec) {
     else
       plan.factory = consolidated_dem_cell_factory(plan.cell_cache, spec.dem_cell, spec.dem_seed, plan.packing,
                                                    spec.dem_options, k0, spec.size_correction);
+    if (spec.fidelity.mode != FidelitySpec::Mode::kFixed) {
+      if (mpi_ranks::size() > 1)
+        throw UserError("hybrid: fidelity refinement runs in one process (it refines one cell at a time): run it "
+                        "without mpirun", exit_code::kBadInput);
+      std::vector<CellFactory> by_rung;
+      for (double s : spec.fidelity.multipliers) {
+        dem::PileCellSpec c = spec.dem_cell;
+        c.grain_multiplier = s;
+        if (spec.fidelity.scale_height) c.height_m = spec.dem_cell.height_m * s / spec.dem_cell.grain_multiplier;
+        by_rung.push_back(cached_dem_cell_factory(plan.cell_cache, c, spec.dem_seed,
+                                                  lazy_packing(plan.cell_cache, c, spec.dem_seed), spec.dem_options,
+                                                  spec.grid, k0, size_correction(spec.size_correction.law, c.gravel, s)));
+      }
+      plan.rungs = [by_rung](int k, int c, double z, double d) { return by_rung.at(static_cast<std::size_t>(k))(c, z, d); };
+    }
   } else {
     plan.factory = stand_in_factory(soil, spec.stand_in_path);
   }
@@ -199,6 +256,8 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   // 1. Cells.
   auto t = Clock::now();
   const CellPlan plan = plan_cells(spec);
+  const bool by_fidelity = spec.fidelity.mode != FidelitySpec::Mode::kFixed;
+  std::optional<FidelityResult> fid;  // the refinement's cells (by_fidelity)
   const CellFactory& factory = plan.factory;
   const std::vector<double>& depths = plan.depths;
   const std::shared_ptr<const CellCache>& cell_cache = plan.cell_cache;
@@ -229,6 +288,19 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
       mpi_cells = std::make_unique<MpiCellExecutor>(MPI_COMM_WORLD, factory, depths, D, spec.threads);
     }
 #endif
+  } else if (by_fidelity) {
+    // The cells' fidelities are chosen here: every Scheme A run of the refinement (its curves are
+    // the coupled run's below, which moves no cell that the last pass did not).
+    SchemeAOptions fo;
+    fo.grid = spec.grid, fo.threads = spec.threads, fo.prefetch = spec.prefetch;
+    fo.analysis.stop_requested = [] { return interrupt_requested(); };
+    const auto tf = Clock::now();
+    fid = refine_fidelity(as, depths, D, plan.rungs, spec.fidelity, fo);
+    phases.push_back({"fidelity_refinement", seconds_since(tf)});
+    std::vector<std::shared_ptr<CellCurveCache>> all;
+    for (const auto& rungs : fid->ladder) all.insert(all.end(), rungs.begin(), rungs.end());
+    publish_points(all);  // every rung's points into the cell cache (a later run reuses them)
+    first_cell = &fid->cells->cache(0).cell();
   } else if (!depths.empty()) {
     // The cells are independent (each its own engine from the shared, read-only packing): built
     // on `threads` threads across the cells, the same cells whatever the count. An exception of
@@ -303,6 +375,8 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     std::vector<CellMonitors> built;  // the cells' monitors after their consolidation, in depth order
     for (const auto& c : cells)       // (the slice cells': a surface block's porosity is its own, reported apart)
       if (!dynamic_cast<const SurfaceBlockBin*>(c.get())) built.push_back(c->monitors());
+    if (fid)  // the cells in use after the refinement
+      for (int c = 0; c < fid->cells->cells(); ++c) built.push_back(fid->cells->monitors(c));
 #ifdef DEMBEAM_HAVE_MPI
     if (host)
       for (int c = 0; c < static_cast<int>(depths.size()); ++c) built.push_back(host->monitors(c));
@@ -373,6 +447,12 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
       S["adaptive"]["change"] = Json(ar.change);
       S["adaptive"]["stopped_by_tolerance"] = ar.stopped_by_tolerance;
       if (!set) throw UserError("hybrid: adaptive placement found no station worth a cell", exit_code::kBadInput);
+    } else if (fid) {
+      set = fid->cells;
+      fidelity_summary(*fid, spec.fidelity, out, S);
+      if (!fid->complete) DB_WARN("fidelity refinement: " << fid->message);
+      else if (!fid->converged) DB_WARN("fidelity refinement: " << fid->message);
+      else DB_INFO("fidelity refinement: " << fid->message);
     } else {
 #ifdef DEMBEAM_HAVE_MPI
       if (host) set = std::make_shared<CurveSet>(host->caches(), host);
@@ -385,7 +465,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
         DB_INFO("resumed the cells' curves and states from " << spec.checkpoint_file);
       }
     }
-    if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
+    if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive && !by_fidelity)
       ao.on_extend = [&](const SchemeAProgress& p) {
         blob::write_file(spec.checkpoint_file, curve_set_frame, set->save(p));
       };
@@ -419,7 +499,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     std::vector<std::shared_ptr<CellCurveCache>> all;
     for (int c = 0; c < set->cells(); ++c) all.push_back(set->shared_cache(c));
     publish_points(all);
-    if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive)
+    if (!spec.checkpoint_file.empty() && spec.placement != HybridSpec::Placement::kAdaptive && !by_fidelity)
       blob::write_file(spec.checkpoint_file, curve_set_frame, set->save(ra.progress));
     S["scheme"] = "monotonic";
     S["cell_moves"] = ra.cell_moves;

@@ -478,6 +478,39 @@ void read_surface_block(TomlSection& h, HybridSpec& y, bool cells_loaded, double
     }
 }
 
+/// The fidelity keys of [hybrid] (coupling/schemes/fidelity_refinement.hpp): a ladder of grain
+/// multipliers for DEM cells of Scheme A at explicit depths, without a surface block.
+void read_fidelity(TomlSection& h, HybridSpec& y) {
+  FidelitySpec& f = y.fidelity;
+  const std::string mode = h.choice_or("fidelity", {"fixed", "adaptive", "uniform"}, "fixed");
+  f.mode = mode == "adaptive" ? FidelitySpec::Mode::kAdaptive
+           : mode == "uniform" ? FidelitySpec::Mode::kUniform
+                               : FidelitySpec::Mode::kFixed;
+  if (h.has("fidelity_multipliers")) {
+    f.multipliers = h.numbers("fidelity_multipliers", at_least(1.0));
+    if (f.multipliers.size() < 2)
+      h.problem("fidelity_multipliers", "", "needs two grain multipliers at least (an error needs two fidelities)");
+    for (std::size_t k = 1; k < f.multipliers.size(); ++k)
+      if (!(f.multipliers[k] < f.multipliers[k - 1])) {
+        h.problem("fidelity_multipliers", fmt(f.multipliers[k]), "must decrease strictly (coarse to fine)");
+        break;
+      }
+  }
+  f.tolerance = h.number_or("fidelity_tolerance", f.tolerance, in_open(0.0, 1.0));
+  f.order = h.number_or("fidelity_order", f.order, in_open(0.0, 10.0));
+  f.epsilon = h.number_or("fidelity_epsilon", f.epsilon, in_open(0.0, 0.5));
+  f.scale_height = h.choice_or("fidelity_height", {"scaled", "fixed"}, "scaled") == "scaled";
+  if (f.mode == FidelitySpec::Mode::kFixed) return;
+  if (y.scheme != HybridSpec::Scheme::kMonotonic)
+    h.problem("fidelity", '"' + mode + '"', "fidelity refinement works with scheme = \"monotonic\"");
+  else if (y.placement != HybridSpec::Placement::kExplicit)
+    h.problem("fidelity", '"' + mode + '"', "fidelity refinement needs placement = \"explicit\"");
+  else if (y.cell_kind != HybridSpec::CellKind::kDem)
+    h.problem("fidelity", '"' + mode + '"', "fidelity refinement needs cells = \"dem\" (a stand-in has one fidelity)");
+  else if (y.surface_block.active())
+    h.problem("fidelity", '"' + mode + '"', "fidelity refinement works without a surface block");
+}
+
 void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& case_dir) {
   HybridSpec& y = spec.hybrid;
   const std::string scheme = h.choice_or("scheme", {"monotonic", "partitioned"}, "monotonic");
@@ -570,6 +603,7 @@ void read_hybrid(TomlSection h, CaseSpec& spec, const std::filesystem::path& cas
     h.problem("grid_max_step_D", fmt(y.grid.max_step_D),
               "must be >= grid_first_step_D (" + fmt(y.grid.first_step_D) + ")");
 
+  read_fidelity(h, y);
   read_partitioned(h, y.partitioned);
   y.threads = static_cast<int>(h.integer_or("threads", y.threads, 0, 4096));
   if (h.has("cell_cache_file"))  // removed: the cell cache (coupling/cells/cell_cache.hpp) does its work
@@ -988,6 +1022,15 @@ std::string resolved_case_toml(const CaseSpec& spec) {
     h.insert_or_assign("grid_limit_D", y.grid.limit_D);
     put_partitioned(h, y.partitioned);
     h.insert_or_assign("threads", y.threads);
+    if (y.fidelity.mode != FidelitySpec::Mode::kFixed) {  // written only when used (resolved texts of other cases unchanged)
+      const FidelitySpec& f = y.fidelity;
+      h.insert_or_assign("fidelity", to_string(f.mode));
+      h.insert_or_assign("fidelity_multipliers", arr(f.multipliers));
+      h.insert_or_assign("fidelity_tolerance", f.tolerance);
+      h.insert_or_assign("fidelity_order", f.order);
+      h.insert_or_assign("fidelity_epsilon", f.epsilon);
+      h.insert_or_assign("fidelity_height", f.scale_height ? "scaled" : "fixed");
+    }
     if (y.surface_block.active()) {  // written only when used (resolved texts of other cases unchanged)
       const dem::SoilBodySpec& b = y.surface_block.body;
       h.insert_or_assign("surface_block_depth_m", y.surface_block.depth_m);

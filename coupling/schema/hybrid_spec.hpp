@@ -10,6 +10,7 @@
 
 #include "beam/pile_spec.hpp"
 #include "coupling/schemes/adaptive_placement.hpp"
+#include "coupling/schemes/fidelity_refinement.hpp"
 #include "coupling/cells/dem_cell.hpp"
 #include "coupling/cells/size_correction.hpp"
 #include "coupling/schemes/scheme_a.hpp"
@@ -39,6 +40,10 @@ struct HybridSpec {
   Placement placement = Placement::kExplicit;
   std::vector<double> cell_depths_m;  ///< kExplicit: strictly increasing depths [m]
   AdaptiveSpec adaptive;              ///< kAdaptive
+  /// Each cell's grain multiplier from a ladder, refined where the head deflection depends on it
+  /// (coupling/schemes/fidelity_refinement.hpp; DEM cells, Scheme A, explicit placement). The
+  /// cell case gives everything else; kFixed: its own grain multiplier.
+  FidelitySpec fidelity;
 
   enum class CellKind {
     kDem,      ///< dem::PileSegmentCell from one packing re-consolidated per depth

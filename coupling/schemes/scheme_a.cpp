@@ -163,7 +163,8 @@ Status CurveSet::evaluate(double z_m, const Normalisation& st, double y_m, Curve
       }
     }
     const CurvePoint cp = cc.normalised().eval(yh);
-    f += wt * cp.f, df += wt * cp.df;
+    const double sc = scale_.empty() ? 1.0 : scale_[c];
+    f += wt * sc * cp.f, df += wt * sc * cp.df;
   }
   const double sgn = y_m < 0.0 ? -1.0 : 1.0;
   out->f = sgn * st.p(f);
@@ -215,6 +216,11 @@ Status CurveSet::extend_all(const std::vector<double>& targets, int threads) {
 void CurveSet::begin_dry() {
   dry_ = true;
   demand_.assign(caches_.size(), 0.0);
+}
+
+void CurveSet::set_scales(std::vector<double> scales) {
+  DB_CHECK(scales.empty() || scales.size() == caches_.size(), "one scale per cell, or none");
+  scale_ = std::move(scales);
 }
 
 std::vector<double> CurveSet::end_dry() {
@@ -417,6 +423,14 @@ double station_vertical_stress(const beam::py::SoilProfile& soil, double z_m) {
   return std::max(beam::py::effective_vertical_stress(soil, z_m), 1.0);
 }
 
+beam::SpringFactory curve_spring_factory(const beam::PileAnalysisSpec& spec, std::shared_ptr<CurveSet> set) {
+  const beam::py::SoilProfile soil = spec.soil;
+  return [soil, set](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
+    if (beam::py::find_layer(soil, z) < 0) return nullptr;
+    return std::make_unique<CachedCurveSpring>(set, z, Normalisation{station_vertical_stress(soil, z), D});
+  };
+}
+
 SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<CurveSet> set,
                            const SchemeAOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -424,10 +438,7 @@ SchemeAResult run_scheme_a(const beam::PileAnalysisSpec& spec, std::shared_ptr<C
   const long moves0 = set->total_moves();
   double cells0 = 0.0;
   for (int c = 0; c < set->cells(); ++c) cells0 += set->cache(c).cell_wall_s();
-  beam::SpringFactory factory = [&](double z, double D) -> std::unique_ptr<beam::SoilReaction> {
-    if (beam::py::find_layer(spec.soil, z) < 0) return nullptr;
-    return std::make_unique<CachedCurveSpring>(set, z, Normalisation{station_vertical_stress(spec.soil, z), D});
-  };
+  const beam::SpringFactory factory = curve_spring_factory(spec, set);
   beam::AnalysisOptions aopt = options.analysis;
   const long lazy0 = set->lazy_moves();
   const int n_all = spec.loading.steps();

@@ -169,6 +169,10 @@ class CurveSet {
   /// (0 where none) and leaves dry mode.
   void begin_dry();
   std::vector<double> end_dry();
+  /// Factor on cell c's reaction (scales[c] × its p̂ and slope in evaluate(); empty = none, the
+  /// default): the sensitivity of an answer to a relative change of one cell's soil reaction
+  /// (coupling/schemes/fidelity_refinement.hpp). One factor per cell, or empty.
+  void set_scales(std::vector<double> scales);
   /// Cell moves made inside evaluate() (the beam's residual: one cell at a time).
   long lazy_moves() const { return lazy_moves_; }
   long total_moves() const;
@@ -197,6 +201,7 @@ class CurveSet {
   std::vector<double> depths_;
   bool dry_ = false;
   std::vector<double> demand_;
+  std::vector<double> scale_;
   long lazy_moves_ = 0;
 };
 
@@ -256,6 +261,10 @@ struct SchemeAResult {
 /// σ'v at a station from the soil profile (clamped at a small positive floor so that p̂ is
 /// defined at the surface: 1 Pa).
 double station_vertical_stress(const beam::py::SoilProfile& soil, double z_m);
+
+/// The station springs of `spec` on `set` (CachedCurveSpring at every station inside the soil,
+/// σ'v from the profile): what run_scheme_a solves with.
+beam::SpringFactory curve_spring_factory(const beam::PileAnalysisSpec& spec, std::shared_ptr<CurveSet> set);
 
 /// Run `spec` with every station's spring read from the cells' cached curves. `set` keeps
 /// its curves (and can be reused by a later run, which then reuses the points).

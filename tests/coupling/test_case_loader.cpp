@@ -349,6 +349,51 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
   fs::remove_all(dir);
 }
 
+TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][case][hybrid]") {
+  const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126";
+  CaseLoad good = load_case_file(src / "fidelity.toml");
+  INFO(good.report.str());
+  REQUIRE(good.report.ok());
+  const FidelitySpec& f = good.spec->hybrid.fidelity;
+  CHECK(f.mode == FidelitySpec::Mode::kAdaptive);
+  CHECK(f.multipliers == std::vector<double>{4.0, 3.0, 2.5, 2.0});
+  CHECK(f.tolerance == 0.05);
+  CHECK(f.scale_height);
+  // without the keys: one fidelity, the cell case's
+  CaseLoad plain = load_case_file(src / "case.toml");
+  REQUIRE(plain.report.ok());
+  CHECK(plain.spec->hybrid.fidelity.mode == FidelitySpec::Mode::kFixed);
+  std::ifstream in(src / "fidelity.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_fidelity_rules_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(src / "cells.toml", dir / "cells.toml", fs::copy_options::overwrite_existing);
+  auto problem = [&](const std::string& from, const std::string& to, const std::string& key, const std::string& part) {
+    std::string t = text;
+    const auto pos = t.find(from);
+    REQUIRE(pos != std::string::npos);
+    t.replace(pos, from.size(), to);
+    const fs::path tmp = dir / "variant_under_test.toml";
+    { std::ofstream(tmp) << t; }
+    const CaseLoad r = load_case_file(tmp);
+    fs::remove(tmp);
+    INFO(r.report.str());
+    for (const auto& p : r.report.problems())
+      if (p.key == key && p.rule.find(part) != std::string::npos) return true;
+    return false;
+  };
+  const std::string ladder = "fidelity_multipliers = [4.0, 3.0, 2.5, 2.0]";
+  CHECK(problem(ladder, "fidelity_multipliers = [4.0, 2.0, 3.0]", "hybrid.fidelity_multipliers", "decrease strictly"));
+  CHECK(problem(ladder, "fidelity_multipliers = [3.0]", "hybrid.fidelity_multipliers", "two grain multipliers"));
+  CHECK(problem(ladder, "fidelity_multipliers = [3.0, 0.5]", "hybrid.fidelity_multipliers[1]", ">= 1"));
+  CHECK(problem("fidelity_tolerance = 0.05", "fidelity_tolerance = 0", "hybrid.fidelity_tolerance", ""));
+  CHECK(problem("fidelity = \"adaptive\"", "fidelity = \"finest\"", "hybrid.fidelity", "must be one of"));
+  CHECK(problem("scheme = \"monotonic\"", "scheme = \"partitioned\"", "hybrid.fidelity", "scheme = \"monotonic\""));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("hybrid cases: the cells' size correction comes from their cell case", "[io][case][hybrid]") {
   const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126";
   // the variants go to a folder of this process's own, never into cases/ (see above)

@@ -2,7 +2,7 @@
 # adaptive placement, stability detections; the MPI equality test when DEMBEAM_MPI is ON.
 dembeam_add_test(test_hybrid
   SOURCES test_scheme_a.cpp test_scheme_b.cpp test_load_path.cpp test_dem_cell.cpp test_interpolation.cpp test_stability.cpp
-          test_size_correction.cpp test_resume_integrity.cpp test_resume_counters.cpp
+          test_size_correction.cpp test_fidelity_refinement.cpp test_resume_integrity.cpp test_resume_counters.cpp
   LIBS dembeam_coupling)
 # `dembeam run --resume` of killed hybrid runs (needs the dembeam program).
 dembeam_add_test(test_hybrid_cli SOURCES test_hybrid_cli.cpp test_cell_cache_cli.cpp LIBS dembeam_core)
