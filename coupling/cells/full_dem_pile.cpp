@@ -17,7 +17,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Depths below the nominal ground (body top before settling) of the embedded segments' centres.
+/// Depths of the embedded segments' centres below the pile's ground level (the body's top H,
+/// where the levelled body's ground is).
 std::vector<double> segment_depths(const dem::SoilBodySpec& s) {
   const std::vector<double> z = dem::equal_segments(s.height_m() - s.embedded_m, s.height_m(), s.segments);
   std::vector<double> d;

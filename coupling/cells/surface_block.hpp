@@ -43,7 +43,7 @@ struct SurfaceBlockSpec {
   std::uint64_t seed = 1;   ///< packing seed
   BodyMoveControl move;     ///< the push (inertial-number bound, relaxation)
   bool active() const { return depth_m > 0.0; }
-  /// Depths of the used bins (segment centres below the nominal ground, all segments but the
+  /// Depths of the used bins (segment centres below the pile's ground level, all segments but the
   /// lowest) [m].
   std::vector<double> bin_depths_m() const;
   /// Bottom of the used bins: depth_m − depth_m / segments [m].

@@ -327,6 +327,7 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
   }
   b.report_.step = r;
   b.report_.steps = steps;
+  b.report_.body_steps = b.engine_->counters().steps;
   if (b.report_.step.ok()) {
     const Engine& eb = *b.engine_;
     b.report_.ground_z_m = b.measure_ground(&b.report_.ground_standard_error_m, &b.report_.ground_columns);

@@ -117,7 +117,9 @@ struct SoilBodyReport {
   bool settled = false;            ///< unbalanced-force ratio reached settle_ufr
   double ufr = 0;                  ///< unbalanced-force ratio at the end [-]
   double vertical_residual = 0;    ///< |Σ net F_z on the grains| / weight at the end [-]
-  std::int64_t steps = 0;          ///< DEM steps of packing + settling
+  std::int64_t steps = 0;          ///< DEM steps of packing + settling (every preparation)
+  std::int64_t body_steps = 0;     ///< of those, the body's own engine's (its step counter at
+                                   ///< the end of the build; with the fill the levelled re-settling)
   double porosity = 0;             ///< porosity of the interior (see interior_box) [-]
   /// porosity of the whole box below 2 d_max under the ground, the layers at the walls and the
   /// base included, the pile excluded: the definition of the cells' porosity (their box) [-]

@@ -87,7 +87,7 @@ TEST_CASE("full 3-D pile: zero head deflection stays zero, the head reaction bal
             << slack << " N, iterations " << c.reports[1].iterations << ", p(z) [N/m]:";
   for (const auto& p : x.r.segment_p_N_m) std::cout << " " << p.back();
   std::cout << "; DEM: " << e.monitors()[0].moves << " evaluations (probe and at-rest included), "
-            << e.body().engine().counters().steps - x.r.body.steps << " steps after the preparation ("
+            << e.body().engine().counters().steps - x.r.body.body_steps << " steps after the preparation ("
             << x.r.body.grains << " grains, dt " << e.body().engine().dt() << " s), coupling "
             << c.wall_s << " s\n";
   CHECK(c.steps[1].head_deflection_m == 0.002);
