@@ -16,6 +16,9 @@ the hybrid cells get that one stiffness too (`[cell] stiffness_stress_Pa = p_ref
 stiffness; segments of D) whose curves replace the slice cells above DEPTH - D; the slice cells
 of that count below it stay (runs hybridN_block_sS).
 Writes OUT/REPORT.md, OUT/results.csv, OUT/head.csv (all curves) and OUT/comparison.png.
+REPORT.md also gives per run kind the head shear at 0.02, 0.04 and 0.1 D over the seeds (mean
+± sd, and its difference from the full model of the same seed) and each body's settled ground
+against the pile's ground level.
 Every run's wall time and the CPU time of its process (user + system, os.wait4) are reported:
 on a shared machine the CPU time is the figure that does not depend on the other users.
 """
@@ -254,6 +257,8 @@ def main(argv):
             row["H_at_0.1D_N"] = interp(hc, y_eval)
             row["H_at_0.05D_N"] = interp(hc, 0.5 * y_eval)
             row["H_at_0.025D_N"] = interp(hc, 0.25 * y_eval)
+            row["H_at_0.02D_N"] = interp(hc, 0.2 * y_eval)   # 5 mm (--medium: its first load step)
+            row["H_at_0.04D_N"] = interp(hc, 0.4 * y_eval)   # 10 mm
             mm, mz = max_moment(o)
             row["M_max_Nm"], row["M_max_depth_m"] = mm, mz
             for z in m["py_depths"]:
@@ -280,12 +285,22 @@ def main(argv):
                 row["porosity_with_walls"] = b.get("porosity_with_walls")
                 row["grains"] = b.get("grains")
                 row["body_prep_wall_s"] = b.get("wall_s")
+                # the settled ground against the pile's ground level (0 when levelled)
+                if "ground_level_m" in b:
+                    row["ground_offset_m"] = b.get("ground_z_m") - b["ground_level_m"]
+                    if "grain_tops_in_front_z_m" in b:
+                        row["grain_tops_offset_m"] = b["grain_tops_in_front_z_m"] - b["ground_level_m"]
             else:
                 row["porosity_cells"] = s.get("fitted_porosity")
                 row["porosity_packing"] = s.get("dem_packing", {}).get("porosity")
                 if "surface_block" in s:
                     row["block_porosity_interior"] = s["surface_block"].get("porosity_interior")
                     row["block_grains"] = s["surface_block"].get("grains")
+                    sb = s["surface_block"]
+                    if "body_height_m" in sb:
+                        row["block_ground_offset_m"] = sb.get("ground_z_m") - sb["body_height_m"]
+                        if "grain_tops_in_front_z_m" in sb:
+                            row["block_grain_tops_offset_m"] = sb["grain_tops_in_front_z_m"] - sb["body_height_m"]
         except (OSError, ValueError, KeyError, IndexError) as e:
             row["error"] = str(e)
         rows.append(row)
@@ -344,6 +359,50 @@ def main(argv):
             cells.append("%.2f (cell at %.2f m)" % (v * 1e-3, r["cell_z%g_depth_m" % z])
                          if isinstance(v, float) and not math.isnan(v) else "-")
         lines.append("| %s | %s |" % (r["run"], " | ".join(cells)))
+    # over the packing seeds: per run kind the mean and sd of the head shear, and of its
+    # difference from the full model of the same seed
+    by_seed = {(r["run"].rsplit("_s", 1)[0], r["run"].rsplit("_s", 1)[1]): r for r in rows if "_s" in r["run"]}
+    kinds = []
+    for r in rows:
+        k = r["run"].rsplit("_s", 1)[0]
+        if k not in kinds:
+            kinds.append(k)
+    seeds = sorted({sd for _, sd in by_seed}, key=int)
+
+    def mean_sd(v):
+        v = [x for x in v if isinstance(x, (int, float)) and not math.isnan(x)]
+        if not v:
+            return float("nan"), float("nan"), 0
+        mu = sum(v) / len(v)
+        sd = math.sqrt(sum((x - mu) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+        return mu, sd, len(v)
+
+    lines += ["", "Over the seeds (%s): head shear mean ± sd [kN] (difference from the full model of the same "
+              "seed, mean ± sd [%%]):" % ",".join(seeds), "",
+              "| run | H at 0.02D | H at 0.04D | H at 0.1D | CPU [s] |", "|---|---|---|---|---|"]
+    for k in kinds:
+        cells = []
+        for key in ("H_at_0.02D_N", "H_at_0.04D_N", "H_at_0.1D_N"):
+            mu, sd, n = mean_sd([by_seed[(k, sd_)].get(key) for sd_ in seeds if (k, sd_) in by_seed])
+            txt = "%.2f ± %.2f" % (mu * 1e-3, sd * 1e-3) if n > 1 else "%.2f" % (mu * 1e-3)
+            if not k.startswith("full"):
+                d = [by_seed[(k, sd_)].get(key) / by_seed[("full", sd_)].get(key) * 100 - 100
+                     for sd_ in seeds if (k, sd_) in by_seed and ("full", sd_) in by_seed
+                     and isinstance(by_seed[(k, sd_)].get(key), (int, float))
+                     and isinstance(by_seed[("full", sd_)].get(key), (int, float))]
+                dm, dsd, dn = mean_sd(d)
+                txt += " (%+.1f ± %.1f %%)" % (dm, dsd) if dn > 1 else " (%+.1f %%)" % dm
+            cells.append(txt)
+        cmu, csd, cn = mean_sd([by_seed[(k, sd_)].get("cpu_s") for sd_ in seeds if (k, sd_) in by_seed])
+        cells.append("%.0f ± %.0f" % (cmu, csd) if cn > 1 else "%.0f" % cmu)
+        lines.append("| %s | %s |" % (k, " | ".join(cells)))
+    lines += ["", "The settled ground against the pile's ground level (measured ground and grain tops in front "
+              "of the pile, at rest) [m]:", ""]
+    for r in rows:
+        for pre, what in (("", "body"), ("block_", "block")):
+            if isinstance(r.get(pre + "ground_offset_m"), (int, float)):
+                lines.append("- %s (%s): ground %+.3f, grain tops %+.3f" %
+                             (r["run"], what, r[pre + "ground_offset_m"], r.get(pre + "grain_tops_offset_m", float("nan"))))
     with open(os.path.join(out, "REPORT.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")
     print("\n".join(lines))
