@@ -357,7 +357,7 @@ TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][ca
   const FidelitySpec& f = good.spec->hybrid.fidelity;
   CHECK(f.mode == FidelitySpec::Mode::kAdaptive);
   CHECK(f.multipliers == std::vector<double>{4.0, 3.0, 2.5, 2.0});
-  CHECK(f.tolerance == 0.05);
+  CHECK(f.tolerance == 0.1);
   CHECK(f.scale_height);
   // without the keys: one fidelity, the cell case's
   CaseLoad plain = load_case_file(src / "case.toml");
@@ -388,7 +388,7 @@ TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][ca
   CHECK(problem(ladder, "fidelity_multipliers = [4.0, 2.0, 3.0]", "hybrid.fidelity_multipliers", "decrease strictly"));
   CHECK(problem(ladder, "fidelity_multipliers = [3.0]", "hybrid.fidelity_multipliers", "two grain multipliers"));
   CHECK(problem(ladder, "fidelity_multipliers = [3.0, 0.5]", "hybrid.fidelity_multipliers[1]", ">= 1"));
-  CHECK(problem("fidelity_tolerance = 0.05", "fidelity_tolerance = 0", "hybrid.fidelity_tolerance", ""));
+  CHECK(problem("fidelity_tolerance = 0.1", "fidelity_tolerance = 0", "hybrid.fidelity_tolerance", ""));
   CHECK(problem("fidelity = \"adaptive\"", "fidelity = \"finest\"", "hybrid.fidelity", "must be one of"));
   CHECK(problem("scheme = \"monotonic\"", "scheme = \"partitioned\"", "hybrid.fidelity", "scheme = \"monotonic\""));
   fs::remove_all(dir);
