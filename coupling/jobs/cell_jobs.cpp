@@ -45,18 +45,22 @@ Json porosity_control_json(const dem::PorosityControlReport& c) {
   j["compaction_friction"] = c.friction;
   j["growth_porosity"] = c.generation_porosity;
   j["message"] = c.message;
-  Json tr = Json::array();
-  for (const dem::PorosityTrial& t : c.trials) {
-    Json x = Json::object();
-    x["parameter"] = t.parameter;
-    x["friction"] = t.friction;
-    x["growth_porosity"] = t.generation_porosity;
-    x["porosity"] = t.porosity;
-    x["steps"] = static_cast<long>(t.steps);
-    x["converged"] = t.converged;
-    tr.push_back(x);
-  }
-  j["trials"] = tr;
+  auto trials = [](const std::vector<dem::PorosityTrial>& ts) {
+    Json tr = Json::array();
+    for (const dem::PorosityTrial& t : ts) {
+      Json x = Json::object();
+      x["parameter"] = t.parameter;
+      x["friction"] = t.friction;
+      x["growth_porosity"] = t.generation_porosity;
+      x["porosity"] = t.porosity;
+      x["steps"] = static_cast<long>(t.steps);
+      x["converged"] = t.converged;
+      tr.push_back(x);
+    }
+    return tr;
+  };
+  j["trials"] = trials(c.trials);
+  if (!c.coarse_trials.empty()) j["coarse_trials"] = trials(c.coarse_trials);
   return j;
 }
 
@@ -635,7 +639,7 @@ int run_interruptible(const CellCaseSpec& spec, const OutputDir& out, const RunO
     HookGuard() {
       dem::set_preparation_stop_hook(&interrupt_requested);
       dem::set_porosity_trial_observer([](const dem::PorosityTrial& t, int k) {
-        DB_INFO("porosity trial " << k + 1 << ": x " << t.parameter << ", compaction friction " << t.friction
+        DB_INFO("porosity trial " << k + 1 << (t.coarse ? " (coarse cell)" : "") << ": x " << t.parameter << ", compaction friction " << t.friction
                                   << ", growth porosity " << t.generation_porosity << " -> porosity "
                                   << t.porosity << " (" << t.steps << " steps, converged " << t.converged << ")");
       });

@@ -177,6 +177,9 @@ void read_packing_keys(TomlSection& n, dem::PackingControl& packing) {
   packing.relax_ufr = n.number_or("packing_relax_ufr", packing.relax_ufr, in_open(0.0, 1.0));
   packing.friction = n.number_or("packing_friction", packing.friction, NumberRule{[](double x) {
     return x == -1.0 || (x >= 0 && x <= 2) ? std::string() : std::string("must be -1 (the gravel's f) or in [0, 2]"); }});
+  packing.control.coarse_fraction =
+      n.number_or("packing_coarse_fraction", packing.control.coarse_fraction, NumberRule{[](double x) {
+        return x >= 0 && x < 1 ? std::string() : std::string("must be 0 (no coarse search) or in (0, 1)"); }});
 }
 
 void write_packing_keys(toml::table& t, const dem::PackingControl& pk) {
@@ -186,6 +189,7 @@ void write_packing_keys(toml::table& t, const dem::PackingControl& pk) {
   t.insert_or_assign("packing_relax_steps", pk.relax_steps);
   t.insert_or_assign("packing_relax_ufr", pk.relax_ufr);
   t.insert_or_assign("packing_friction", pk.friction);
+  t.insert_or_assign("packing_coarse_fraction", pk.control.coarse_fraction);
 }
 
 namespace {

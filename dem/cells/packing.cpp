@@ -52,8 +52,6 @@ std::string dt_factor_rule(double factor) {
   return factor > 0 && factor <= 1 ? std::string() : std::string("must be in (0, 1]");
 }
 
-namespace {
-/// Soil volume of `region`: the part of the pile cylinder inside it (full or half) removed.
 double soil_volume(const Box& region, const Exclusion& ex) {
   double vol = region.volume();
   if (ex.active) {
@@ -64,7 +62,6 @@ double soil_volume(const Box& region, const Exclusion& ex) {
   }
   return vol;
 }
-}  // namespace
 
 StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exclusion& ex,
                                     const Gradation& g, double porosity_target,
@@ -96,15 +93,134 @@ Box enlarged_region(const Box& region, const Exclusion& ex, double target, doubl
 }
 
 namespace {
+/// Centre of the lateral scaling: the exclusion's axis, else the box's centre.
+std::array<double, 2> lateral_axis(const Box& b, const Exclusion& ex) {
+  return ex.active ? std::array<double, 2>{ex.x, ex.y}
+                   : std::array<double, 2>{0.5 * (b.lo[0] + b.hi[0]), 0.5 * (b.lo[1] + b.hi[1])};
+}
+
+/// Area of the rectangle [x0, x1] × [y0, y1] outside the disc (cx, cy, rho); midpoint
+/// quadrature in x over the disc's chords (exact chords in y).
+double area_outside_disc(double x0, double x1, double y0, double y1, double cx, double cy, double rho) {
+  double a = (x1 - x0) * (y1 - y0);
+  if (rho <= 0) return a;
+  const double lo = std::max(x0, cx - rho), hi = std::min(x1, cx + rho);
+  if (hi <= lo) return a;
+  const int n = 20000;
+  const double dx = (hi - lo) / n;
+  double cut = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double x = lo + (i + 0.5) * dx - cx;
+    const double h = std::sqrt(std::max(0.0, rho * rho - x * x));
+    cut += std::max(0.0, std::min(y1, cy + h) - std::max(y0, cy - h));
+  }
+  return a - cut * dx;
+}
+}  // namespace
+
+Box narrowed_region(const Box& region, const Exclusion& ex, double fraction, double clearance) {
+  DB_CHECK(fraction > 0 && fraction <= 1 && clearance >= 0, "coarse fraction " << fraction);
+  const double v0 = soil_volume(region, ex);
+  const auto [ax, ay] = lateral_axis(region, ex);
+  auto scaled = [&](double s) {
+    Box b = region;
+    b.lo[0] = ax + s * (region.lo[0] - ax);
+    b.hi[0] = ax + s * (region.hi[0] - ax);
+    b.lo[1] = ay + s * (region.lo[1] - ay);
+    b.hi[1] = ay + s * (region.hi[1] - ay);
+    return b;
+  };
+  double lo = 0.0, hi = 1.0;  // the soil volume grows monotonically with s
+  for (int it = 0; it < 60; ++it) {
+    const double m = 0.5 * (lo + hi);
+    (soil_volume(scaled(m), ex) < fraction * v0 ? lo : hi) = m;
+  }
+  double s = hi;
+  const double r0 = ex.active ? ex.radius : 0.0;
+  for (double d : {region.hi[0] - ax, ax - region.lo[0], region.hi[1] - ay, ay - region.lo[1]})
+    if (d > 1e-12) s = std::max(s, (r0 + clearance) / d);
+  return scaled(std::min(s, 1.0));
+}
+
+
+double lateral_layer_fraction(const Box& box, const Exclusion& ex, double w) {
+  const double v = soil_volume(box, ex);
+  const double x0 = box.lo[0] + w, x1 = box.hi[0] - w, y0 = box.lo[1] + w, y1 = box.hi[1] - w;
+  if (!(x1 > x0 && y1 > y0) || !(v > 0)) return 1.0;
+  const double inner = area_outside_disc(x0, x1, y0, y1, ex.x, ex.y, ex.active ? ex.radius + w : 0.0) *
+                       (box.hi[2] - box.lo[2]);
+  return std::clamp(1.0 - inner / v, 0.0, 1.0);
+}
+
+double transferred_porosity(const CompactedGrains& c, const Exclusion& ex, const Box& coarse_region,
+                            const Box& region, double w) {
+  const Box& b = c.box;
+  const double v = soil_volume(b, ex);
+  const double fl = lateral_layer_fraction(b, ex, w);
+  if (!(fl > 0 && fl < 1) || !(v > 0)) return c.porosity;
+  // solid of the interior, the grains assigned by their centres
+  const double x0 = b.lo[0] + w, x1 = b.hi[0] - w, y0 = b.lo[1] + w, y1 = b.hi[1] - w;
+  const double rho = ex.radius + w;
+  double solid_in = 0.0;
+  for (Eigen::Index i = 0; i < c.r.size(); ++i) {
+    const double px = c.x(0, i), py = c.x(1, i);
+    if (px < x0 || px > x1 || py < y0 || py > y1) continue;
+    if (ex.active && std::hypot(px - ex.x, py - ex.y) < rho) continue;
+    solid_in += 4.0 / 3.0 * std::numbers::pi * c.r[i] * c.r[i] * c.r[i];
+  }
+  const double solid = (1.0 - c.porosity) * v;
+  const double phi_in = solid_in / ((1.0 - fl) * v), phi_layer = (solid - solid_in) / (fl * v);
+  // the cell's box: the region strained as the coarse cell was
+  const auto ax = lateral_axis(coarse_region, ex);
+  Box full = b;
+  for (int k = 0; k < 2; ++k) {
+    const double dlo = coarse_region.lo[k] - ax[k], dhi = coarse_region.hi[k] - ax[k];
+    if (std::fabs(dlo) > 1e-12) full.lo[k] = ax[k] + (b.lo[k] - ax[k]) * (region.lo[k] - ax[k]) / dlo;
+    if (std::fabs(dhi) > 1e-12) full.hi[k] = ax[k] + (b.hi[k] - ax[k]) * (region.hi[k] - ax[k]) / dhi;
+  }
+  return c.porosity - (phi_layer - phi_in) * (lateral_layer_fraction(full, ex, w) - fl);
+}
+
+SearchStart crossing(const std::vector<PorosityTrial>& trials, double target) {
+  std::vector<const PorosityTrial*> t;
+  for (const PorosityTrial& p : trials) t.push_back(&p);
+  std::stable_sort(t.begin(), t.end(), [](const PorosityTrial* a, const PorosityTrial* b) {
+    return a->parameter < b->parameter;
+  });
+  auto err = [&](const PorosityTrial* p) { return std::fabs(p->porosity - target); };
+  // the bracketing neighbours (in x) nearest to the target
+  const PorosityTrial *a = nullptr, *b = nullptr;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const PorosityTrial *p = t[i - 1], *q = t[i];
+    if (!((p->porosity - target) * (q->porosity - target) <= 0) || !(q->parameter > p->parameter)) continue;
+    if (a == nullptr || err(p) + err(q) < err(a) + err(b)) a = p, b = q;
+  }
+  if (a == nullptr) {  // no bracket: the two closest to the target (distinct x)
+    std::vector<const PorosityTrial*> c = t;
+    std::stable_sort(c.begin(), c.end(), [&](const PorosityTrial* p, const PorosityTrial* q) { return err(p) < err(q); });
+    if (c.empty()) return {};
+    a = c[0];
+    for (std::size_t i = 1; i < c.size() && b == nullptr; ++i)
+      if (c[i]->parameter != a->parameter) b = c[i];
+    if (b == nullptr) return {a->parameter, 0.0};
+  }
+  const double slope = (b->porosity - a->porosity) / (b->parameter - a->parameter);
+  const PorosityTrial* best = err(a) <= err(b) ? a : b;
+  if (!(slope > 0) || !std::isfinite(slope)) return {best->parameter, 0.0};
+  return {std::clamp(best->parameter + (target - best->porosity) / slope, -1.0, 1.0), slope};
+}
+
+namespace {
 PorosityTrialObserver g_trial_observer = nullptr;
 }  // namespace
 
 void set_porosity_trial_observer(PorosityTrialObserver observer) { g_trial_observer = observer; }
 
 PorosityControlReport search_compaction(double target, const PorosityControl& c,
-                                        const std::function<PorosityTrial(double x)>& trial) {
+                                        const std::function<PorosityTrial(double x)>& trial, SearchStart start) {
   DB_CHECK(c.generation_offset >= 0 && c.prestress_offset >= 0 && c.max_trials >= 2,
            "bad porosity control");
+  DB_CHECK(start.x >= -1 && start.x <= 1, "search start x " << start.x);
   PorosityControlReport rep;
   rep.active = true;
   rep.target = target;
@@ -125,18 +241,15 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
   auto done = [&] { return closest.best_error() <= c.tolerance; };
   std::ostringstream msg;
   msg.precision(4);
-  const double x0 = 0.0;
+  const double x0 = start.x;
   const double n0 = run(x0);
   double xa = 0, na = 0, xb = 0, nb = 0;  // bracket: n(xa) <= target <= n(xb), xa < xb
   bool bracket = false;
   if (!done()) {
-    // towards the bound in two moves (half way, then the bound): a near target is bracketed
-    // without the costliest trial (frictionless compaction converges slowest)
     const bool denser = n0 > target;
     const double bound = denser ? -1.0 : 1.0;
     double xp = x0, np = n0;
-    for (double x : {0.5 * bound, bound}) {
-      if (bracket || done()) continue;
+    auto probe = [&](double x) {
       const double n = run(x);
       if (denser ? n <= target : n >= target) {
         if (denser) { xa = x; na = n; xb = xp; nb = np; }
@@ -144,8 +257,28 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
         bracket = true;
       }
       xp = x; np = n;
+    };
+    if (start.slope > 0) {
+      // secant steps (the expected slope, then the last two trials' when positive), the
+      // bound after two that do not bracket
+      double xq = x0, nq = n0;  // the trial before xp
+      for (int k = 0; !bracket && !done() && xp != bound && static_cast<int>(rep.trials.size()) < c.max_trials;
+           ++k) {
+        const double s = k == 0 ? start.slope : (np - nq) / (xp - xq);
+        double x = k < 2 && s > 0 && std::isfinite(s) ? std::clamp(xp - (np - target) / s, -1.0, 1.0) : bound;
+        if (!(denser ? x < xp : x > xp)) x = bound;
+        xq = xp; nq = np;
+        probe(x);
+      }
+    } else {
+      // towards the bound in two moves (half way, then the bound): a near target is bracketed
+      // without the costliest trial (frictionless compaction converges slowest)
+      for (double x : {x0 + 0.5 * (bound - x0), bound}) {
+        if (bracket || done() || x == xp) continue;
+        probe(x);
+      }
     }
-    if (!bracket && !done()) {
+    if (!bracket && !done() && xp == bound) {
       const PorosityTrial& t = rep.trials.back();
       msg << "target porosity " << target << " is "
           << (denser ? "below the densest" : "above the loosest")
@@ -191,25 +324,67 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
 }
 
 PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, double target, double f_cell,
-                                      const PorosityControl& ctrl, const GrowTrialGrains& grow,
+                                      const PorosityControl& ctrl, double d_max_m, const GrowTrialGrains& grow,
                                       const CompactTrial& compact) {
-  GrownGrains gas;  // the shared gas of x <= 0
+  DB_CHECK(ctrl.coarse_fraction >= 0 && ctrl.coarse_fraction < 1, "coarse fraction " << ctrl.coarse_fraction);
+  struct Cell {
+    Box region;
+    GrownGrains gas;  // the shared gas of x <= 0
+  };
+  // one trial of `cell` at x
+  auto trials_of = [&](Cell& cell, bool coarse, const KeepTrial& keep) {
+    return [&, coarse](double x) {
+      const double ng = ctrl.generation_porosity_at(x, target);
+      const Box box = enlarged_region(cell.region, ex, target, ng - target);
+      GrownGrains fresh;
+      if (x > 0 || cell.gas.r.size() == 0) {
+        fresh = grow(cell.region, box);
+        if (x <= 0) cell.gas = std::move(fresh);
+      }
+      const double f = ctrl.friction_at(x, f_cell);
+      PorosityTrial t = compact(box, x > 0 ? fresh : cell.gas, f, keep);
+      t.friction = f;
+      t.generation_porosity = ng;
+      t.coarse = coarse;
+      return t;
+    };
+  };
   ClosestTrial closest(target);
-  const std::function<bool(double)> keep = [&closest](double porosity) { return closest.improves(porosity); };
-  return search_compaction(target, ctrl, [&](double x) {
-    const double ng = ctrl.generation_porosity_at(x, target);
-    const Box box = enlarged_region(region, ex, target, ng - target);
-    GrownGrains fresh;
-    if (x > 0 || gas.r.size() == 0) {
-      fresh = grow(box);
-      if (x <= 0) gas = std::move(fresh);
-    }
-    const double f = ctrl.friction_at(x, f_cell);
-    PorosityTrial t = compact(box, x > 0 ? fresh : gas, f, keep);
-    t.friction = f;
-    t.generation_porosity = ng;
-    return t;
-  });
+  const KeepTrial keep = [&closest](const CompactedGrains& c) { return closest.improves(c.porosity); };
+  Cell full{region, {}};
+  if (!(ctrl.coarse_fraction > 0)) return search_compaction(target, ctrl, trials_of(full, false, keep));
+  // the coarse search (to half the tolerance: its trials are cheap, and the crossing is
+  // interpolated between them) on the porosities carried over to the cell, then the
+  // full-size search from its crossing
+  PorosityControlReport coarse_rep;
+  {
+    Cell coarse{narrowed_region(region, ex, ctrl.coarse_fraction, kCoarseClearance * d_max_m), {}};
+    PorosityControl cc = ctrl;
+    cc.tolerance = 0.5 * ctrl.tolerance;
+    double transferred = 0.0;
+    const KeepTrial carry = [&](const CompactedGrains& c) {
+      transferred = transferred_porosity(c, ex, coarse.region, region, kWallLayer * d_max_m);
+      return false;
+    };
+    const auto coarse_trial = trials_of(coarse, true, carry);
+    coarse_rep = search_compaction(
+        target, cc,
+        [&](double x) {
+          PorosityTrial t = coarse_trial(x);
+          t.measured_porosity = t.porosity;
+          t.porosity = transferred;
+          return t;
+        },
+        SearchStart{0.0, kCoarseFirstSlope});
+  }
+  const SearchStart start = crossing(coarse_rep.trials, target);
+  PorosityControlReport rep = search_compaction(target, ctrl, trials_of(full, false, keep), start);
+  rep.coarse_trials = std::move(coarse_rep.trials);
+  std::ostringstream os;
+  os.precision(4);
+  os << "; the first trial at x = " << start.x << " from " << rep.coarse_trials.size() << " coarse trials";
+  rep.message += os.str();
+  return rep;
 }
 
 StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,

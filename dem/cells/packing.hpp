@@ -65,11 +65,23 @@ struct Exclusion {
 /// x starts at 0 (the natural packing), is bracketed (half way, then the bound) and found by
 /// regula falsi (Illinois). A target outside [n(−1), n(+1)] cannot be reached: the closest
 /// packing is kept and the report says so.
+///
+/// Coarse-seeded search (coarse_fraction > 0): that search runs first on a coarse cell, the
+/// region narrowed in x and y (narrowed_region: the height, the gradation, the pile and the
+/// procedure kept) to coarse_fraction of its soil volume. Its trials give n(x) near the target;
+/// the full-size cell is compacted once, at the x where the coarse relation crosses the target.
+/// Within the tolerance, that is the packing. Otherwise the full-size search continues from that
+/// trial (its first step along the coarse slope, then bracket and regula falsi as above, at
+/// most max_trials full-size compactions), and only porosities a full-size trial reached are
+/// reported.
 struct PorosityControl {
   double tolerance = 0.004;        ///< |n − target| accepted [-]
-  int max_trials = 7;              ///< compactions at most
+  int max_trials = 7;              ///< compactions at most (full-size; the coarse search has as many)
   double prestress_offset = 0.03;  ///< growth porosity = target − this at x = 1 [-]
   double generation_offset = 0.06; ///< growth porosity = target + this [-]
+  /// Soil volume of the coarse cell / the cell's [-]: 0 = no coarse search (every trial at full
+  /// size); in (0, 1): the coarse-seeded search above
+  double coarse_fraction = 0;
   /// Compaction friction at parameter x [-].
   double friction_at(double x, double f_gravel) const { return x < 0 ? f_gravel * (1.0 + x) : f_gravel; }
   /// Growth porosity at parameter x [-].
@@ -102,6 +114,9 @@ struct PorosityTrial {
   double porosity = 0;             ///< porosity measured after the gravel's f is restored [-]
   std::int64_t steps = 0;          ///< DEM steps of the trial
   bool converged = false;          ///< both consolidations met their criteria
+  bool coarse = false;             ///< a trial of the coarse cell (PorosityControl::coarse_fraction)
+  /// coarse: the coarse cell's own porosity (`porosity` is the one transferred to the cell) [-]
+  double measured_porosity = 0;
 };
 
 /// Outcome of the porosity control.
@@ -113,12 +128,14 @@ struct PorosityControlReport {
   double parameter = 0;            ///< its x [-]
   double friction = 0;             ///< its compaction friction [-]
   double generation_porosity = 0;  ///< its growth porosity [-]
-  std::vector<PorosityTrial> trials;  ///< in order
+  std::vector<PorosityTrial> trials;  ///< the full-size compactions, in order
+  std::vector<PorosityTrial> coarse_trials;  ///< the coarse cell's, in order (none: no coarse search)
   std::string message;             ///< one line for logs and summaries
 };
 
 /// Observer of the porosity search (a long packing's progress): called after each trial with
-/// the trial and its index (0-based). Null (default) = none. Set by a command to log.
+/// the trial and its index (0-based, among the trials of its cell: PorosityTrial::coarse).
+/// Null (default) = none. Set by a command to log.
 using PorosityTrialObserver = void (*)(const PorosityTrial& trial, int index);
 void set_porosity_trial_observer(PorosityTrialObserver observer);
 
@@ -141,11 +158,27 @@ class ClosestTrial {
   double best_error_ = 1e300;
 };
 
-/// The search of PorosityControl. `trial(x)` compacts at parameter x and returns the trial
-/// (with its friction and rate filled in); the caller keeps the state of the trial that
-/// ClosestTrial keeps, the one the report names.
+/// Where the search of PorosityControl starts: the first trial's x and the expected slope
+/// dn/dx near it (from a coarse search; 0 = unknown: the moves half way, then to the bound).
+struct SearchStart {
+  double x = 0;      ///< first trial's parameter, in [−1, 1]
+  double slope = 0;  ///< dn/dx expected [-]; > 0 used, else unknown
+};
+
+/// The search of PorosityControl (its coarse_fraction is not looked at: one cell). `trial(x)`
+/// compacts at parameter x and returns the trial (with its friction and rate filled in); the
+/// caller keeps the state of the trial that ClosestTrial keeps, the one the report names.
+/// From `start`: the first trial at start.x; with a slope, each move towards the target is the
+/// secant step (the expected slope first, then that of the last two trials when it is
+/// positive), the bound after a step that does not bracket the target.
 PorosityControlReport search_compaction(double target, const PorosityControl& ctrl,
-                                        const std::function<PorosityTrial(double x)>& trial);
+                                        const std::function<PorosityTrial(double x)>& trial,
+                                        SearchStart start = {});
+
+/// The x and slope where the trials' n(x) crosses the target: the secant of the two trials
+/// that bracket the target nearest to it (else of the two trials closest to the target);
+/// slope 0 when the trials give no positive one (then x is the closest trial's).
+SearchStart crossing(const std::vector<PorosityTrial>& trials, double target);
 
 /// Grains of a growth: centres and radii [m].
 struct GrownGrains {
@@ -153,20 +186,69 @@ struct GrownGrains {
   Eigen::VectorXd r;
 };
 
+/// A compacted trial as the search sees it: its measured porosity (of the soil volume of `box`,
+/// the pile excluded), the grains and the cell's box (its walls) at the end of the compaction.
+struct CompactedGrains {
+  double porosity;
+  const Eigen::Matrix3Xd& x;
+  const Eigen::VectorXd& r;
+  Box box;
+};
+
 /// The porosity search of a cell (search_compaction with the trial procedure every cell
-/// shares). At parameter x the grains are grown in the control's growth box, `region`
-/// enlarged (enlarged_region) to the growth porosity at x, by `grow(box)`; the loose gas of
-/// x ≤ 0 is grown once and reused. `compact(box, grains, friction, keep)` then compacts them at
-/// the compaction friction of x (PorosityControl::friction_at of `f_cell`, the cell's own
-/// friction), restores f_cell, measures the porosity and returns the trial (porosity, steps,
-/// converged); once the porosity is measured it calls `keep(porosity)` and, when that is true
-/// (the trial the search keeps so far), saves its state as the cell's packing.
-using GrowTrialGrains = std::function<GrownGrains(const Box& box)>;
+/// shares). At parameter x the grains of `region` (their number and sizes) are grown in the
+/// control's growth box, that region enlarged (enlarged_region) to the growth porosity at x, by
+/// `grow(region, box)`; the loose gas of x ≤ 0 is grown once per region and reused.
+/// `compact(box, grains, friction, keep)` then compacts them at the compaction friction of x
+/// (PorosityControl::friction_at of `f_cell`, the cell's own friction), restores f_cell,
+/// measures the porosity and returns the trial (porosity, steps, converged); once the porosity
+/// is measured it calls `keep` with it and the compacted grains and, when that is true (the
+/// trial the search keeps so far), saves its state as the cell's packing (never true for a
+/// coarse trial). With ctrl.coarse_fraction > 0 the search is the coarse-seeded one of
+/// PorosityControl: the coarse cell is narrowed_region(region, ex, coarse_fraction,
+/// kCoarseClearance d_max_m) (d_max_m: the largest grain diameter) and each coarse trial's
+/// porosity is carried over to the cell's size by transferred_porosity (layer kWallLayer
+/// d_max_m); the coarse cell's own porosity is its measured_porosity.
+using KeepTrial = std::function<bool(const CompactedGrains& compacted)>;
+using GrowTrialGrains = std::function<GrownGrains(const Box& region, const Box& box)>;
 using CompactTrial = std::function<PorosityTrial(const Box& box, const GrownGrains& grains, double friction,
-                                                 const std::function<bool(double porosity)>& keep)>;
+                                                 const KeepTrial& keep)>;
 PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, double target, double f_cell,
-                                      const PorosityControl& ctrl, const GrowTrialGrains& grow,
+                                      const PorosityControl& ctrl, double d_max_m, const GrowTrialGrains& grow,
                                       const CompactTrial& compact);
+
+/// The coarse cell of the coarse-seeded search: `region` narrowed in x and y by one factor s
+/// about the pile axis (or the centre), its height kept, so that its soil volume (the pile
+/// excluded) is `fraction` of the region's; s is raised, up to 1, until every lateral wall
+/// stands at least `clearance` from the pile surface (no exclusion: from the centre).
+Box narrowed_region(const Box& region, const Exclusion& ex, double fraction, double clearance);
+
+/// Soil volume of `region` [m³]: the part of the exclusion (full or half) inside it removed.
+double soil_volume(const Box& region, const Exclusion& ex);
+
+/// The coarse cell's lateral walls stand at least this many largest grain diameters from the
+/// pile surface (from the centre without one).
+inline constexpr double kCoarseClearance = 5.0;
+/// Thickness of the lateral wall layer of transferred_porosity, in largest grain diameters.
+inline constexpr double kWallLayer = 2.5;
+/// The slope dn/dx of the coarse search's first step from x = 0 (SearchStart::slope; later
+/// steps take the trials' own secant): about the slope of soil 126 between x = −0.5 and 0,
+/// 0.026–0.034 measured in cells of 3e3–2e4 grains (tools/dem/porosity_search.cpp).
+inline constexpr double kCoarseFirstSlope = 0.03;
+
+/// Fraction of the soil volume of `box` (the exclusion removed) within `w` of a lateral wall
+/// (x and y faces) or of the exclusion's surface: the lateral wall layer [-].
+double lateral_layer_fraction(const Box& box, const Exclusion& ex, double w);
+
+/// The porosity the cell `region` has at the compaction that gave `c` in the coarse cell
+/// `coarse_region` (narrowed_region of `region`), by the wall layers: the solid fraction is
+/// φ = φ_I + f_L (φ_L − φ_I), with f_L the lateral layer fraction (lateral_layer_fraction, layer
+/// `w`) and φ_L, φ_I the solid fractions of the layer and of the rest (grains assigned by their
+/// centres) measured in `c`; the top and bottom walls are the same in both cells. The cell's
+/// box is `region` strained as the coarse cell was (each lateral wall's distance from the axis
+/// scaled as the coarse cell's). Returns c.porosity − (φ_L − φ_I) (f_L(cell) − f_L(coarse)).
+double transferred_porosity(const CompactedGrains& c, const Exclusion& ex, const Box& coarse_region,
+                            const Box& region, double w);
 
 /// Growth box for the control: `region` scaled by s about the pile axis (or the centre) in x, y
 /// and about its bottom in z, so that its soil volume (the pile excluded) is

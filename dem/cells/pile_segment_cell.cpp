@@ -237,17 +237,18 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
   PackingControl grow_ctrl = spec.packing;
   if (automatic) grow_ctrl.friction = spec.gravel.friction;
   std::int64_t steps = 0;
-  // grows the grains in `box` (≠ region: the control's growth box); returns the cell
-  auto grow = [&](const Box& box) {
+  // grows the grains of `reg` (the region, or the coarse cell's) in `box` (≠ reg: the
+  // control's growth box); returns the cell
+  auto grow = [&](const Box& reg, const Box& box) {
     PileSegmentCell c = new_cell(box);
-    StepReport r = grow_grains(*c.engine_, region, box, ex, g, spec.porosity, grow_ctrl, seed);
+    StepReport r = grow_grains(*c.engine_, reg, box, ex, g, spec.porosity, grow_ctrl, seed);
     if (!r.ok()) throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
     steps += c.engine_->counters().steps;
     c.engine_->zero_velocities();
     return c;
   };
   if (!automatic) {  // legacy: grown at the target in the region, servo with the gravel's f
-    PileSegmentCell grown = grow(gbox);
+    PileSegmentCell grown = grow(region, gbox);
     const std::int64_t s0 = grown.engine_->counters().steps;
     servo_consolidate(grown, 1.0);
     snapshot(grown, out);
@@ -255,12 +256,12 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
   } else {
     // trials (search_porosity): the servo at the packing stress with friction f, then again
     // with the gravel's
-    const auto grown = [&](const Box& box) {
-      PileSegmentCell gc = grow(box);
+    const auto grown = [&](const Box& reg, const Box& box) {
+      PileSegmentCell gc = grow(reg, box);
       return GrownGrains{gc.engine_->particles().x, gc.engine_->particles().r};
     };
     const auto compact = [&](const Box& box, const GrownGrains& grains, double f,
-                             const std::function<bool(double)>& keep) {
+                             const KeepTrial& keep) {
       PileSegmentCell c = new_cell(box);
       Engine& e = *c.engine_;
       e.particles().add(grains.x, grains.r, spec.gravel.density);
@@ -279,12 +280,12 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
       t.steps = e.counters().steps;
       t.porosity = c.monitors().porosity;
       steps += t.steps;
-      if (keep(t.porosity)) snapshot(c, out);
+      if (keep({t.porosity, e.particles().x, e.particles().r, e.domain()})) snapshot(c, out);
       return t;
     };
     // the cell's own friction: its engine's contact law at the packing stress
     const double f_cell = spec.gravel.contact_at(spec.packing_stress_Pa, spec.grain_multiplier).friction;
-    out.control = search_porosity(region, ex, spec.porosity, f_cell, pc, grown, compact);
+    out.control = search_porosity(region, ex, spec.porosity, f_cell, pc, g.multiplier * g.d_max_m, grown, compact);
   }
   out.steps = steps;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -403,6 +404,15 @@ std::string packing_to_blob(const CellPacking& p) {
     w.i64(t.steps); w.i64(t.converged ? 1 : 0);
   }
   w.str(c.message);
+  // the coarse cell's trials (appended only when there are: a packing without them keeps its
+  // bytes)
+  if (!c.coarse_trials.empty()) {
+    w.i64(static_cast<std::int64_t>(c.coarse_trials.size()));
+    for (const PorosityTrial& t : c.coarse_trials) {
+      w.f64(t.parameter); w.f64(t.friction); w.f64(t.generation_porosity); w.f64(t.porosity);
+      w.i64(t.steps); w.i64(t.converged ? 1 : 0);
+    }
+  }
   return w.b;
 }
 
@@ -435,6 +445,16 @@ CellPacking packing_from_blob(const std::string& blob) {
       c.trials.push_back(t);
     }
     c.message = r.str();
+    if (r.pos < r.b.size()) {
+      const std::int64_t nc = r.i64();
+      if (nc < 1 || nc > 1000) throw UserError("cell packing file corrupt (coarse trials)", exit_code::kIo);
+      for (std::int64_t k = 0; k < nc; ++k) {
+        PorosityTrial t;
+        t.parameter = r.f64(); t.friction = r.f64(); t.generation_porosity = r.f64(); t.porosity = r.f64();
+        t.steps = r.i64(); t.converged = r.i64() != 0; t.coarse = true;
+        c.coarse_trials.push_back(t);
+      }
+    }
   }
   r.finish();
   return p;

@@ -90,18 +90,19 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
   PackingControl grow_ctrl = spec.packing;
   if (automatic) grow_ctrl.friction = spec.gravel.friction;
   TriaxialPacking p;
-  auto grow = [&](const Box& box) {
+  // grows the grains of `reg` (the cube, or the coarse cell's) in `box`
+  auto grow = [&](const Box& reg, const Box& box) {
     auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.grain_multiplier, spec.local_damping,
                               0.2 * dmin, spec.threads, true);
     e->add_box_walls(box, 0.0);
-    StepReport r = grow_grains(*e, b, box, Exclusion{}, g, spec.porosity, grow_ctrl, seed);
+    StepReport r = grow_grains(*e, reg, box, Exclusion{}, g, spec.porosity, grow_ctrl, seed);
     if (!r.ok()) throw UserError("triaxial packing failed: " + r.cause, exit_code::kNumericalFault);
     e->zero_velocities();
     p.steps += e->counters().steps;
     return e;
   };
   if (!automatic) {
-    auto e = grow(b);
+    auto e = grow(b, b);
     p.x = e->particles().x;
     p.r = e->particles().r;
     p.box = e->domain();
@@ -111,12 +112,12 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
     // friction restored
     const double s3 = spec.confining_Pa.front();
     const double f_test = spec.friction >= 0 ? spec.friction : spec.gravel.friction;
-    const auto grown = [&](const Box& box) {
-      auto ge = grow(box);
+    const auto grown = [&](const Box& reg, const Box& box) {
+      auto ge = grow(reg, box);
       return GrownGrains{ge->particles().x, ge->particles().r};
     };
     const auto compact = [&](const Box& box, const GrownGrains& grains, double f,
-                             const std::function<bool(double)>& keep) {
+                             const KeepTrial& keep) {
       GravelSpec gs = spec.gravel;
       gs.friction = f;
       gs.table_p = {s3};
@@ -146,7 +147,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       t.steps = te->counters().steps;
       t.porosity = te->porosity(te->domain());
       p.steps += t.steps;
-      if (keep(t.porosity)) {
+      if (keep({t.porosity, te->particles().x, te->particles().r, te->domain()})) {
         te->zero_velocities();
         p.x = te->particles().x;
         p.r = te->particles().r;
@@ -155,7 +156,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
       }
       return t;
     };
-    p.control = search_porosity(b, Exclusion{}, spec.porosity, f_test, pc, grown, compact);
+    p.control = search_porosity(b, Exclusion{}, spec.porosity, f_test, pc, g.multiplier * g.d_max_m, grown, compact);
   }
   p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;

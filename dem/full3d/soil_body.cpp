@@ -67,6 +67,8 @@ std::vector<Problem> SoilBodySpec::validate(const std::string& prefix) const {
   if (!std::isnan(porosity_parameter))
     req(porosity_parameter >= -1 && porosity_parameter <= 1, "porosity_parameter", porosity_parameter,
         "must be in [-1, 1] (the porosity control's x)");
+  req(packing.control.coarse_fraction == 0, "packing_coarse_fraction", packing.control.coarse_fraction,
+      "must be 0: the full 3-D body has no coarse-seeded search (a pile-segment or triaxial cell's)");
   req(packing_stress_Pa >= 0, "packing_stress_Pa", packing_stress_Pa, "must be >= 0 (0 = gamma H / 2) [Pa]");
   req(stiffness_stress_Pa >= 0, "stiffness_stress_Pa", stiffness_stress_Pa,
       "must be >= 0 (0 = the rule's (1 + 2 K0)/3 gamma L/2) [Pa]");

@@ -4,6 +4,9 @@
 if(TARGET dembeam_dem_cells)
   add_executable(dem_seed_cell_demo seed_cell_demo.cpp)
   target_link_libraries(dem_seed_cell_demo PRIVATE dembeam_dem_cells dembeam_options)
+  # The porosity search of a pile-segment cell: full-size against coarse-seeded, every trial.
+  add_executable(dem_porosity_search porosity_search.cpp)
+  target_link_libraries(dem_porosity_search PRIVATE dembeam_dem_cells dembeam_options)
 endif()
 
 # Hashes of the reference scene's state after N steps: bit-identity of kernel rewrites.
