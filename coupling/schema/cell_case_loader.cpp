@@ -301,6 +301,8 @@ void read_cell(TomlSection c, dem::PileCellSpec& s, std::vector<double>& depths)
   s.stiffness_stress_Pa = c.number_or("stiffness_stress_Pa", 0.0);
   s.pile_friction = c.number_or("pile_friction", -1.0);
   s.pile_servo = c.boolean_or("pile_servo", true);
+  s.lateral_wall_friction = c.number_or("lateral_wall_friction", -1.0);
+  s.wall_zone_m = c.number_or("wall_zone_m", 0.0);
   c.finish();
 }
 
@@ -563,7 +565,9 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
                                               {"packing_stress_Pa", s.packing_stress_Pa},
                                               {"stiffness_stress_Pa", s.stiffness_stress_Pa},
                                               {"pile_friction", s.pile_friction},
-                                              {"pile_servo", s.pile_servo}});
+                                              {"pile_servo", s.pile_servo},
+                                              {"lateral_wall_friction", s.lateral_wall_friction},
+                                              {"wall_zone_m", s.wall_zone_m}});
     const auto& p = spec.push;
     root.insert_or_assign("push", toml::table{{"y_max_m", p.y_max_m},
                                               {"sample_every_m", p.sample_every_m},

@@ -1,6 +1,8 @@
 #include "dem/cells/pile_segment_cell.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -73,6 +75,13 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   const double dmax = gravel.d_max * grain_multiplier;
   require_rule(out, !std::isfinite(dmax) || !(height_m > 0) || height_m >= 1.5 * dmax, k + "height_m", height_m,
                "must be >= 1.5 largest grain diameters (" + format_double(1.5 * dmax) + " m)");
+  require_rule(out, lateral_wall_friction == -1.0 || (lateral_wall_friction >= 0 && lateral_wall_friction <= 1.0),
+               k + "lateral_wall_friction", lateral_wall_friction, "must be -1 (the gravel's f) or in [0, 1]");
+  require_rule(out, wall_zone_m >= 0, k + "wall_zone_m", wall_zone_m, "must be >= 0 (0: the whole segment)");
+  if (std::isfinite(dmax) && height_m > 0 && wall_zone_m > 0)
+    require_rule(out, height_m - 2.0 * wall_zone_m >= 1.5 * dmax, k + "wall_zone_m", wall_zone_m,
+                 "must leave a window height_m - 2 wall_zone_m >= 1.5 largest grain diameters (" +
+                     format_double(1.5 * dmax) + " m)");
   require_rule(out, push_sign == 1 || push_sign == -1, k + "push_sign", push_sign, "must be +1 or -1");
   require_rule(out, depth_m > 0, k + "depth_m", depth_m, "must be > 0");
   require_rule(out, unit_weight_N_m3 >= 0, k + "unit_weight_N_m3", unit_weight_N_m3, "must be >= 0");
@@ -141,7 +150,7 @@ namespace {
 
 /// The six planes of a cell (or five + the mirror plane) around `b`; returns their indices.
 void add_cell_walls(Engine& e, const Box& b, const PileCellSpec& s, int idx[6]) {
-  const double f = s.gravel.friction;
+  const double f = s.lateral_wall_friction >= 0 ? s.lateral_wall_friction : s.gravel.friction;
   const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
   idx[0] = e.add_plane(plane("bottom", b.lo, ez, 0.0));  // frictionless (seed §3.1)
   idx[1] = e.add_plane(plane("top", b.hi, -ez, 0.0));
@@ -474,7 +483,18 @@ double PileSegmentCell::y_m() const {
   return spec_.push_sign * (engine_->pile().centre[0] - x0_);
 }
 
+std::pair<double, double> PileSegmentCell::window_m() const {
+  const PlaneWall& top = engine_->planes()[static_cast<std::size_t>(top_)];
+  const PlaneWall& bot = engine_->planes()[static_cast<std::size_t>(bottom_)];
+  const double h = top.point[2] - bot.point[2];
+  return {spec_.wall_zone_m, h - spec_.wall_zone_m};
+}
+
 double PileSegmentCell::p_raw_N_m() const {
+  if (spec_.wall_zone_m > 0) {
+    const auto [lo, hi] = window_m();
+    return p_raw_window_N_m(lo, hi);
+  }
   const PlaneWall& top = engine_->planes()[static_cast<std::size_t>(top_)];
   const PlaneWall& bot = engine_->planes()[static_cast<std::size_t>(bottom_)];
   const double h = top.point[2] - bot.point[2];
@@ -483,6 +503,74 @@ double PileSegmentCell::p_raw_N_m() const {
 }
 
 double PileSegmentCell::p_N_m() const { return p_raw_N_m() - p0_; }
+
+double PileSegmentCell::p_raw_window_N_m(double z_lo, double z_hi) const {
+  const double zb = engine_->planes()[static_cast<std::size_t>(bottom_)].point[2];
+  const auto& wc = engine_->pile().contacts;
+  const Eigen::Matrix3Xd& x = engine_->particles().x;
+  double fx = 0.0;
+  for (std::size_t k = 0; k < wc.particle.size(); ++k) {
+    const double z = x(2, wc.particle[k]) - zb;
+    if (z >= z_lo && z < z_hi) fx += wc.force[3 * k];
+  }
+  const double mult = spec_.half_symmetry ? 2.0 : 1.0;
+  return -mult * spec_.push_sign * fx / (z_hi - z_lo);
+}
+
+std::vector<CellZSlab> PileSegmentCell::z_profile(int bins) const {
+  DB_CHECK(bins > 0, "z_profile bins " << bins);
+  const Engine& e = *engine_;
+  const Box b = e.domain();
+  const double h = b.hi[2] - b.lo[2], dz = h / bins;
+  const double R = 0.5 * spec_.pile_diameter_m;
+  const double area = (b.hi[0] - b.lo[0]) * (b.hi[1] - b.lo[1]) -
+                      (spec_.half_symmetry ? 0.5 : 1.0) * std::numbers::pi * R * R;
+  std::vector<CellZSlab> out(static_cast<std::size_t>(bins));
+  std::vector<double> solid(out.size(), 0.0);
+  std::vector<Eigen::Vector3d> sv(out.size(), Eigen::Vector3d::Zero());
+  const std::vector<double> ps = e.particle_stress();
+  const ParticleStore& p = e.particles();
+  // volume of the sphere (centre c, radius r) between the levels a < b, exact
+  auto slice = [](double c, double r, double a, double bz) {
+    const double lo = std::max(a - c, -r), hi = std::min(bz - c, r);
+    if (hi <= lo) return 0.0;
+    return std::numbers::pi * (r * r * (hi - lo) - (hi * hi * hi - lo * lo * lo) / 3.0);
+  };
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    const double r = p.r[i], zc = p.x(2, i) - b.lo[2];
+    const double vp = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const int k0 = std::max(0, static_cast<int>(std::floor((zc - r) / dz)));
+    const int k1 = std::min(bins - 1, static_cast<int>(std::floor((zc + r) / dz)));
+    for (int k = k0; k <= k1; ++k) {
+      const double v = slice(zc, r, k * dz, (k + 1) * dz);
+      solid[static_cast<std::size_t>(k)] += v;
+      for (int a = 0; a < 3; ++a)
+        sv[static_cast<std::size_t>(k)][a] += v * ps[9 * static_cast<std::size_t>(i) + 4 * static_cast<std::size_t>(a)];
+    }
+  }
+  const auto& wc = e.pile().contacts;
+  for (int k = 0; k < bins; ++k) {
+    CellZSlab& s = out[static_cast<std::size_t>(k)];
+    s.z_lo_m = k * dz;
+    s.z_hi_m = (k + 1) * dz;
+    const double vol = area * dz;
+    s.porosity = 1.0 - solid[static_cast<std::size_t>(k)] / vol;
+    s.sigma_xx_Pa = sv[static_cast<std::size_t>(k)][0] / vol;
+    s.sigma_yy_Pa = sv[static_cast<std::size_t>(k)][1] / vol;
+    s.sigma_zz_Pa = sv[static_cast<std::size_t>(k)][2] / vol;
+  }
+  for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+    const double zc = p.x(2, wc.particle[c]) - b.lo[2];
+    const int k = std::clamp(static_cast<int>(std::floor(zc / dz)), 0, bins - 1);
+    CellZSlab& s = out[static_cast<std::size_t>(k)];
+    const double f2 = wc.force[3 * c] * wc.force[3 * c] + wc.force[3 * c + 1] * wc.force[3 * c + 1];
+    if (f2 > 0) ++s.pile_contacts;
+    s.p_raw_N_m += wc.force[3 * c];  // F_x of the slab, to p below
+  }
+  const double mult = spec_.half_symmetry ? 2.0 : 1.0;
+  for (CellZSlab& s : out) s.p_raw_N_m *= -mult * spec_.push_sign / dz;
+  return out;
+}
 
 PushReport PileSegmentCell::push_to(double y_target, const PushControl& ctrl) {
   Engine& e = *engine_;
@@ -553,8 +641,17 @@ CellMonitors PileSegmentCell::monitors() const {
   c.height_m = b.hi[2] - b.lo[2];
   const double R = 0.5 * spec_.pile_diameter_m;
   const double vpile = (spec_.half_symmetry ? 0.5 : 1.0) * std::numbers::pi * R * R * c.height_m;
-  const double solid = (1.0 - e.porosity(b)) * b.volume();
-  c.porosity = 1.0 - solid / (b.volume() - vpile);
+  if (spec_.wall_zone_m > 0) {  // the measuring window
+    const auto [lo, hi] = window_m();
+    Box w = b;
+    w.lo[2] = b.lo[2] + lo;
+    w.hi[2] = b.lo[2] + hi;
+    const double vw = (spec_.half_symmetry ? 0.5 : 1.0) * std::numbers::pi * R * R * (hi - lo);
+    c.porosity = 1.0 - (1.0 - e.porosity(w)) * w.volume() / (w.volume() - vw);
+  } else {
+    const double solid = (1.0 - e.porosity(b)) * b.volume();
+    c.porosity = 1.0 - solid / (b.volume() - vpile);
+  }
   c.kn_N_m = e.contact().kn;
   c.dt_s = e.dt();
   const Monitors m = e.monitors(b.volume() - vpile);
@@ -568,13 +665,18 @@ CellMonitors PileSegmentCell::monitors() const {
   c.pile_force_y_N = e.pile().force[1];
   // Discreteness noise of p: F_x = Σ f_i cos θ_i over the pile contacts; for independent
   // directions var(F_x) = Σ |f_i|² / 2 → σ_p = sqrt(Σ|f_i|²/2) / h (× 2 with half symmetry).
+  // (with wall_zone_m: the window's contacts, per metre of the window)
   const auto& wc = e.pile().contacts;
+  const auto [wlo, whi] = window_m();
+  const bool all = !(spec_.wall_zone_m > 0);
   double s2 = 0.0;
   for (std::size_t k = 0; k < wc.particle.size(); ++k) {
+    const double z = e.particles().x(2, wc.particle[k]) - b.lo[2];
+    if (!all && !(z >= wlo && z < whi)) continue;
     const double fx = wc.force[3 * k], fy = wc.force[3 * k + 1];
     s2 += fx * fx + fy * fy;
   }
-  c.p_noise_N_m = (spec_.half_symmetry ? 2.0 : 1.0) * std::sqrt(0.5 * s2) / c.height_m;
+  c.p_noise_N_m = (spec_.half_symmetry ? 2.0 : 1.0) * std::sqrt(0.5 * s2) / (all ? c.height_m : whi - wlo);
   return c;
 }
 

@@ -7,7 +7,7 @@
 //   state it, docs/gravel_py.md §4), y ∈ [−side, side] (side = 2.8D = 0.7 m), z ∈ [0, height] (0.2 m).
 //   Half symmetry: y ∈ [0, side] with a frictionless mirror plane at y = 0 (p doubled).
 // Walls (seed §3.1): top and bottom frictionless; side/front/back walls with the particle f and
-// stiffness; the pile with f = gravel f (A18). Top wall servo-held at σ_v = γH (A14 default) or
+// stiffness (lateral_wall_friction: another f); the pile with f = gravel f (A18). Top wall servo-held at σ_v = γH (A14 default) or
 // 50 kPa + γ(H − 1) (A14 switch). Lateral walls servo-held at K0 σ_v while the cell is
 // consolidated, then fixed during the push (A18: unstated in the seed; a choice made here).
 // While the walls consolidate, the pile floats laterally at zero net force of the grains (a
@@ -40,6 +40,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dem/cells/cell_common.hpp"
@@ -84,6 +85,18 @@ struct PileCellSpec {
   /// mean_stress_Pa(); > 0: one stiffness for every depth (the full 3-D body's single stiffness)
   double stiffness_stress_Pa = 0;
   double pile_friction = -1;       ///< pile–grain f; −1 = the gravel's f (A18) [-]
+  /// Grain–wall f of the front, back and side walls; −1 = the gravel's f (seed §3.1) [-]. The
+  /// friction of these walls carries part of the top platen's load while the cell consolidates
+  /// (a silo effect: σ_v falls from the top to the bottom wall, more the taller the cell); 0
+  /// takes it out.
+  double lateral_wall_friction = -1;
+  /// Zone at the top and at the bottom wall left out of the cell's measures [m]: with g > 0 the
+  /// porosity (the packing's target, the monitors) and p are those of the window z ∈ [g, h − g]
+  /// (p: the force of the grains whose centre lies in it, per metre of it); 0 = the whole
+  /// segment. Next to a flat wall the grains pack looser (a layer of porosity ≈ 0.7 within a
+  /// quarter grain of it), so the whole-segment porosity of a thin cell hides a denser interior
+  /// (validation/coarse_graining/README.md, the segment height).
+  double wall_zone_m = 0;
   bool pile_servo = true;          ///< consolidate with the pile floating at zero net lateral
                                    ///< force (false: held at the centre, which locks in the
                                    ///< force of the unequal soil in front and behind)
@@ -145,7 +158,8 @@ struct CellMonitors {
   double sigma_side_Pa = 0;        ///< mean of the side walls' normal stresses [Pa]
   double k0_measured = 0;          ///< mean lateral / top stress [-]
   double mean_stress_Pa = 0;       ///< (σ_top + σ_bottom + 2 lateral... )/3 from walls [Pa]
-  double porosity = 0;             ///< soil porosity (pile volume excluded) [-]
+  double porosity = 0;             ///< soil porosity of the measuring window (pile volume excluded;
+                                   ///< the whole segment unless wall_zone_m > 0) [-]
   double height_m = 0;             ///< current segment height [m]
   double kn_N_m = 0;               ///< contact stiffness kn = ks (ball) [N/m]
   double dt_s = 0;                 ///< time step [s]
@@ -158,6 +172,20 @@ struct CellMonitors {
   double pile_force_x_N = 0;       ///< force of the grains on the pile, x [N]
   double pile_force_y_N = 0;       ///< y [N]
   double p_noise_N_m = 0;          ///< 1σ of p from the discreteness of the pile contacts [N/m]
+};
+
+/// One slab z ∈ [z_lo, z_hi) of a cell's height (PileSegmentCell::z_profile): where in the
+/// segment the grains are packed, push on the pile and carry stress.
+struct CellZSlab {
+  double z_lo_m = 0, z_hi_m = 0;   ///< slab bounds, from the bottom wall [m]
+  double porosity = 0;             ///< soil porosity of the slab (pile volume excluded), spheres
+                                   ///< cut by the slab planes counted by their inside part [-]
+  double p_raw_N_m = 0;            ///< force on the pile of the grains whose centre lies in the
+                                   ///< slab, per metre of slab, p0 not removed [N/m]
+  int pile_contacts = 0;           ///< of those grains, the ones touching the pile
+  double sigma_xx_Pa = 0, sigma_yy_Pa = 0, sigma_zz_Pa = 0;  ///< Love–Weber stress of the slab's
+                                   ///< grain–grain contacts, compressive positive, each grain's
+                                   ///< Σ F ⊗ branch shared by its volume in the slab [Pa]
 };
 
 /// A packing (grains at rest) for one gravel and porosity, to be re-consolidated per depth.
@@ -215,6 +243,16 @@ class PileSegmentCell {
   double p0_N_m() const { return p0_; }
   /// 1σ discreteness noise of p0 (CellMonitors::p_noise_N_m at y = 0) [N/m].
   double p0_noise_N_m() const { return p0_noise_; }
+  /// The force of the grains whose centre lies in z ∈ [z_lo, z_hi) (from the bottom wall) on
+  /// the pile, per metre of that window, p0 included [N/m]. (A grain touches the pile's side at
+  /// its own centre's level.)
+  double p_raw_window_N_m(double z_lo_m, double z_hi_m) const;
+  /// The segment in `bins` equal slabs from the bottom to the top wall: porosity, p and stress
+  /// of each (a diagnostic of the walls' zones; O(N + contacts)).
+  std::vector<CellZSlab> z_profile(int bins) const;
+  /// The measuring window z ∈ [lo, hi] from the bottom wall (spec().wall_zone_m; the whole
+  /// current segment at 0) [m].
+  std::pair<double, double> window_m() const;
   /// Current pile offset y [m].
   double y_m() const;
   /// Depth H [m].

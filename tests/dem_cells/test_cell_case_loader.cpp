@@ -286,6 +286,13 @@ TEST_CASE("cell loader: the number rules of [cell], [triaxial] and [gravel] are 
       {false, "cell", "pile_friction", "1.0", true, "cell.pile_friction", ""},
       {false, "cell", "pile_friction", "-1.0", true, "cell.pile_friction", ""},
       {false, "cell", "pile_friction", "-0.5", false, "cell.pile_friction", "cell.pile_friction"},
+      {false, "cell", "lateral_wall_friction", "1.5", false, "cell.lateral_wall_friction", "cell.lateral_wall_friction"},
+      {false, "cell", "lateral_wall_friction", "0.0", true, "cell.lateral_wall_friction", ""},
+      {false, "cell", "lateral_wall_friction", "-0.5", false, "cell.lateral_wall_friction", "cell.lateral_wall_friction"},
+      // 0.2 m segment, d_max 16 mm: a window of at least 24 mm leaves wall_zone_m <= 0.088 m
+      {false, "cell", "wall_zone_m", "0.088", true, "cell.wall_zone_m", ""},
+      {false, "cell", "wall_zone_m", "0.089", false, "cell.wall_zone_m", "cell.wall_zone_m"},
+      {false, "cell", "wall_zone_m", "-0.01", false, "cell.wall_zone_m", "cell.wall_zone_m"},
       {false, "cell", "k0", "3.0", true, "cell.k0", ""},
       {false, "cell", "k0", "3.5", false, "cell.k0", "cell.k0"},
       {false, "cell", "porosity", "0.7", false, "cell.porosity", "cell.porosity"},
@@ -336,6 +343,8 @@ TEST_CASE("cell loader: the number rules of [cell], [triaxial] and [gravel] are 
       const double v = std::stod(p.value);
       if (p.key == "pile_friction") c.pile_friction = v;
       if (p.key == "k0") c.k0 = v;
+      if (p.key == "lateral_wall_friction") c.lateral_wall_friction = v;
+      if (p.key == "wall_zone_m") c.wall_zone_m = v;
       if (p.key == "porosity") c.porosity = v;
       if (p.key == "front_m") c.front_m = v;
       if (p.table == "gravel" && p.key == "friction") c.gravel.friction = v;

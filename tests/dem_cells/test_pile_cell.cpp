@@ -3,7 +3,9 @@
 // mirror symmetry of the push, bit-identical resume.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
@@ -413,4 +415,71 @@ TEST_CASE("the stop hook is polled while grains are placed, during the growth an
   CHECK_THAT(what, Catch::Contains("stopped during the push at step " + std::to_string(before + 600)));
   CHECK(polls == 4);
   CHECK(c.engine().counters().steps == before + 600);
+}
+
+TEST_CASE("small cell: z_profile partitions the segment, and the wall layers are as loose as a flat wall allows",
+          "[cells][pile]") {
+  // The cell-height study's diagnostic and the reason for wall_zone_m. Slabs of δ = r_min / 10.
+  PileCellSpec s = small_spec_depth(1.0);
+  PileSegmentCell cell = PileSegmentCell::from_packing(s, small_packing());
+  REQUIRE(cell.push_to(0.004, PushControl{}).ok());
+  const CellMonitors m = cell.monitors();
+  const double r = 0.5 * s.gravel.d_min * s.grain_multiplier;
+  const int bins = static_cast<int>(std::ceil(m.height_m / (0.1 * r)));
+  const std::vector<CellZSlab> z = cell.z_profile(bins);
+  REQUIRE(static_cast<int>(z.size()) == bins);
+  const double dz = z[0].z_hi_m - z[0].z_lo_m;
+  // a partition: the slabs' p per metre averaged over the height is p, and their porosities
+  // averaged are 1 − the grains' volume between the top and bottom walls over the soil's (the
+  // slabs do not cut the grains at the lateral walls and the pile, which they overlap a little)
+  double p = 0, n = 0;
+  for (const CellZSlab& sl : z) p += sl.p_raw_N_m * dz / m.height_m, n += sl.porosity * dz / m.height_m;
+  CHECK(p == Approx(cell.p_raw_N_m()).epsilon(1e-12).margin(1e-9 * std::fabs(m.pile_force_x_N)));
+  CHECK(cell.p_raw_window_N_m(0.0, m.height_m) == Approx(cell.p_raw_N_m()).epsilon(1e-12));
+  {
+    const Engine& e = cell.engine();
+    const Box b = e.domain();
+    const double R = 0.5 * s.pile_diameter_m;
+    const double soil = (b.hi[0] - b.lo[0]) * (b.hi[1] - b.lo[1]) * m.height_m -
+                        std::numbers::pi * R * R * m.height_m;  // no mirror: the whole pile
+    double solid = 0;
+    for (Eigen::Index i = 0; i < e.particles().size(); ++i) {
+      const double ri = e.particles().r[i], zi = e.particles().x(2, i);
+      solid += 4.0 / 3.0 * std::numbers::pi * ri * ri * ri;
+      for (const double c : {b.lo[2] - (zi - ri), (zi + ri) - b.hi[2]})  // caps beyond the walls
+        if (c > 0) solid -= std::numbers::pi * c * c * (3 * ri - c) / 3.0;
+    }
+    CHECK(n == Approx(1.0 - solid / soil).epsilon(1e-10));
+  }
+  // Within δ of a flat wall a grain of radius R ≥ r whose centre is at R − ε (ε: its wall
+  // overlap) has a section of radius a ≤ sqrt(2 R (t + ε)) at height t. Two grains reaching
+  // into the layer have centres whose heights differ from R_i − R_j by |e| ≤ δ + ε, so their
+  // axes are at least 2 sqrt(R_i R_j) (1 − |e| / r) apart, and the discs of radius
+  // sqrt(r R_i) (1 − |e| / r) about them do not overlap: Σ π r R_i ≤ A / (1 − |e|/r)². The solid
+  // fraction of the layer is therefore at most (δ + 2ε) / r / (1 − (δ + ε)/r)².
+  const Engine& e = cell.engine();
+  const double zb = e.domain().lo[2], zt = e.domain().hi[2];
+  double eps = 0;
+  for (Eigen::Index i = 0; i < e.particles().size(); ++i) {
+    const double ri = e.particles().r[i], zi = e.particles().x(2, i);
+    eps = std::max({eps, ri - (zi - zb), ri - (zt - zi)});
+  }
+  const double delta = dz;
+  const double bound = 1.0 - (delta + 2 * eps) / r / std::pow(1.0 - (delta + eps) / r, 2);
+  INFO("eps / r " << eps / r << ", layer bound " << bound << ", bottom " << z.front().porosity << ", top "
+                  << z.back().porosity << ", middle " << z[z.size() / 2].porosity << ", segment " << m.porosity);
+  CHECK(bound > m.porosity);  // geometry alone makes the wall layers looser than the segment
+  CHECK(z.front().porosity >= bound);
+  CHECK(z.back().porosity >= bound);
+  // and so a window that leaves the walls out is denser than the segment
+  PileCellSpec w = s;
+  w.wall_zone_m = 0.5 * r;
+  PileSegmentCell cw = PileSegmentCell::from_packing(w, small_packing());
+  const auto [lo, hi] = cw.window_m();
+  CHECK(lo == 0.5 * r);
+  CHECK(hi == Approx(cw.monitors().height_m - 0.5 * r).epsilon(1e-15));
+  CHECK(cw.monitors().porosity < m.porosity - 0.005);
+  // p and p0 of the window: the force of its grains per metre of it
+  CHECK(cw.p_raw_N_m() == cw.p_raw_window_N_m(lo, hi));
+  CHECK(cw.p0_N_m() == Approx(cw.p_raw_N_m()).epsilon(1e-12));
 }

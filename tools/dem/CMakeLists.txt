@@ -28,3 +28,10 @@ if(TARGET dembeam_dem_full3d)
   add_executable(full3d_body_cost full3d_body_cost.cpp)
   target_link_libraries(full3d_body_cost PRIVATE dembeam_dem_full3d dembeam_options)
 endif()
+
+# A py-cell run's cell in slabs of its height (porosity, p and stress per slab): the diagnostic
+# of the cell-height study (validation/coarse_graining/README.md).
+if(TARGET dembeam_coupling)
+  add_executable(cell_profile cell_profile.cpp)
+  target_link_libraries(cell_profile PRIVATE dembeam_coupling dembeam_options)
+endif()

@@ -4,12 +4,15 @@ stiffness law and packing seed, all at 1.5 m with the hybrid's cell geometry and
 porosity, so that only the coarse graining differs.
 
     make_cases.py OUTDIR [--multipliers 4,3,2,1.5,1] [--seeds 1,2,3] [--laws scaled_stiffness,constant_stiffness]
-                         [--size-correction none|eq3] [--height 0.125]
+                         [--size-correction none|eq3] [--height 0.125] [--wall-zone 0]
+                         [--lateral-wall-friction -1]
 
 --size-correction eq3 names the cases cg_s<s>_<law>_eq3_seed<n>: the same cells with their curves
 mapped to the true grain size by Eq 3 ([gravel] size_correction; report.py checks them against
 the post-mapped uncorrected runs). --height H (m) other than 0.125 names them
-cg_s<s>_<law>_h<H>_seed<n> (the cell-height study of README.md).
+cg_s<s>_<law>_h<H>_seed<n> (the cell-height study of README.md); --wall-zone G (m) > 0 and
+--lateral-wall-friction F other than -1 set [cell] wall_zone_m and lateral_wall_friction and add
+_wz<G> and _lw<F> to the names.
 """
 import argparse
 import os
@@ -34,7 +37,7 @@ height_m = {height}
 half_symmetry = true
 porosity = {porosity}
 depths_m = [1.5]
-
+{extra}
 [push]
 y_max_m = 0.1
 sample_every_m = 0.002
@@ -62,6 +65,10 @@ def main():
     ap.add_argument("--porosity", type=float, default=0.40)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--size-correction", default="none", choices=["none", "eq3"])
+    ap.add_argument("--wall-zone", type=float, default=0.0,
+                    help="[cell] wall_zone_m in m; > 0 adds _wz<g> to the names")
+    ap.add_argument("--lateral-wall-friction", type=float, default=-1.0,
+                    help="[cell] lateral_wall_friction; other than -1 adds _lw<f> to the names")
     ap.add_argument("--height", type=float, default=0.125,
                     help="cell (segment) height in m; other than 0.125 adds _h<height> to the names")
     a = ap.parse_args()
@@ -74,10 +81,15 @@ def main():
             for seed in [int(x) for x in a.seeds.split(",")]:
                 tag = "" if a.size_correction == "none" else "_" + a.size_correction
                 htag = "" if a.height == 0.125 else "_h%g" % a.height
+                htag += "" if a.wall_zone == 0 else "_wz%g" % a.wall_zone
+                htag += "" if a.lateral_wall_friction == -1 else "_lw%g" % a.lateral_wall_friction
+                extra = ("wall_zone_m = %r\n" % a.wall_zone if a.wall_zone else "") + \
+                        ("lateral_wall_friction = %r\n" % a.lateral_wall_friction if a.lateral_wall_friction != -1 else "")
                 name = "cg_s%g_%s%s%s_seed%d" % (s, law.split("_")[0], tag, htag, seed)
                 with open(os.path.join(a.outdir, name + ".toml"), "w") as f:
                     f.write(CELL.format(name=name, s=s, law=law, seed=seed, sc=('size_correction = "%s"\n' % a.size_correction) if tag else "",
-                                        porosity=a.porosity, threads=a.threads, height=a.height))
+                                        porosity=a.porosity, threads=a.threads, height=a.height,
+                                        extra=extra))
                 names.append(name)
     print("\n".join(names))
 
