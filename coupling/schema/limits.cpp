@@ -221,11 +221,13 @@ std::string segment_height_warning(const dem::PileCellSpec& cell) {
   if (!(d_mean > 0)) return "";
   const double grains = cell.height_m / d_mean;
   if (grains >= kMinSegmentGrains) return "";
+  if (cell.wall_zone_m >= d_mean) return "";  // measured clear of the walls' loose layers
   return "the segment (height_m " + sig3(cell.height_m) + " m) is " + sig3(grains) +
          " mean grain diameters high (grains x " + sig3(cell.grain_multiplier) + ", d " + sig3(d_mean) +
-         " m), fewer than " + sig3(kMinSegmentGrains) +
-         ": K and p_u of so thin a slice are biased high (validation/coarse_graining, cell-height "
-         "study); make the segment at least " + sig3(kMinSegmentGrains * d_mean) + " m high";
+         " m), fewer than " + sig3(kMinSegmentGrains) + ", and measured with wall_zone_m " + sig3(cell.wall_zone_m) +
+         " m: K and p_u of so thin a slice are biased high by its denser interior (validation/coarse_graining, "
+         "the segment height); make the segment at least " + sig3(kMinSegmentGrains * d_mean) +
+         " m high, or set wall_zone_m to at least one mean grain diameter, " + sig3(d_mean) + " m";
 }
 
 std::vector<std::string> cell_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths) {

@@ -91,10 +91,14 @@ std::string stress_range_warning(const dem::GravelSpec& g, double depth_m, doubl
 /// The warnings of pile-segment cells `cell` at `depths` (one per depth that breaks the rule).
 std::vector<std::string> cell_stress_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths);
 /// The warning rule for a thin segment: a pile-segment cell is a slice between frictionless top
-/// and bottom walls, and its K and p_u fall as the segment height h grows, counted in mean grain
-/// diameters (grains × s) (validation/coarse_graining, cell-height study: at 1.5 m in soil 126 a
-/// cell 4.4 grains high gives K 11–14 % and p_u 10–14 % above the same grains 8.8 grains high, and
-/// they fall further, without a plateau yet, above that). Empty when h / (s d̄) ≥ kMinSegmentGrains.
+/// and bottom walls, and, measured over the whole segment, its K and p_u fall as the segment
+/// height h grows, counted in mean grain diameters (grains × s) (validation/coarse_graining, the
+/// segment height: at 1.5 m in soil 126 a cell 4.4 grains high gives K 11–14 % and p_u 10–14 %
+/// above the same grains 8.8 grains high, and they fall further above that). The cause is the
+/// loose grain layers at the flat walls, paid for by a denser interior at one whole-segment
+/// porosity; measured on the window clear of them (wall_zone_m of one mean grain diameter) the
+/// 4.4- and 17.5-grain cells agree. Empty when h / (s d̄) ≥ kMinSegmentGrains or when
+/// wall_zone_m ≥ s d̄.
 inline constexpr double kMinSegmentGrains = 8.0;
 std::string segment_height_warning(const dem::PileCellSpec& cell);
 /// Every warning of pile-segment cells `cell` at `depths`: cell_stress_warnings, then the

@@ -538,7 +538,6 @@ std::vector<CellZSlab> PileSegmentCell::z_profile(int bins) const {
   };
   for (Eigen::Index i = 0; i < p.size(); ++i) {
     const double r = p.r[i], zc = p.x(2, i) - b.lo[2];
-    const double vp = 4.0 / 3.0 * std::numbers::pi * r * r * r;
     const int k0 = std::max(0, static_cast<int>(std::floor((zc - r) / dz)));
     const int k1 = std::min(bins - 1, static_cast<int>(std::floor((zc + r) / dz)));
     for (int k = k0; k <= k1; ++k) {

@@ -172,7 +172,7 @@ TEST_CASE("absurd depths and stresses warn: the rule and the committed cases", "
   }
 }
 
-TEST_CASE("a segment fewer than 8 grains high warns once, with the height that does not", "[io][limits]") {
+TEST_CASE("a segment fewer than 8 grains high warns once, with the height that does not, unless measured clear of the walls", "[io][limits]") {
   dem::PileCellSpec c;  // soil 126: d̄ = (12.5 + 16) / 2 mm
   const double d = 0.5 * (0.0125 + 0.016);
   c.grain_multiplier = 3.0;
@@ -184,6 +184,13 @@ TEST_CASE("a segment fewer than 8 grains high warns once, with the height that d
   const std::vector<std::string> all = cell_warnings(c, {1.0, 2.0, 3.0});
   REQUIRE(all.size() == 1);  // the height rule once, not once per depth
   CHECK(all[0] == w);
+  // measured clear of the walls' loose layers (a wall zone of one mean grain diameter) the thin
+  // segment does not warn; a narrower zone, not measured to remove the bias, still does
+  c.wall_zone_m = 3.0 * d;
+  CHECK(segment_height_warning(c).empty());
+  c.wall_zone_m = 0.999 * 3.0 * d;
+  CHECK(segment_height_warning(c).find("at least one mean grain diameter, 0.0428 m") != std::string::npos);
+  c.wall_zone_m = 0;
   c.height_m = 1.001 * kMinSegmentGrains * 3.0 * d;
   CHECK(segment_height_warning(c).empty());
   CHECK(cell_warnings(c, {1.0, 2.0}).empty());
