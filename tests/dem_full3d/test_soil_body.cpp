@@ -14,8 +14,21 @@ using namespace dembeam::dem;
 
 namespace {
 
-const SoilBody& body() {
+/// The small body with its porosity searched (the porosity control's test).
+const SoilBody& searched_body() {
   static const SoilBody b = SoilBody::build(testing::small_body(), 3);
+  return b;
+}
+
+/// The small body as one trial at x = 0, the parameter the search keeps for it (the porosity
+/// test checks that one trial at the kept parameter is the searched body bit for bit): the
+/// body of the tests at rest, at a third of the search's cost.
+const SoilBody& body() {
+  static const SoilBody b = [] {
+    SoilBodySpec s = testing::small_body();
+    s.porosity_parameter = 0.0;
+    return SoilBody::build(s, 3);
+  }();
   return b;
 }
 
@@ -88,7 +101,7 @@ TEST_CASE("soil body: frictionless mirror plane, walls and pile carry the weight
 
 TEST_CASE("soil body: the porosity control keeps its closest trial, and one trial at that parameter is that body",
           "[dem][full3d][body][porosity]") {
-  const SoilBody& b = body();
+  const SoilBody& b = searched_body();
   const SoilBodyReport& r = b.report();
   REQUIRE(r.step.ok());
   const PorosityControlReport& c = r.control;
