@@ -69,18 +69,31 @@ StepReport pack_by_radius_expansion(Engine& engine, const Box& region, const Exc
   return grow_grains(engine, region, region, ex, g, porosity_target, ctrl, seed);
 }
 
+namespace {
+/// Centre of the lateral scaling: the exclusion's axis, else the box's centre.
+std::array<double, 2> lateral_axis(const Box& b, const Exclusion& ex) {
+  return ex.active ? std::array<double, 2>{ex.x, ex.y}
+                   : std::array<double, 2>{0.5 * (b.lo[0] + b.hi[0]), 0.5 * (b.lo[1] + b.hi[1])};
+}
+
+/// `region` with its x and y extents scaled by s about lateral_axis (its z unchanged).
+Box scaled_laterally(const Box& region, const Exclusion& ex, double s) {
+  const auto [ax, ay] = lateral_axis(region, ex);
+  Box b = region;
+  b.lo[0] = ax + s * (region.lo[0] - ax);
+  b.hi[0] = ax + s * (region.hi[0] - ax);
+  b.lo[1] = ay + s * (region.lo[1] - ay);
+  b.hi[1] = ay + s * (region.hi[1] - ay);
+  return b;
+}
+}  // namespace
+
 Box enlarged_region(const Box& region, const Exclusion& ex, double target, double offset) {
   DB_CHECK(target > 0 && target + offset < 0.95 && target + offset > 0.05, "porosity " << target);
   const double v0 = soil_volume(region, ex);
   const double want = v0 * (1.0 - target) / (1.0 - target - offset);  // soil volume wanted
-  const double ax = ex.active ? ex.x : 0.5 * (region.lo[0] + region.hi[0]);
-  const double ay = ex.active ? ex.y : 0.5 * (region.lo[1] + region.hi[1]);
   auto scaled = [&](double s) {
-    Box b = region;
-    b.lo[0] = ax + s * (region.lo[0] - ax);
-    b.hi[0] = ax + s * (region.hi[0] - ax);
-    b.lo[1] = ay + s * (region.lo[1] - ay);
-    b.hi[1] = ay + s * (region.hi[1] - ay);
+    Box b = scaled_laterally(region, ex, s);
     b.hi[2] = region.lo[2] + s * (region.hi[2] - region.lo[2]);
     return b;
   };
@@ -93,11 +106,6 @@ Box enlarged_region(const Box& region, const Exclusion& ex, double target, doubl
 }
 
 namespace {
-/// Centre of the lateral scaling: the exclusion's axis, else the box's centre.
-std::array<double, 2> lateral_axis(const Box& b, const Exclusion& ex) {
-  return ex.active ? std::array<double, 2>{ex.x, ex.y}
-                   : std::array<double, 2>{0.5 * (b.lo[0] + b.hi[0]), 0.5 * (b.lo[1] + b.hi[1])};
-}
 
 /// Area of the rectangle [x0, x1] × [y0, y1] outside the disc (cx, cy, rho); midpoint
 /// quadrature in x over the disc's chords (exact chords in y).
@@ -122,14 +130,7 @@ Box narrowed_region(const Box& region, const Exclusion& ex, double fraction, dou
   DB_CHECK(fraction > 0 && fraction <= 1 && clearance >= 0, "coarse fraction " << fraction);
   const double v0 = soil_volume(region, ex);
   const auto [ax, ay] = lateral_axis(region, ex);
-  auto scaled = [&](double s) {
-    Box b = region;
-    b.lo[0] = ax + s * (region.lo[0] - ax);
-    b.hi[0] = ax + s * (region.hi[0] - ax);
-    b.lo[1] = ay + s * (region.lo[1] - ay);
-    b.hi[1] = ay + s * (region.hi[1] - ay);
-    return b;
-  };
+  auto scaled = [&](double s) { return scaled_laterally(region, ex, s); };
   double lo = 0.0, hi = 1.0;  // the soil volume grows monotonically with s
   for (int it = 0; it < 60; ++it) {
     const double m = 0.5 * (lo + hi);
