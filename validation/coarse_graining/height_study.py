@@ -18,12 +18,11 @@ error) and OUT/heights.png, and prints the table as Markdown.
 """
 import argparse
 import csv
-import glob
 import math
 import os
 import re
 
-from report import eq3_factors, stats, write_csv, D_MM
+from report import complete_runs, eq3_factors, stats, write_csv, D_MM
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -42,16 +41,8 @@ def committed_rows(path):
 
 def height_rows(out):
     rows = []
-    for f in sorted(glob.glob(os.path.join(out, "runs", "*", "summary.csv"))):
-        name = os.path.basename(os.path.dirname(f))
-        m = re.match(r"cg_s([0-9.]+)_scaled_h([0-9.]+)_seed(\d+)$", name)
-        if not m:
-            continue
-        with open(f) as fh:
-            r = next(csv.DictReader(fh))
-        if r.get("curve_complete") not in ("1", "1.0") or not r.get("K_slope_N_m2"):
-            continue  # a curve cut short
-        rows.append({"run": name, "s": float(m.group(1)), "h": float(m.group(2)), "seed": int(m.group(3)),
+    for run, m, r in complete_runs(out, re.compile(r"cg_s([0-9.]+)_scaled_h([0-9.]+)_seed(\d+)$")):
+        rows.append({"run": os.path.basename(run), "s": float(m.group(1)), "h": float(m.group(2)), "seed": int(m.group(3)),
                      "particles": float(r["particles"]), "porosity": float(r["porosity"]),
                      "K": float(r["K_slope_N_m2"]), "p_u": float(r["p_u_N_m"])})
     return rows

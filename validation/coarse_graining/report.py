@@ -39,6 +39,21 @@ def stats(v):
     return m, sd
 
 
+def complete_runs(out, pattern):
+    """(run folder, name match, summary row) of every py-cell run under OUT/runs whose folder name
+    matches `pattern` (a compiled regex) and whose curve is complete, in name order."""
+    for f in sorted(glob.glob(os.path.join(out, "runs", "*", "summary.csv"))):
+        run = os.path.dirname(f)
+        m = pattern.match(os.path.basename(run))
+        if not m:
+            continue
+        with open(f) as fh:
+            r = next(csv.DictReader(fh))
+        if r.get("curve_complete") not in ("1", "1.0") or not r.get("K_slope_N_m2"):
+            continue  # a curve cut short
+        yield run, m, r
+
+
 def collect(out):
     """The runs under OUT/runs: (uncorrected rows, rows of runs made with size_correction = eq3)."""
     rows, eq3_runs = [], []

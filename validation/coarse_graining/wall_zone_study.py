@@ -16,13 +16,12 @@ OUT/wall_zone_table.csv (mean ± sd per variant and height, ratios to the varian
 """
 import argparse
 import csv
-import glob
 import math
 import os
 import re
 import subprocess
 
-from report import stats, write_csv, D_MM
+from report import complete_runs, stats, write_csv, D_MM
 
 NAME = re.compile(r"cg_s([0-9.]+)_scaled_h([0-9.]+)(?:_wz([0-9.]+))?(?:_lw([0-9.]+))?_seed(\d+)$")
 
@@ -48,15 +47,7 @@ def main():
     ap.add_argument("--profile", default="build/tools/dem/cell_profile")
     a = ap.parse_args()
     rows = []
-    for f in sorted(glob.glob(os.path.join(a.out, "runs", "*", "summary.csv"))):
-        run = os.path.dirname(f)
-        m = NAME.match(os.path.basename(run))
-        if not m:
-            continue
-        with open(f) as fh:
-            r = next(csv.DictReader(fh))
-        if r.get("curve_complete") not in ("1", "1.0") or not r.get("K_slope_N_m2"):
-            continue  # a curve cut short
+    for run, m, r in complete_runs(a.out, NAME):
         s, h = float(m.group(1)), float(m.group(2))
         row = {"run": os.path.basename(run), "s": s, "h": h, "grains_high": h / (s * D_MM * 1e-3),
                "wall_zone_m": float(m.group(3) or 0), "lateral_wall_friction": float(m.group(4) or -1),
