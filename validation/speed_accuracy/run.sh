@@ -36,15 +36,8 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-DB=""
-for c in "${DEMBEAM:-}" "$root/build-val/app/dembeam" "$root/build/app/dembeam"; do
-  [ -n "$c" ] && [ -x "$c" ] && "$c" py-curves --help >/dev/null 2>&1 && DB="$c" && break; done
-if [ -z "$DB" ]; then
-  echo "run.sh: building dembeam into $root/build" >&2
-  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release > "$root/build.configure.log" 2>&1
-  cmake --build "$root/build" -j2 --target dembeam
-  DB="$root/build/app/dembeam"
-fi
+. "$root/validation/find_dembeam.sh"
+find_dembeam "$root"
 PY=python3
 for c in python3 /usr/bin/python3; do
   if command -v "$c" >/dev/null 2>&1 && "$c" -c "import matplotlib" >/dev/null 2>&1; then PY="$c"; break; fi
