@@ -11,7 +11,7 @@
 #                      as stresses), K ×0.5, mesh 60/240, 401-point curves   (~2–4 min)
 #   OUT                default results/validation/chiou2012 (under the repository root)
 #
-# The dembeam binary: $DEMBEAM, else build-val/app/dembeam, else build/app/dembeam; when none
+# The dembeam binary (validation/find_dembeam.sh): $DEMBEAM, else build-val/app/dembeam, else build/app/dembeam; when none
 # has the py-curves subcommand, the repository is configured and built into build/ (-j2).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -29,18 +29,8 @@ while [ $# -gt 0 ]; do
   shift
 done
 
-find_dembeam() {
-  for c in "${DEMBEAM:-}" "$root/build-val/app/dembeam" "$root/build/app/dembeam"; do
-    if [ -n "$c" ] && [ -x "$c" ] && "$c" py-curves --help >/dev/null 2>&1; then echo "$c"; return 0; fi
-  done
-  return 1
-}
-if ! DB="$(find_dembeam)"; then
-  echo "run.sh: building dembeam into $root/build (no binary with py-curves found)" >&2
-  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release > "$root/build.configure.log" 2>&1
-  cmake --build "$root/build" -j2 --target dembeam
-  DB="$root/build/app/dembeam"
-fi
+. "$root/validation/find_dembeam.sh"
+find_dembeam "$root"
 # python: stdlib for the tables; the first of python3, /usr/bin/python3 with matplotlib for plots
 PY=python3
 for c in python3 /usr/bin/python3; do

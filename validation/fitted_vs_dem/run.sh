@@ -11,7 +11,7 @@
 #   --seeds            packing seeds of the hybrid (default 1,2,3)
 #   OUT                default results/validation/fitted_vs_dem
 #
-# Binary: $DEMBEAM (dembeam), else build-val/ or build/; built into build/ (-j2) when missing.
+# Binary (validation/find_dembeam.sh): $DEMBEAM, else build-val/ or build/; built into build/ (-j2) when missing.
 # The hybrid cases are written by validation/hybrid_case.py and run by `dembeam run`.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -30,20 +30,8 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-pick() {  # pick VAR_VALUE relpath test-args...
-  local given="$1" rel="$2"; shift 2
-  for c in "$given" "$root/build-val/$rel" "$root/build/$rel"; do
-    if [ -n "$c" ] && [ -x "$c" ] && "$c" "$@" >/dev/null 2>&1; then echo "$c"; return 0; fi
-  done
-  return 1
-}
-DB="$(pick "${DEMBEAM:-}" app/dembeam py-curves --help)" || DB=""
-if [ -z "$DB" ]; then
-  echo "run.sh: building dembeam into $root/build" >&2
-  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release > "$root/build.configure.log" 2>&1
-  cmake --build "$root/build" -j2 --target dembeam
-  DB="$root/build/app/dembeam"
-fi
+. "$root/validation/find_dembeam.sh"
+find_dembeam "$root"
 PY=python3
 for c in python3 /usr/bin/python3; do
   if command -v "$c" >/dev/null 2>&1 && "$c" -c "import matplotlib" >/dev/null 2>&1; then PY="$c"; break; fi
