@@ -21,33 +21,15 @@
 #include <klu.h>
 
 #include "beam/pile_analysis.hpp"
+#include "beam/api_sand_pipe.hpp"
 #include "beam/py/factory.hpp"
 
 namespace {
 
 using namespace dembeam::beam;
 
-PileAnalysisSpec bench_pile() {
-  PileAnalysisSpec s;
-  SectionSpec sec;
-  sec.length_m = 21.0;
-  sec.diameter_m = 0.61;
-  sec.youngs_modulus_Pa = 2.0e11;
-  sec.wall_thickness_m = 0.0254;
-  s.pile.sections = {sec};
-  s.pile.elements = 200;
-  py::ApiSandPy api;
-  api.friction_angle_deg = 39.0;
-  api.unit_weight_N_m3 = 10.0e3;
-  py::SoilLayer layer;
-  layer.top_m = 0.0;
-  layer.bottom_m = 21.0;
-  layer.model = api;
-  s.soil.layers = {layer};
-  s.soil.water_table_depth_m = 0.0;
-  for (int k = 1; k <= 50; ++k) s.loading.head_shear_N.push_back(2.0e4 * k);
-  return s;
-}
+// the reference pipe: 200 elements, 50 steps of 20 kN to 1 MN
+PileAnalysisSpec bench_pile() { return api_sand_pipe(200, 50, 2.0e4); }
 
 void BM_Analysis(benchmark::State& state) {
   const PileAnalysisSpec spec = bench_pile();

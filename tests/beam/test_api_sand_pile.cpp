@@ -6,32 +6,14 @@
 #include <sstream>
 
 #include "beam/pile_analysis.hpp"
+#include "beam/api_sand_pipe.hpp"
 #include "beam/py/factory.hpp"
 
 namespace dembeam::beam {
 namespace {
 
-PileAnalysisSpec api_pile(int elements) {
-  PileAnalysisSpec s;
-  SectionSpec sec;
-  sec.length_m = 21.0;
-  sec.diameter_m = 0.61;
-  sec.youngs_modulus_Pa = 2.0e11;
-  sec.wall_thickness_m = 0.0254;
-  s.pile.sections = {sec};
-  s.pile.elements = elements;
-  py::ApiSandPy api;
-  api.friction_angle_deg = 39.0;
-  api.unit_weight_N_m3 = 10.0e3;
-  py::SoilLayer layer;
-  layer.top_m = 0.0;
-  layer.bottom_m = 21.0;
-  layer.model = api;
-  s.soil.layers = {layer};
-  s.soil.water_table_depth_m = 0.0;
-  for (int k = 1; k <= 20; ++k) s.loading.head_shear_N.push_back(5.0e4 * k);
-  return s;
-}
+// the reference pipe, 20 steps of 50 kN to 1 MN
+PileAnalysisSpec api_pile(int elements) { return api_sand_pipe(elements, 20, 5.0e4); }
 
 TEST_CASE("API sand pile: mesh refinement and physical bounds", "[beam][api_sand]") {
   std::vector<int> ns{15, 30, 60, 120, 240};
