@@ -16,7 +16,7 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   limit_D=0.8 seed=1 threads=2 elements=50 L_m=5 y_head_D=0 stiffness_stress_Pa=0
   block_depth_m=0 block_front_D=8 block_behind_D=4 block_side_D=4 block_below_toe_D=2 block_x=search
   block_packing_stress_Pa=0 fidelity=fixed fidelity_s=4,3,2.5,2 fidelity_tol=0.05 fidelity_order=1
-  fidelity_height=scaled
+  fidelity_height=scaled wall_zone_m=0 size_correction=none
 y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
 stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
 depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
@@ -29,6 +29,7 @@ reference when fidelity_height = scaled).
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -45,7 +46,7 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "stiffness_stress_Pa": "0", "block_depth_m": "0", "block_front_D": "8", "block_behind_D": "4",
          "block_side_D": "4", "block_below_toe_D": "2", "block_x": "search", "block_packing_stress_Pa": "0",
          "fidelity": "fixed", "fidelity_s": "4,3,2.5,2", "fidelity_tol": "0.05", "fidelity_order": "1",
-         "fidelity_height": "scaled"}
+         "fidelity_height": "scaled", "wall_zone_m": "0", "size_correction": "none"}
 
 
 def resolve(knobs):
@@ -59,6 +60,8 @@ def resolve(knobs):
         raise ValueError("scheme must be A or B, not %r" % k["scheme"])
     if k["placement"] not in ("explicit", "adaptive"):
         raise ValueError("placement must be explicit or adaptive, not %r" % k["placement"])
+    if k["size_correction"] not in ("none", "eq3"):
+        raise ValueError("size_correction must be none or eq3, not %r" % k["size_correction"])
     if k["fidelity"] not in ("fixed", "adaptive", "uniform"):
         raise ValueError("fidelity must be fixed, adaptive or uniform, not %r" % k["fidelity"])
     return k
@@ -123,11 +126,13 @@ def case_texts(knobs):
     cells = "\n".join([
         "# written by validation/hybrid_case.py (the cells of case.toml)",
         "[case]", 'name = "seed_pile_126_hybrid_cells"', 'kind = "py_cell"', "seed = %d" % int(k["seed"]), "",
-        "[gravel]", 'name = "126"', "grain_multiplier = %s" % f("mult"), "",
+        "[gravel]", 'name = "126"', "grain_multiplier = %s" % f("mult")] +
+        (['size_correction = "%s"' % k["size_correction"]] if k["size_correction"] != "none" else []) + ["",
         "[cell]", "pile_diameter_m = %r" % D,
         "front_m = %r" % (float(k["front_D"]) * D), "side_m = %r" % (float(k["side_D"]) * D),
         "behind_m = %r" % (float(k["behind_D"]) * D), "height_m = %r" % height_m(k),
         "half_symmetry = %s" % b("half"), "porosity = 0.43", "depths_m = [1.0]"] +
+        (["wall_zone_m = %s" % f("wall_zone_m")] if float(k["wall_zone_m"]) > 0 else []) +
         (["stiffness_stress_Pa = %s" % f("stiffness_stress_Pa")] if float(k["stiffness_stress_Pa"]) > 0 else []) + ["",
         "[push]", "inertial_number_max = %s" % f("I"), "relax = %s" % b("relax"),
         "relax_max_steps = %d" % int(k["relax_steps"]), "",
@@ -153,16 +158,28 @@ def write_case(folder, knobs):
 
 def run_case(dembeam, case, out, log=None, nice=10, cache=False):
     """dembeam run CASE -o OUT -q; returns (exit code, wall time [s]). Without `cache` the run does
-    not use the cell cache (a fresh run: the wall time is the cost of the fidelity)."""
+    not use the cell cache (a fresh run: the wall time is the cost of the fidelity); `cache` = a
+    folder runs it with `--cache` that folder."""
+    rc, wall, _ = run_case_cpu(dembeam, case, out, log=log, nice=nice, cache=cache)
+    return rc, wall
+
+
+def run_case_cpu(dembeam, case, out, log=None, nice=10, cache=False):
+    """As run_case, and the CPU time of the run (user + system of the process, all its threads) [s]:
+    returns (exit code, wall [s], cpu [s])."""
+    cache_args = ["--no-cache"] if not cache else ([] if cache is True else ["--cache", str(cache)])
     args = (["nice", "-n", str(nice)] if nice else []) + [dembeam, "run", case, "-o", out, "-q", "--no-plots",
-                                                          "--force"] + ([] if cache else ["--no-cache"])
+                                                          "--force"] + cache_args
+    # the children's rusage grows by this run alone: a process runs its cases one after the other
+    u0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.time()
     r = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     wall = time.time() - t0
+    u1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if log:
         with open(log, "w", encoding="utf-8") as fh:
             fh.write(" ".join(args) + "\n" + r.stdout)
-    return r.returncode, wall
+    return r.returncode, wall, (u1.ru_utime - u0.ru_utime) + (u1.ru_stime - u0.ru_stime)
 
 
 def main(argv):

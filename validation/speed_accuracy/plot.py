@@ -18,7 +18,7 @@ import os
 import sys
 
 TARGETS = (0.05, 0.10)  # error budgets for the recommendation (max of working and large load)
-FLOATS = ("wall_s", "wall_sd", "y_W_m", "y_W_sd", "y_L_m", "y_L_sd", "err_W", "err_W_se", "err_L", "err_L_se",
+FLOATS = ("wall_s", "wall_sd", "cpu_s", "cpu_sd", "y_W_m", "y_W_sd", "y_L_m", "y_L_sd", "err_W", "err_W_se", "err_L", "err_L_se",
           "err_max", "grains", "fitted_porosity", "yfit_W_m", "yfit_L_m")
 
 
@@ -44,35 +44,39 @@ def main(argv):
         r["pareto"] = int(r["pareto"])
         r["seeds"] = int(r["seeds"])
     ref = next(r for r in rows if r["name"] == "reference")
-    front = sorted([r for r in rows if r["pareto"]], key=lambda r: r["wall_s"])
+    # the cost axis: the CPU time of a run where every point has one (a shared machine's wall time
+    # depends on the other work), else the wall time
+    cost = "cpu_s" if all(r["cpu_s"] == r["cpu_s"] for r in rows) else "wall_s"
+    cost_words = "CPU" if cost == "cpu_s" else "wall"
+    front = sorted([r for r in rows if r["pareto"]], key=lambda r: r[cost])
     rec = {}
     for t in TARGETS:
         ok = [r for r in rows if r["name"] not in ("reference", "fitted_beam") and r["err_max"] <= t]
-        rec[t] = min(ok, key=lambda r: r["wall_s"]) if ok else None
+        rec[t] = min(ok, key=lambda r: r[cost]) if ok else None
     lines = ["# Speed–accuracy of the seed's pile (hybrid DEM–beam)\n",
              "From `%s`. Each point: the mean over %d packing seeds (± their sd). Error = mean y_head / mean "
              "y_head(reference) − 1 at the working load (W) and the large load (L), ± its standard error; "
-             "reference = the finest point of the sweep (`reference`: %.0f s a run, y(W) = %s mm, y(L) = %s mm). "
-             "Pareto front on (mean wall time, max |error|), excluding the reference. The fitted columns are the "
+             "reference = the finest point of the sweep (`reference`: %.0f s %s a run, y(W) = %s mm, y(L) = %s mm). "
+             "Pareto front on (mean %s time, max |error|), excluding the reference. The fitted columns are the "
              "fitted equations at the cells' mean consolidated porosity (n_c), the comparison at matched "
              "porosity, averaged over the seeds whose K(n_c) > 0 (gravel 126's K(n) is zero for n ≥ 0.4317, docs/gravel_py.md A6); "
              "`fitted_beam` is the fitted beam at the nominal n = 0.43.\n"
-             % (os.path.basename(path), ref["seeds"], ref["wall_s"], pm(ref["y_W_m"], ref["y_W_sd"]),
-                pm(ref["y_L_m"], ref["y_L_sd"])),
-             "| point | knob | setting | grains | wall (s) | y(W) mm | y(L) mm | err W | err L | n_c | fitted at n_c: y(W) / y(L) mm (seeds) | Pareto |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: r["wall_s"]):
-        lines.append("| %s | %s | %s | %s | %.1f | %s | %s | %+.0f ± %.0f %% | %+.0f ± %.0f %% | %.3f | %s | %s |" % (
+             % (os.path.basename(path), ref["seeds"], ref[cost], cost_words, pm(ref["y_W_m"], ref["y_W_sd"]),
+                pm(ref["y_L_m"], ref["y_L_sd"]), cost_words),
+             "| point | knob | setting | grains | wall (s) | CPU (s) | y(W) mm | y(L) mm | err W | err L | n_c | fitted at n_c: y(W) / y(L) mm (seeds) | Pareto |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: r[cost]):
+        lines.append("| %s | %s | %s | %s | %.1f | %s | %s | %s | %+.0f ± %.0f %% | %+.0f ± %.0f %% | %.3f | %s | %s |" % (
             r["name"], r["knob"], r["description"], "–" if not r["grains"] else "%.0f" % r["grains"], r["wall_s"],
-            pm(r["y_W_m"], r["y_W_sd"]), pm(r["y_L_m"], r["y_L_sd"]), 100 * r["err_W"],
+            "–" if r["cpu_s"] != r["cpu_s"] else "%.1f" % r["cpu_s"], pm(r["y_W_m"], r["y_W_sd"]), pm(r["y_L_m"], r["y_L_sd"]), 100 * r["err_W"],
             100 * (r["err_W_se"] if r["err_W_se"] == r["err_W_se"] else 0), 100 * r["err_L"],
             100 * (r["err_L_se"] if r["err_L_se"] == r["err_L_se"] else 0), r["fitted_porosity"],
             ("%.2f / %.2f (%s)" % (r["yfit_W_m"] * 1e3, r["yfit_L_m"] * 1e3, r.get("yfit_seeds", "?"))
              if r["yfit_L_m"] == r["yfit_L_m"] else "no stiffness (K(n_c) = 0)"), "yes" if r["pareto"] else ""))
     lines.append("\n**Cheapest point within each error budget** (|mean error| at both loads):\n")
     for t, r in rec.items():
-        lines.append("- ≤ %.0f %%: %s" % (100 * t, ("`%s` — %s, %.0f s (%+.1f ± %.1f %% / %+.1f ± %.1f %%)" % (
-            r["name"], r["description"], r["wall_s"], 100 * r["err_W"], 100 * r["err_W_se"], 100 * r["err_L"],
+        lines.append("- ≤ %.0f %%: %s" % (100 * t, ("`%s` — %s, %.0f s %s (%+.1f ± %.1f %% / %+.1f ± %.1f %%)" % (
+            r["name"], r["description"], r[cost], cost_words, 100 * r["err_W"], 100 * r["err_W_se"], 100 * r["err_L"],
             100 * r["err_L_se"])) if r else "no point of the sweep; use the reference settings or finer"))
     sds = [(r["name"], r["y_W_sd"] / r["y_W_m"], r["y_L_sd"] / r["y_L_m"]) for r in rows
            if r["seeds"] > 1 and r["y_W_m"] == r["y_W_m"]]
@@ -116,7 +120,7 @@ def main(argv):
         for e, se, m, dx in ((r["err_W"], r["err_W_se"], "o", 0.97), (r["err_L"], r["err_L_se"], "^", 1.03)):
             if math.isnan(e):
                 continue
-            x = r["wall_s"] * dx
+            x = r[cost] * dx
             y = max(abs(e), floor)
             if se == se and se > 0:
                 lo = max(abs(e) - se, floor)
@@ -124,23 +128,23 @@ def main(argv):
             ax.scatter(x, y, marker=m, s=36, zorder=3, edgecolors="k" if r["pareto"] else c,
                        linewidths=1.4, facecolors=c if e >= 0 else "white")
         if not math.isnan(r["err_max"]):
-            ax.annotate(r["name"], (r["wall_s"], max(r["err_max"], floor)), fontsize=6, xytext=(5, 3),
+            ax.annotate(r["name"], (r[cost], max(r["err_max"], floor)), fontsize=6, xytext=(5, 3),
                         textcoords="offset points")
     for r, ratio, _ in cache_rows:
         y = max(r["err_max"], floor)
-        ax.annotate("", xy=(r["wall_s"] * ratio, y), xytext=(r["wall_s"], y),
+        ax.annotate("", xy=(r[cost] * ratio, y), xytext=(r[cost], y),
                     arrowprops=dict(arrowstyle="->", color="k", lw=0.9))
-        ax.scatter([r["wall_s"] * ratio], [y], marker="*", s=110, color=colors[r["knob"]], edgecolors="k", zorder=4)
-        ax.annotate("%s, cells from the cache" % r["name"], (r["wall_s"] * ratio, y), fontsize=6, xytext=(5, -9),
+        ax.scatter([r[cost] * ratio], [y], marker="*", s=110, color=colors[r["knob"]], edgecolors="k", zorder=4)
+        ax.annotate("%s, cells from the cache" % r["name"], (r[cost] * ratio, y), fontsize=6, xytext=(5, -9),
                     textcoords="offset points")
     if cache_rows:
         ax.scatter([], [], marker="*", s=80, color="grey", edgecolors="k", label="served from the cell cache (same answer)")
     if front:
-        ax.step([r["wall_s"] for r in front], [max(r["err_max"], floor) for r in front], where="post", color="k",
+        ax.step([r[cost] for r in front], [max(r["err_max"], floor) for r in front], where="post", color="k",
                 lw=1.2, ls="--", label="Pareto front (max of W, L errors)")
     ax.axhline(0.10, color="grey", lw=0.8, ls="-.", label="10 % budget")
-    ax.axvline(ref["wall_s"], color="grey", lw=0.8, ls=":")
-    ax.annotate("reference (%.0f s a run)" % ref["wall_s"], (ref["wall_s"], 0.02), xycoords=("data", "axes fraction"),
+    ax.axvline(ref[cost], color="grey", lw=0.8, ls=":")
+    ax.annotate("reference (%.0f s %s a run)" % (ref[cost], cost_words), (ref[cost], 0.02), xycoords=("data", "axes fraction"),
                 fontsize=7, color="grey", rotation=90, ha="right", va="bottom")
     for k in knobs:
         ax.scatter([], [], color=colors[k], marker="s", label=k)
@@ -148,9 +152,9 @@ def main(argv):
     ax.scatter([], [], color="grey", marker="^", label="large load")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("mean wall time of one run (s), 2 shared cores")
+    ax.set_xlabel("mean %s time of one run (s)%s" % (cost_words, ", 2 shared cores" if cost == "wall_s" else ""))
     ax.set_ylabel("|mean head deflection / reference − 1|  (bars: standard error)")
-    ax.set_title("Seed pile: error vs wall time over the fidelity knobs, %d packing seeds a point" % ref["seeds"])
+    ax.set_title("Seed pile: error vs " + cost_words + " time over the fidelity knobs, %d packing seeds a point" % ref["seeds"])
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()

@@ -5,10 +5,13 @@
 # cheapest point); errors of the mean head deflection at a working load (4 kN) and a large load
 # (8 kN) relative to the mean of the finest point, with their standard errors.
 #
-#   validation/speed_accuracy/run.sh [--quick|--full] [--seeds 1,2,3] [--resume] [--points A,B] [-o OUT]
+#   validation/speed_accuracy/run.sh [--quick|--full|--wall-zone] [--seeds 1,2,3] [--resume] [--points A,B] [-o OUT]
 #
 #   --quick (default)  reference grains ×3, 14 variants                   (see README for the time)
 #   --full             reference grains ×1.5, + ×3, ×2.5, ×2, 5 cells, adaptive ≤ 5
+#   --wall-zone        cells measured clear of the walls' loose layers (wall_zone_m = one grain):
+#                      reference grains ×1 (0.125 m, 8.8 grains high), grains ×1.5–×3 at 4.4 and
+#                      8.8 grains high, each as measured and read by Eq 3 (size_correction = eq3)
 #   --seeds            packing seeds of every point (default 1,2,3)
 #   --resume           keep the complete runs of an earlier sweep into OUT
 #   --points A,B       run only these points (and the reference); with --resume, sweeps combine
@@ -27,11 +30,12 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --quick) mode=quick ;;
     --full) mode=full ;;
+    --wall-zone) mode=wall-zone ;;
     -o) out="$2"; shift ;;
     --seeds) seeds="$2"; shift ;;
     --resume) resume=--resume ;;
     --points) points="--points $2"; shift ;;
-    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift

@@ -4,7 +4,7 @@ cases written by validation/hybrid_case.py) over the fidelity knobs, each point 
 packing seeds, the fitted-equation beam as the cheapest point; errors of the mean head
 deflection at a working and at a large load relative to the mean of the finest point.
 
-    python3 sweep.py OUT DEMBEAM [--quick|--full] [--seeds 1,2,3] [--resume] [--points NAME,...]
+    python3 sweep.py OUT DEMBEAM [--quick|--full|--wall-zone] [--seeds 1,2,3] [--resume] [--points NAME,...]
 
 Writes OUT/runs/<point>/s<seed>/ (each run), OUT/speed_accuracy_runs.csv (one row per run),
 OUT/speed_accuracy.csv (one row per point: mean and sd over the seeds, errors with their
@@ -13,7 +13,15 @@ prints the table. plot.py draws the chart and writes the recommendation from the
 --resume keeps the complete runs of an earlier sweep into OUT (so several sweeps into one OUT, e.g.
 with --points splitting the points between machines or processes, combine into one table when a
 last --resume run finds every run complete); --points runs only the named points (without
-`reference` among them the error columns stay empty). Standard library only.
+`reference` among them the error columns stay empty).
+--wall-zone: the cells measured on a window clear of the flat walls' loose layers (`[cell]
+wall_zone_m` = one mean grain diameter s d), against the true grains (grains x1, 8.8 grains high);
+the candidates keep the segment height in grains (h proportional to s), each read as measured
+(`size_correction = "none"`) and at the true grain size (`"eq3"`). These runs share one cell
+cache (OUT/cell_cache): an eq3 point has the cells of its `none` twin (the correction maps the
+pushed curve and is not in the cache key), so its runs take the twin's cells from the cache and
+push them only where the beam asks for more; its cost is the twin's fresh run plus its own.
+Standard library only.
 """
 import csv
 import json
@@ -23,7 +31,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from hybrid_case import write_case, run_case  # noqa: E402
+from hybrid_case import write_case, run_case_cpu  # noqa: E402
 
 # the quick hybrid: every variant changes one knob from this
 BASE = dict(H_N="8000", steps="8", depths="0.75,1.5,2.5", mult="5", half="0", height_m="auto", I="1e-3",
@@ -31,8 +39,30 @@ BASE = dict(H_N="8000", steps="8", depths="0.75,1.5,2.5", mult="5", half="0", he
 W_FRAC, L_FRAC = 0.5, 1.0   # working load = half the largest load; large load = the largest
 
 
+D_MEAN_126 = 0.01425  # mean grain diameter of gravel 126 [m]
+
+
+def wall_zone_variants():
+    """The wall-zone mode's points: grains x1 against grains x s at the same height in grains.
+    An eq3 point names its `none` twin in `_cells_of`."""
+    def cell(s, h1):
+        return dict(mult=repr(s), height_m=repr(h1 * s), wall_zone_m=repr(round(D_MEAN_126 * s, 6)))
+    v = [("reference", "reference", "grains x1, segment 0.125 m (8.8 grains), wall zone 1 grain",
+          dict(cell(1.0, 0.125)))]
+    # h1: the segment at grains x1 (0.0625 m = 4.4 grains, 0.125 m = 8.8 grains), the height x s
+    for s, h1 in ((1.5, 0.0625), (2.0, 0.0625), (2.5, 0.0625), (3.0, 0.0625), (2.0, 0.125), (3.0, 0.125)):
+        name = "wz_m%g_h%.1f" % (s, h1 / D_MEAN_126)
+        desc = "grains x%g, segment %.4g m (%.1f grains), wall zone 1 grain" % (s, h1 * s, h1 / D_MEAN_126)
+        v.append((name, "grain multiplier (wall zone)", desc, cell(s, h1)))
+        v.append((name + "_eq3", "grain multiplier (wall zone, eq3)", desc + ", eq3",
+                  dict(cell(s, h1), size_correction="eq3", _cells_of=name)))
+    return v
+
+
 def variants(full):
     """(name, knob, description, overrides). The first is the reference (finest affordable)."""
+    if full == "wall_zone":
+        return wall_zone_variants()
     ref_mult = "1.5" if full else "3"
     v = [("reference", "reference", "grains x%s, 3 cells, segment auto, I 1e-3, Scheme A" % ref_mult,
           dict(mult=ref_mult)),
@@ -103,18 +133,24 @@ def complete(d):
         return False
 
 
-def one_run(db, out, name, seed, knobs, W, L, resume):
+def one_run(db, out, name, seed, knobs, W, L, resume, cache=False):
+    """One run of a point: its row. `cache` = a folder runs it with that cell cache (else fresh,
+    --no-cache); the CPU time is measured when the run is (nan for a kept run that has none)."""
     d = os.path.join(out, "runs", name, "s%d" % seed)
     cdir = os.path.join(out, "cases", name, "s%d" % seed)
     k = dict(knobs, seed=str(seed))
+    k.pop("_cells_of", None)
     if resume and complete(d) and os.path.exists(d + ".wall"):
         rc, wall = 0, float(open(d + ".wall").read())
+        cpu = float(open(d + ".cpu").read()) if os.path.exists(d + ".cpu") else float("nan")
     else:
         case = write_case(cdir, k)
-        rc, wall = run_case(db, case, d, log=d + ".log")
+        rc, wall, cpu = run_case_cpu(db, case, d, log=d + ".log", cache=cache)
         with open(d + ".wall", "w") as fh:
             fh.write("%.6g\n" % wall)
-    row = dict(name=name, seed=seed, exit=rc, wall_s=wall, y_W_m=float("nan"), y_L_m=float("nan"),
+        with open(d + ".cpu", "w") as fh:
+            fh.write("%.6g\n" % cpu)
+    row = dict(name=name, seed=seed, exit=rc, wall_s=wall, cpu_s=cpu, y_W_m=float("nan"), y_L_m=float("nan"),
                fitted_porosity=float("nan"), yfit_W_m=float("nan"), yfit_L_m=float("nan"), grains=float("nan"))
     if os.path.exists(os.path.join(d, "head.csv")):
         H, y = head(d)
@@ -134,7 +170,9 @@ def one_run(db, out, name, seed, knobs, W, L, resume):
 
 def main(argv):
     out, db = argv[1], argv[2]
-    full = "--full" in argv
+    full = "wall_zone" if "--wall-zone" in argv else "--full" in argv
+    # the wall-zone mode's eq3 points take their twins' cells from one cache of the sweep's own
+    cache = os.path.join(out, "cell_cache") if full == "wall_zone" else False
     resume = "--resume" in argv
     seeds = [1, 2, 3]
     if "--seeds" in argv:
@@ -151,32 +189,42 @@ def main(argv):
     cdir = os.path.join(out, "cases")
     make_cases.main(["", cdir, BASE["H_N"], BASE["steps"]])
     fdir = os.path.join(out, "runs", "fitted_beam")
-    rc, wall_fit = run_case(db, os.path.join(cdir, "fitted.toml"), fdir)
+    rc, wall_fit, cpu_fit = run_case_cpu(db, os.path.join(cdir, "fitted.toml"), fdir)
     H, y = head(fdir)
     points = [dict(name="fitted_beam", knob="fitted equations", description="beam on fitted springs, n = 0.43 (no cells)",
-                   seeds=1, wall_s=wall_fit, wall_sd=float("nan"), exits="%d" % rc, y_W_m=y_at(H, y, W), y_W_sd=float("nan"),
+                   seeds=1, wall_s=wall_fit, wall_sd=float("nan"), cpu_s=cpu_fit, exits="%d" % rc, y_W_m=y_at(H, y, W), y_W_sd=float("nan"),
                    y_L_m=y_at(H, y, L), y_L_sd=float("nan"), grains=0, fitted_porosity=0.43, yfit_seeds=1,
                    yfit_W_m=y_at(H, y, W), yfit_L_m=y_at(H, y, L))]
+    if only is not None:  # an eq3 point's cost needs its twin's runs
+        only |= {ov["_cells_of"] for name, _, _, ov in variants(full) if name in only and "_cells_of" in ov}
     runs = []
+    by_name = {}
     for name, knob, desc, ov in variants(full):
-        if only is not None and name not in only:
+        if only is not None and name not in only and ov.get("_cells_of") not in only:
             continue
         k = dict(BASE)
         k.update(ov)
-        rs = [one_run(db, out, name, s, k, W, L, resume) for s in seeds]
+        rs = [one_run(db, out, name, s, k, W, L, resume, cache) for s in seeds]
+        twin = by_name.get(ov.get("_cells_of"))
+        if twin:
+            # the twin's fresh run made these cells: a fresh run of this point costs at most both
+            for r, t in zip(rs, twin):
+                r["wall_s"] += t["wall_s"]
+                r["cpu_s"] += t["cpu_s"]
+        by_name[name] = rs
         runs += rs
         p = dict(name=name, knob=knob, description=desc, seeds=len(rs), exits=" ".join(str(r["exit"]) for r in rs))
         # the fitted equations at n_c have no initial stiffness where K(n_c) = 0 (n_c >= 0.4317 for gravel
         # 126, docs/gravel_py.md A6): their run stops, and the mean is over the seeds that have one
         p["yfit_seeds"] = sum(1 for r in rs if r["yfit_L_m"] == r["yfit_L_m"])
-        for key in ("wall_s", "y_W_m", "y_L_m", "grains", "fitted_porosity", "yfit_W_m", "yfit_L_m"):
+        for key in ("wall_s", "cpu_s", "y_W_m", "y_L_m", "grains", "fitted_porosity", "yfit_W_m", "yfit_L_m"):
             m, sd, _ = mean_sd([r[key] for r in rs])
             p[key] = m
-            if key in ("wall_s", "y_W_m", "y_L_m"):
-                p[key.replace("_m", "_sd") if key != "wall_s" else "wall_sd"] = sd
+            if key in ("wall_s", "cpu_s", "y_W_m", "y_L_m"):
+                p[key.replace("_m", "_sd") if key not in ("wall_s", "cpu_s") else key[:-2] + "_sd"] = sd
         points.append(p)
-        print("  %-14s %-20s %7.1f s  exits %s  y(W) %.3f ± %.3f mm  y(L) %.3f ± %.3f mm  (fitted at n %.3f: %.2f / %.2f,"
-              " %d seeds)" % (name, knob, p["wall_s"], p["exits"], p["y_W_m"] * 1e3, p["y_W_sd"] * 1e3, p["y_L_m"] * 1e3,
+        print("  %-14s %-20s %7.1f s (CPU %.1f s)  exits %s  y(W) %.3f ± %.3f mm  y(L) %.3f ± %.3f mm  (fitted at n %.3f: %.2f / %.2f,"
+              " %d seeds)" % (name, knob, p["wall_s"], p["cpu_s"], p["exits"], p["y_W_m"] * 1e3, p["y_W_sd"] * 1e3, p["y_L_m"] * 1e3,
                               p["y_L_sd"] * 1e3, p["fitted_porosity"], p["yfit_W_m"] * 1e3, p["yfit_L_m"] * 1e3,
                               p["yfit_seeds"]), flush=True)
     ref = next((p for p in points if p["name"] == "reference"), None)
@@ -193,12 +241,13 @@ def main(argv):
             p["err_%s_se" % ld] = abs(ratio) * math.sqrt(rel)
         p["err_max"] = max(abs(p["err_W"]), abs(p["err_L"]))
     cand = [i for i, p in enumerate(points) if p["name"] != "reference"]
-    front = pareto([(points[i]["wall_s"], points[i]["err_max"]) for i in cand]) if ref else []
+    cost = "cpu_s" if full == "wall_zone" else "wall_s"  # the wall-zone mode measures every run's CPU
+    front = pareto([(points[i][cost], points[i]["err_max"]) for i in cand]) if ref else []
     for j, i in enumerate(cand):
         points[i]["pareto"] = 1 if j in front else 0
     if ref:
         ref["pareto"] = 0
-    cols = ["name", "knob", "description", "seeds", "exits", "grains", "wall_s", "wall_sd", "y_W_m", "y_W_sd", "y_L_m",
+    cols = ["name", "knob", "description", "seeds", "exits", "grains", "wall_s", "wall_sd", "cpu_s", "cpu_sd", "y_W_m", "y_W_sd", "y_L_m",
             "y_L_sd", "err_W", "err_W_se", "err_L", "err_L_se", "err_max", "fitted_porosity", "yfit_seeds", "yfit_W_m", "yfit_L_m",
             "pareto"]
     fmt = lambda v: ("%.6g" % v) if isinstance(v, float) else v  # noqa: E731
@@ -207,14 +256,14 @@ def main(argv):
         w.writeheader()
         for p in points:
             w.writerow({c: fmt(p.get(c, "")) for c in cols})
-    rcols = ["name", "seed", "exit", "grains", "wall_s", "y_W_m", "y_L_m", "fitted_porosity", "yfit_W_m", "yfit_L_m"]
+    rcols = ["name", "seed", "exit", "grains", "wall_s", "cpu_s", "y_W_m", "y_L_m", "fitted_porosity", "yfit_W_m", "yfit_L_m"]
     with open(os.path.join(out, "speed_accuracy_runs.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=rcols, extrasaction="ignore")
         w.writeheader()
         for r in runs:
             w.writerow({c: fmt(r.get(c, "")) for c in rcols})
     meta = dict(working_load_N=W, large_load_N=L, base=BASE, reference=variants(full)[0][3],
-                seeds=seeds, mode="full" if full else "quick")
+                seeds=seeds, mode=full if full == "wall_zone" else ("full" if full else "quick"))
     json.dump(meta, open(os.path.join(out, "speed_accuracy_meta.json"), "w"), indent=2)
     print("speed_accuracy.csv written (%d points, %d runs)" % (len(points), len(runs)))
     return 0
