@@ -154,9 +154,7 @@ CellPlan plan_cells(const HybridSpec& spec) {
                         "without mpirun", exit_code::kBadInput);
       std::vector<CellFactory> by_rung;
       for (double s : spec.fidelity.multipliers) {
-        dem::PileCellSpec c = spec.dem_cell;
-        c.grain_multiplier = s;
-        if (spec.fidelity.scale_height) c.height_m = spec.dem_cell.height_m * s / spec.dem_cell.grain_multiplier;
+        const dem::PileCellSpec c = fidelity_rung_cell(spec, s);
         by_rung.push_back(cached_dem_cell_factory(plan.cell_cache, c, spec.dem_seed,
                                                   lazy_packing(plan.cell_cache, c, spec.dem_seed), spec.dem_options,
                                                   spec.grid, k0, size_correction(spec.size_correction.law, c.gravel, s)));
@@ -231,6 +229,16 @@ int serve_hybrid_cells(const HybridSpec& spec) {
   (void)spec;
 #endif
   return exit_code::kOk;
+}
+
+dem::PileCellSpec fidelity_rung_cell(const HybridSpec& spec, double s) {
+  dem::PileCellSpec c = spec.dem_cell;
+  c.grain_multiplier = s;
+  if (spec.fidelity.scale_height) {  // equal height in grains, measured on the same window in grains
+    c.height_m = spec.dem_cell.height_m * s / spec.dem_cell.grain_multiplier;
+    c.wall_zone_m = spec.dem_cell.wall_zone_m * s / spec.dem_cell.grain_multiplier;
+  }
+  return c;
 }
 
 int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary) {

@@ -37,4 +37,9 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
 /// nothing. Throws UserError(kBadInput) for what rank 0 refuses too (adaptive placement).
 int serve_hybrid_cells(const HybridSpec& spec);
 
+/// The DEM cell of fidelity rung s: the cell case's with grains × s; with `fidelity_height =
+/// "scaled"` its segment height and wall zone × s / the cell case's multiplier (the same heights
+/// in grains), else the cell case's.
+dem::PileCellSpec fidelity_rung_cell(const HybridSpec& spec, double s);
+
 }  // namespace dembeam::coupling

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "coupling/schema/case_loader.hpp"
+#include "coupling/jobs/hybrid_job.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -359,6 +360,21 @@ TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][ca
   CHECK(f.multipliers == std::vector<double>{4.0, 3.0, 2.5, 2.0});
   CHECK(f.tolerance == 0.1);
   CHECK(f.scale_height);
+  {  // a rung's cell: grains x s; its segment and wall zones at the cell case's heights in grains
+    HybridSpec h = good.spec->hybrid;
+    h.dem_cell.wall_zone_m = 0.25 * h.dem_cell.height_m;
+    const double s0 = h.dem_cell.grain_multiplier, s = 2.0 * s0;
+    const dem::PileCellSpec r = fidelity_rung_cell(h, s);
+    CHECK(r.grain_multiplier == s);
+    CHECK(r.height_m == Approx(2.0 * h.dem_cell.height_m).epsilon(1e-15));
+    CHECK(r.wall_zone_m == Approx(2.0 * h.dem_cell.wall_zone_m).epsilon(1e-15));
+    CHECK(r.front_m == h.dem_cell.front_m);
+    h.fidelity.scale_height = false;  // "fixed": the cell case's heights at every rung
+    const dem::PileCellSpec fixed = fidelity_rung_cell(h, s);
+    CHECK(fixed.grain_multiplier == s);
+    CHECK(fixed.height_m == h.dem_cell.height_m);
+    CHECK(fixed.wall_zone_m == h.dem_cell.wall_zone_m);
+  }
   // without the keys: one fidelity, the cell case's
   CaseLoad plain = load_case_file(src / "case.toml");
   REQUIRE(plain.report.ok());
