@@ -4,7 +4,8 @@ cases written by validation/hybrid_case.py) over the fidelity knobs, each point 
 packing seeds, the fitted-equation beam as the cheapest point; errors of the mean head
 deflection at a working and at a large load relative to the mean of the finest point.
 
-    python3 sweep.py OUT DEMBEAM [--quick|--full|--wall-zone] [--seeds 1,2,3] [--resume] [--points NAME,...]
+    python3 sweep.py OUT DEMBEAM [--quick|--full|--wall-zone [--reference-mult S]] [--seeds 1,2,3] [--resume]
+                     [--points NAME,...]
 
 Writes OUT/runs/<point>/s<seed>/ (each run), OUT/speed_accuracy_runs.csv (one row per run),
 OUT/speed_accuracy.csv (one row per point: mean and sd over the seeds, errors with their
@@ -15,7 +16,8 @@ with --points splitting the points between machines or processes, combine into o
 last --resume run finds every run complete); --points runs only the named points (without
 `reference` among them the error columns stay empty).
 --wall-zone: the cells measured on a window clear of the flat walls' loose layers (`[cell]
-wall_zone_m` = one mean grain diameter s d), against the true grains (grains x1, 8.8 grains high);
+wall_zone_m` = one mean grain diameter s d), against the true grains (grains x1, 8.8 grains high;
+--reference-mult S: grains x S at 8.8 grains high, the points finer than S left out);
 the candidates keep the segment height in grains (h proportional to s), each read as measured
 (`size_correction = "none"`) and at the true grain size (`"eq3"`). These runs share one cell
 cache (OUT/cell_cache): an eq3 point has the cells of its `none` twin (the correction maps the
@@ -42,15 +44,18 @@ W_FRAC, L_FRAC = 0.5, 1.0   # working load = half the largest load; large load =
 D_MEAN_126 = 0.01425  # mean grain diameter of gravel 126 [m]
 
 
-def wall_zone_variants():
-    """The wall-zone mode's points: grains x1 against grains x s at the same height in grains.
-    An eq3 point names its `none` twin in `_cells_of`."""
+def wall_zone_variants(ref_mult=1.0):
+    """The wall-zone mode's points: grains x ref_mult (1: the true grains) at 8.8 grains high
+    against grains x s at the same and at half that height in grains. An eq3 point names its
+    `none` twin in `_cells_of`."""
     def cell(s, h1):
         return dict(mult=repr(s), height_m=repr(h1 * s), wall_zone_m=repr(round(D_MEAN_126 * s, 6)))
-    v = [("reference", "reference", "grains x1, segment 0.125 m (8.8 grains), wall zone 1 grain",
-          dict(cell(1.0, 0.125)))]
+    v = [("reference", "reference", "grains x%g, segment %.4g m (8.8 grains), wall zone 1 grain"
+          % (ref_mult, 0.125 * ref_mult), dict(cell(ref_mult, 0.125)))]
     # h1: the segment at grains x1 (0.0625 m = 4.4 grains, 0.125 m = 8.8 grains), the height x s
-    for s, h1 in ((1.5, 0.0625), (2.0, 0.0625), (2.5, 0.0625), (3.0, 0.0625), (2.0, 0.125), (3.0, 0.125)):
+    for s, h1 in ((1.5, 0.0625), (2.0, 0.0625), (2.5, 0.0625), (3.0, 0.0625), (1.5, 0.125), (2.0, 0.125), (3.0, 0.125)):
+        if s <= ref_mult:
+            continue
         name = "wz_m%g_h%.1f" % (s, h1 / D_MEAN_126)
         desc = "grains x%g, segment %.4g m (%.1f grains), wall zone 1 grain" % (s, h1 * s, h1 / D_MEAN_126)
         v.append((name, "grain multiplier (wall zone)", desc, cell(s, h1)))
@@ -59,10 +64,10 @@ def wall_zone_variants():
     return v
 
 
-def variants(full):
+def variants(full, ref_mult=1.0):
     """(name, knob, description, overrides). The first is the reference (finest affordable)."""
     if full == "wall_zone":
-        return wall_zone_variants()
+        return wall_zone_variants(ref_mult)
     ref_mult = "1.5" if full else "3"
     v = [("reference", "reference", "grains x%s, 3 cells, segment auto, I 1e-3, Scheme A" % ref_mult,
           dict(mult=ref_mult)),
@@ -174,6 +179,7 @@ def main(argv):
     # the wall-zone mode's eq3 points take their twins' cells from one cache of the sweep's own
     cache = os.path.join(out, "cell_cache") if full == "wall_zone" else False
     resume = "--resume" in argv
+    ref_mult = float(argv[argv.index("--reference-mult") + 1]) if "--reference-mult" in argv else 1.0
     seeds = [1, 2, 3]
     if "--seeds" in argv:
         seeds = [int(s) for s in argv[argv.index("--seeds") + 1].split(",")]
@@ -196,10 +202,10 @@ def main(argv):
                    y_L_m=y_at(H, y, L), y_L_sd=float("nan"), grains=0, fitted_porosity=0.43, yfit_seeds=1,
                    yfit_W_m=y_at(H, y, W), yfit_L_m=y_at(H, y, L))]
     if only is not None:  # an eq3 point's cost needs its twin's runs
-        only |= {ov["_cells_of"] for name, _, _, ov in variants(full) if name in only and "_cells_of" in ov}
+        only |= {ov["_cells_of"] for name, _, _, ov in variants(full, ref_mult) if name in only and "_cells_of" in ov}
     runs = []
     by_name = {}
-    for name, knob, desc, ov in variants(full):
+    for name, knob, desc, ov in variants(full, ref_mult):
         if only is not None and name not in only and ov.get("_cells_of") not in only:
             continue
         k = dict(BASE)
@@ -262,7 +268,7 @@ def main(argv):
         w.writeheader()
         for r in runs:
             w.writerow({c: fmt(r.get(c, "")) for c in rcols})
-    meta = dict(working_load_N=W, large_load_N=L, base=BASE, reference=variants(full)[0][3],
+    meta = dict(working_load_N=W, large_load_N=L, base=BASE, reference=variants(full, ref_mult)[0][3],
                 seeds=seeds, mode=full if full == "wall_zone" else ("full" if full else "quick"))
     json.dump(meta, open(os.path.join(out, "speed_accuracy_meta.json"), "w"), indent=2)
     print("speed_accuracy.csv written (%d points, %d runs)" % (len(points), len(runs)))
