@@ -385,7 +385,7 @@ TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][ca
   const std::string text = ss.str();
   const fs::path dir = fs::temp_directory_path() / ("dembeam_test_fidelity_rules_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  fs::copy_file(src / "cells.toml", dir / "cells.toml", fs::copy_options::overwrite_existing);
+  fs::copy_file(src / "fidelity_cells.toml", dir / "fidelity_cells.toml", fs::copy_options::overwrite_existing);
   auto problem = [&](const std::string& from, const std::string& to, const std::string& key, const std::string& part) {
     std::string t = text;
     const auto pos = t.find(from);

@@ -27,7 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
 from hybrid_case import write_case  # noqa: E402
 
-# the seed hybrid's cells (cases/hybrid_seed_126/cells.toml): segment 0.1 m at grains x2.5, so at
+# the cells of cases/hybrid_seed_126/fidelity_cells.toml: segment 0.1 m at grains x2.5, so at
 # equal height in grains a rung's segment is 0.04 m x s
 BASE = dict(H_N="8000", steps="8", depths="0.75,1.5,2.5", mult="2.5", height_m="0.1", threads="2")
 TOLS = [0.2, 0.15, 0.1, 0.075, 0.05, 0.03, 0.02]
