@@ -13,6 +13,13 @@ checked against it (REPORT.md, "eq3 runs").
 
     report.py OUT                       # reads OUT/runs/*/summary.csv
     report.py --table TABLE.csv OUT     # redraws OUT/convergence.png from a table
+    report.py --wall-zone OUT           # the cells with a wall zone (cg_s<s>_<law>[_h<H>]_wz<G>_seed<n>):
+                                        # OUT/wall_zone_convergence.csv, _table.csv, .png, WALL_ZONE_REPORT.md
+    report.py --wall-zone --table TABLE.csv OUT   # redraws OUT/wall_zone_convergence.png
+
+With --wall-zone every (s, law) point must be one cell (one height, one zone); its table has the
+height, the height in grains and the zone, and how many standard errors each ratio lies inside
+(> 0) or outside (< 0) the goal |ratio - 1| <= 10 %.
 """
 import csv
 import glob
@@ -54,22 +61,24 @@ def complete_runs(out, pattern):
         yield run, m, r
 
 
-def collect(out):
-    """The runs under OUT/runs: (uncorrected rows, rows of runs made with size_correction = eq3)."""
+# the cells of the table: 0.125 m, measured over the whole segment
+NAME = re.compile(r"cg_s(?P<s>[0-9.]+)_(?P<law>scaled|constant)(?P<eq3>_eq3)?_seed(?P<seed>\d+)$")
+# the cells with a wall zone (make_cases.py --height H --wall-zone G): height and zone from the name
+WZ_NAME = re.compile(r"cg_s(?P<s>[0-9.]+)_(?P<law>scaled|constant)(?P<eq3>_eq3)?(?:_h(?P<h>[0-9.]+))?"
+                     r"_wz(?P<wz>[0-9.]+)_seed(?P<seed>\d+)$")
+
+
+def collect(out, pattern=NAME):
+    """The complete runs under OUT/runs whose names match `pattern`: (uncorrected rows, rows of runs
+    made with size_correction = eq3). With WZ_NAME each row also has its height h and wall_zone_m."""
     rows, eq3_runs = [], []
-    for f in sorted(glob.glob(os.path.join(out, "runs", "*", "summary.csv"))):
-        name = os.path.basename(os.path.dirname(f))
-        m = re.match(r"cg_s([0-9.]+)_(scaled|constant)(_eq3)?_seed(\d+)$", name)
-        if not m:
-            continue
-        with open(f) as fh:
-            r = next(csv.DictReader(fh))
-        if not r.get("K_slope_N_m2"):
-            continue  # a curve cut short
-        row = {"run": name, "s": float(m.group(1)), "law": m.group(2), "seed": int(m.group(4))}
+    for run, m, r in complete_runs(out, pattern):
+        row = {"run": os.path.basename(run), "s": float(m["s"]), "law": m["law"], "seed": int(m["seed"])}
+        if "wz" in pattern.groupindex:
+            row["h"], row["wall_zone_m"] = float(m["h"] or 0.125), float(m["wz"])
         for k in FIELDS + ["particles", "wall_s", "kn_N_m", "push_steps"]:
             row[k] = float(r[k])
-        (eq3_runs if m.group(3) else rows).append(row)
+        (eq3_runs if m["eq3"] else rows).append(row)
     return rows, eq3_runs
 
 
@@ -98,6 +107,13 @@ def table(rows):
     for (s, law), g in sorted(groups.items(), key=lambda t: (order[t[0][1]], -t[0][0])):
         t = {"s": s, "law": law, "seeds": len(g), "particles": stats([r["particles"] for r in g])[0],
              "wall_s": stats([r["wall_s"] for r in g])[0]}
+        if "h" in g[0]:  # cells with a wall zone: one height and one zone per point
+            cells = sorted({(r["h"], r["wall_zone_m"]) for r in g})
+            if len(cells) > 1:
+                sys.exit("report.py: s = %g, %s: runs of %d heights or wall zones %s; one point is one cell"
+                         % (s, law, len(cells), cells))
+            t["h_m"], t["wall_zone_m"] = cells[0]
+            t["grains_high"] = t["h_m"] / (s * D_MM * 1e-3)
         for k in FIELDS:
             m, sd = stats([r[k] for r in g])
             t[k + "_mean"], t[k + "_sd"] = m, sd
@@ -109,6 +125,8 @@ def table(rows):
                 else:
                     se2 = (sd / m) ** 2 / len(g) if len(g) > 1 else float("nan")
                     t[k + "_ratio_se"] = t[k + "_ratio"] * math.sqrt(se2 + ref_se2[k])
+                    # standard errors inside (> 0) or outside (< 0) the goal |ratio - 1| <= 10 %
+                    t[k + "_edge_se"] = (0.1 - abs(t[k + "_ratio"] - 1)) / t[k + "_ratio_se"]
         out.append(t)
     return out
 
@@ -134,7 +152,11 @@ def read_table(path):
     return rows
 
 
-def plot(tab, png):
+TITLE = "Pile-segment cell at 1.5 m, soil 126, target porosity 0.40"
+WZ_TITLE = ("Cell at 1.5 m, soil 126, height 8.8 grains, wall zone of one grain, porosity 0.40 in the window")
+
+
+def plot(tab, png, title=TITLE):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -183,44 +205,34 @@ def plot(tab, png):
     ax.set_ylabel("mean / mean at s = 1 (± standard error)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
-    fig.suptitle("Pile-segment cell at 1.5 m, soil 126, target porosity 0.40: mean ± sd over packing seeds "
-                 "(left, middle), ratio to s = 1 ± its standard error (right)")
+    fig.suptitle(title + ": mean ± sd over packing seeds (left, middle), ratio to s = 1 ± its standard error (right)",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
 
 
-def main():
-    args = sys.argv[1:]
-    if args and args[0] == "--table":
-        tab = read_table(args[1])
-        out = args[2]
-        os.makedirs(out, exist_ok=True)
-        plot(tab, os.path.join(out, "convergence.png"))
-        return
-    out = args[0]
-    rows, eq3_runs = collect(out)
-    if not rows:
-        sys.exit("report.py: no runs under " + out)
-    rows += corrected(rows)
-    write_csv(os.path.join(out, "convergence.csv"), rows,
-              ["run", "s", "law", "seed", "particles", "kn_N_m"] + FIELDS + ["push_steps", "wall_s"])
-    tab = table(rows)
-    keys = ["s", "law", "seeds", "particles", "wall_s"]
-    for k in FIELDS:
-        keys += [k + "_mean", k + "_sd"] + ([k + "_ratio", k + "_ratio_se"] if k in ("K_slope_N_m2", "p_u_N_m") else [])
-    write_csv(os.path.join(out, "convergence_table.csv"), tab, keys)
-    plot(tab, os.path.join(out, "convergence.png"))
-    with open(os.path.join(out, "REPORT.md"), "w") as f:
-        f.write("| s | law | seeds | grains | porosity | K [kN/m²] | K / K(s=1) | p_u [kN/m] | p_u / p_u(s=1) | wall [s] |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|\n")
+def write_report(path, tab, rows, eq3_runs, wall_zone):
+    with open(path, "w") as f:
+        cell = "h [m] | grains high | " if wall_zone else ""
+        f.write("| s | law | %sseeds | grains | porosity | K [kN/m²] | K / K(s=1) | p_u [kN/m] | p_u / p_u(s=1) "
+                "| wall [s] |\n" % cell)
+        f.write("|---|---|%s---|---|---|---|---|---|---|---|\n" % ("---|---|" if wall_zone else ""))
         ratio = lambda t, k: ("%.3f ± %.3f" % (t[k + "_ratio"], t[k + "_ratio_se"])) if k + "_ratio" in t else "-"
         for t in tab:
-            f.write("| %g | %s | %d | %.0f | %.3f ± %.3f | %.0f ± %.0f | %s | %.2f ± %.2f | %s | %.0f |\n" % (
-                t["s"], t["law"], t["seeds"], t["particles"], t["porosity_mean"], t["porosity_sd"],
+            f.write("| %g | %s | %s%d | %.0f | %.3f ± %.3f | %.0f ± %.0f | %s | %.2f ± %.2f | %s | %.0f |\n" % (
+                t["s"], t["law"], ("%g | %.1f | " % (t["h_m"], t["grains_high"])) if wall_zone else "",
+                t["seeds"], t["particles"], t["porosity_mean"], t["porosity_sd"],
                 t["K_slope_N_m2_mean"] / 1e3, t["K_slope_N_m2_sd"] / 1e3, ratio(t, "K_slope_N_m2"),
                 t["p_u_N_m_mean"] / 1e3, t["p_u_N_m_sd"] / 1e3, ratio(t, "p_u_N_m"),
                 t["wall_s"]))
         f.write("\n(ratio ± its standard error: the two means' relative standard errors added in quadrature)\n")
+        if wall_zone:
+            f.write("\nStandard errors inside (+) or outside (-) |ratio - 1| <= 10 %:\n\n| s | law | K | p_u |\n"
+                    "|---|---|---|---|\n")
+            for t in tab:
+                if "K_slope_N_m2_edge_se" in t:
+                    f.write("| %g | %s | %+.1f | %+.1f |\n" % (t["s"], t["law"], t["K_slope_N_m2_edge_se"],
+                                                               t["p_u_N_m_edge_se"]))
         if eq3_runs:
             by_run = {(r["s"], r["law"], r["seed"]): r for r in rows if r["law"] != "scaled_eq3"}
             f.write("\neq3 runs (size_correction = \"eq3\") against a(s) K and b(s) p_u of the same cell run "
@@ -233,7 +245,40 @@ def main():
                 f.write("| %s | %.10g | %.10g | %.1e | %.10g | %.10g | %.1e |\n" % (
                     r["run"], r["K_slope_N_m2"], a * u["K_slope_N_m2"], r["K_slope_N_m2"] / (a * u["K_slope_N_m2"]) - 1,
                     r["p_u_N_m"], b * u["p_u_N_m"], r["p_u_N_m"] / (b * u["p_u_N_m"]) - 1))
-    print(open(os.path.join(out, "REPORT.md")).read())
+
+
+def main():
+    args = sys.argv[1:]
+    # --wall-zone: the cells with a wall zone (WZ_NAME), files wall_zone_convergence*.csv/png
+    wall_zone = "--wall-zone" in args
+    args = [a for a in args if a != "--wall-zone"]
+    stem = "wall_zone_convergence" if wall_zone else "convergence"
+    title = WZ_TITLE if wall_zone else TITLE
+    if args and args[0] == "--table":
+        tab = read_table(args[1])
+        out = args[2]
+        os.makedirs(out, exist_ok=True)
+        plot(tab, os.path.join(out, stem + ".png"), title)
+        return
+    out = args[0]
+    rows, eq3_runs = collect(out, WZ_NAME if wall_zone else NAME)
+    if not rows:
+        sys.exit("report.py: no runs under " + out)
+    rows += corrected(rows)
+    cell = ["h", "wall_zone_m"] if wall_zone else []
+    write_csv(os.path.join(out, stem + ".csv"), rows,
+              ["run", "s", "law"] + cell + ["seed", "particles", "kn_N_m"] + FIELDS + ["push_steps", "wall_s"])
+    tab = table(rows)
+    keys = ["s", "law"] + (["h_m", "grains_high", "wall_zone_m"] if wall_zone else []) + ["seeds", "particles", "wall_s"]
+    for k in FIELDS:
+        keys += [k + "_mean", k + "_sd"] + ([k + "_ratio", k + "_ratio_se"] if k in ("K_slope_N_m2", "p_u_N_m") else [])
+    if wall_zone:
+        keys += ["K_slope_N_m2_edge_se", "p_u_N_m_edge_se"]
+    write_csv(os.path.join(out, stem + "_table.csv"), tab, keys)
+    plot(tab, os.path.join(out, stem + ".png"), title)
+    report = os.path.join(out, "WALL_ZONE_REPORT.md" if wall_zone else "REPORT.md")
+    write_report(report, tab, rows, eq3_runs, wall_zone)
+    print(open(report).read())
 
 
 if __name__ == "__main__":
