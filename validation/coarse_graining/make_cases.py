@@ -5,14 +5,14 @@ porosity, so that only the coarse graining differs.
 
     make_cases.py OUTDIR [--multipliers 4,3,2,1.5,1] [--seeds 1,2,3] [--laws scaled_stiffness,constant_stiffness]
                          [--size-correction none|eq3] [--height 0.125] [--wall-zone 0]
-                         [--lateral-wall-friction -1]
+                         [--lateral-wall-friction -1] [--porosity 0.40]
 
 --size-correction eq3 names the cases cg_s<s>_<law>_eq3_seed<n>: the same cells with their curves
 mapped to the true grain size by Eq 3 ([gravel] size_correction; report.py checks them against
 the post-mapped uncorrected runs). --height H (m) other than 0.125 names them
 cg_s<s>_<law>_h<H>_seed<n> (the cell-height study of README.md); --wall-zone G (m) > 0 and
 --lateral-wall-friction F other than -1 set [cell] wall_zone_m and lateral_wall_friction and add
-_wz<G> and _lw<F> to the names.
+_wz<G> and _lw<F> to the names; --porosity P other than 0.40 adds _n<P>.
 """
 import argparse
 import os
@@ -83,6 +83,7 @@ def main():
                 htag = "" if a.height == 0.125 else "_h%g" % a.height
                 htag += "" if a.wall_zone == 0 else "_wz%g" % a.wall_zone
                 htag += "" if a.lateral_wall_friction == -1 else "_lw%g" % a.lateral_wall_friction
+                htag += "" if a.porosity == 0.40 else "_n%g" % a.porosity
                 extra = ("wall_zone_m = %r\n" % a.wall_zone if a.wall_zone else "") + \
                         ("lateral_wall_friction = %r\n" % a.lateral_wall_friction if a.lateral_wall_friction != -1 else "")
                 name = "cg_s%g_%s%s%s_seed%d" % (s, law.split("_")[0], tag, htag, seed)

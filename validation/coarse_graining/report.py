@@ -17,9 +17,11 @@ checked against it (REPORT.md, "eq3 runs").
                                         # OUT/wall_zone_convergence.csv, _table.csv, .png, WALL_ZONE_REPORT.md
     report.py --wall-zone --table TABLE.csv OUT   # redraws OUT/wall_zone_convergence.png
 
-With --wall-zone every (s, law) point must be one cell (one height, one zone); its table has the
-height, the height in grains and the zone, and how many standard errors each ratio lies inside
-(> 0) or outside (< 0) the goal |ratio - 1| <= 10 %.
+With --wall-zone a point is an (s, law, porosity target) and must be one cell (one height, one
+zone); its table has the height, the height in grains, the zone and the target (other than 0.40:
+make_cases.py --porosity, _n<target> in the names), every point against the s = 1 cell at 0.40,
+and how many standard errors each ratio lies inside (> 0) or outside (< 0) the goal
+|ratio - 1| <= 10 %.
 """
 import csv
 import glob
@@ -65,17 +67,20 @@ def complete_runs(out, pattern):
 NAME = re.compile(r"cg_s(?P<s>[0-9.]+)_(?P<law>scaled|constant)(?P<eq3>_eq3)?_seed(?P<seed>\d+)$")
 # the cells with a wall zone (make_cases.py --height H --wall-zone G): height and zone from the name
 WZ_NAME = re.compile(r"cg_s(?P<s>[0-9.]+)_(?P<law>scaled|constant)(?P<eq3>_eq3)?(?:_h(?P<h>[0-9.]+))?"
-                     r"_wz(?P<wz>[0-9.]+)_seed(?P<seed>\d+)$")
+                     r"_wz(?P<wz>[0-9.]+)(?:_n(?P<n>[0-9.]+))?_seed(?P<seed>\d+)$")
+TARGET = 0.40  # make_cases.py's porosity target; another adds _n<target> to the names
 
 
 def collect(out, pattern=NAME):
     """The complete runs under OUT/runs whose names match `pattern`: (uncorrected rows, rows of runs
-    made with size_correction = eq3). With WZ_NAME each row also has its height h and wall_zone_m."""
+    made with size_correction = eq3). With WZ_NAME each row also has its height h, wall_zone_m and
+    porosity_target."""
     rows, eq3_runs = [], []
     for run, m, r in complete_runs(out, pattern):
         row = {"run": os.path.basename(run), "s": float(m["s"]), "law": m["law"], "seed": int(m["seed"])}
         if "wz" in pattern.groupindex:
             row["h"], row["wall_zone_m"] = float(m["h"] or 0.125), float(m["wz"])
+            row["porosity_target"] = float(m["n"] or TARGET)
         for k in FIELDS + ["particles", "wall_s", "kn_N_m", "push_steps"]:
             row[k] = float(r[k])
         (eq3_runs if m["eq3"] else rows).append(row)
@@ -97,16 +102,18 @@ def corrected(rows):
 def table(rows):
     groups = {}
     for r in rows:
-        groups.setdefault((r["s"], r["law"]), []).append(r)
-    ref = groups.get((1.0, "scaled"), [])
+        groups.setdefault((r["s"], r["law"], r.get("porosity_target", TARGET)), []).append(r)
+    ref = groups.get((1.0, "scaled", TARGET), [])  # every point against the s = 1 cell at the target
     ref_mean = {k: stats([r[k] for r in ref])[0] for k in FIELDS} if ref else {}
     ref_se2 = {k: (stats([r[k] for r in ref])[1] / ref_mean[k]) ** 2 / len(ref) if len(ref) > 1 else float("nan")
                for k in FIELDS} if ref else {}
     out = []
     order = {"constant": 0, "scaled": 1, "scaled_eq3": 2}
-    for (s, law), g in sorted(groups.items(), key=lambda t: (order[t[0][1]], -t[0][0])):
+    for (s, law, target), g in sorted(groups.items(), key=lambda t: (order[t[0][1]], -t[0][2], -t[0][0])):
         t = {"s": s, "law": law, "seeds": len(g), "particles": stats([r["particles"] for r in g])[0],
              "wall_s": stats([r["wall_s"] for r in g])[0]}
+        if "porosity_target" in g[0]:
+            t["porosity_target"] = target
         if "h" in g[0]:  # cells with a wall zone: one height and one zone per point
             cells = sorted({(r["h"], r["wall_zone_m"]) for r in g})
             if len(cells) > 1:
@@ -164,12 +171,15 @@ def plot(tab, png, title=TITLE):
     except ImportError:
         print("report.py: matplotlib missing, no plot")
         return
+    # the points at another porosity target (the consolidated porosity matched): ratios only, open markers
+    matched = [t for t in tab if t.get("porosity_target", TARGET) != TARGET]
+    tab = [t for t in tab if t.get("porosity_target", TARGET) == TARGET]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, k, lab, scale in ((axes[0], "K_slope_N_m2", "K (initial slope) [kN/m²]", 1e-3),
                               (axes[1], "p_u_N_m", "p_u = p(0.1 m) [kN/m]", 1e-3)):
         labels = {"scaled": "kn ∝ s (default)", "constant": "kn constant",
                   "scaled_eq3": "kn ∝ s, size_correction = \"eq3\""}
-        for law, mk, col, dx in (("scaled", "o-", "C0", 0.0), ("constant", "s--", "C3", 0.0),
+        for law, mk, col, dx in (("constant", "s--", "C3", 0.0), ("scaled", "o-", "C0", 0.0),
                                  ("scaled_eq3", "^-", "C2", 0.04)):
             g = sorted([t for t in tab if t["law"] == law or (t["s"] == 1.0 and t["law"] == "scaled")],
                        key=lambda t: t["s"])
@@ -199,12 +209,18 @@ def plot(tab, png, title=TITLE):
             ax.errorbar([t["s"] + dx for t in g], [t[k + "_ratio"] for t in g],
                         yerr=[t[k + "_ratio_se"] for t in g], fmt=mk, color=col, capsize=3, label=lab,
                         linestyle="-" if law == "scaled_eq3" else ":")
+    for k, mk, col, dx, lab in (("K_slope_N_m2", "^", "C2", 0.07, "K, eq3, porosity matched"),
+                                ("p_u_N_m", "v", "C8", 0.09, "p_u, eq3, porosity matched")):
+        g = sorted([t for t in matched if t["law"] == "scaled_eq3" and t["s"] != 1.0], key=lambda t: t["s"])
+        if g:
+            ax.errorbar([t["s"] + dx for t in g], [t[k + "_ratio"] for t in g], yerr=[t[k + "_ratio_se"] for t in g],
+                        fmt=mk, color=col, mfc="none", capsize=3, linestyle="none", label=lab)
     ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="±10 %")
     ax.axhline(1.0, color="0.5", lw=0.8)
     ax.set_xlabel("grain multiplier s")
     ax.set_ylabel("mean / mean at s = 1 (± standard error)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncol=2)
+    ax.legend(fontsize=7, ncol=2, loc="best")
     fig.suptitle(title + ": mean ± sd over packing seeds (left, middle), ratio to s = 1 ± its standard error (right)",
                  fontsize=10)
     fig.tight_layout()
@@ -213,26 +229,27 @@ def plot(tab, png, title=TITLE):
 
 def write_report(path, tab, rows, eq3_runs, wall_zone):
     with open(path, "w") as f:
-        cell = "h [m] | grains high | " if wall_zone else ""
+        cell = "h [m] | grains high | target | " if wall_zone else ""
         f.write("| s | law | %sseeds | grains | porosity | K [kN/m²] | K / K(s=1) | p_u [kN/m] | p_u / p_u(s=1) "
                 "| wall [s] |\n" % cell)
-        f.write("|---|---|%s---|---|---|---|---|---|---|---|\n" % ("---|---|" if wall_zone else ""))
+        f.write("|---|---|%s---|---|---|---|---|---|---|---|\n" % ("---|---|---|" if wall_zone else ""))
         ratio = lambda t, k: ("%.3f ± %.3f" % (t[k + "_ratio"], t[k + "_ratio_se"])) if k + "_ratio" in t else "-"
         for t in tab:
             f.write("| %g | %s | %s%d | %.0f | %.3f ± %.3f | %.0f ± %.0f | %s | %.2f ± %.2f | %s | %.0f |\n" % (
-                t["s"], t["law"], ("%g | %.1f | " % (t["h_m"], t["grains_high"])) if wall_zone else "",
+                t["s"], t["law"],
+                ("%g | %.1f | %g | " % (t["h_m"], t["grains_high"], t["porosity_target"])) if wall_zone else "",
                 t["seeds"], t["particles"], t["porosity_mean"], t["porosity_sd"],
                 t["K_slope_N_m2_mean"] / 1e3, t["K_slope_N_m2_sd"] / 1e3, ratio(t, "K_slope_N_m2"),
                 t["p_u_N_m_mean"] / 1e3, t["p_u_N_m_sd"] / 1e3, ratio(t, "p_u_N_m"),
                 t["wall_s"]))
         f.write("\n(ratio ± its standard error: the two means' relative standard errors added in quadrature)\n")
         if wall_zone:
-            f.write("\nStandard errors inside (+) or outside (-) |ratio - 1| <= 10 %:\n\n| s | law | K | p_u |\n"
-                    "|---|---|---|---|\n")
+            f.write("\nStandard errors inside (+) or outside (-) |ratio - 1| <= 10 %:\n\n| s | law | target | K | p_u |\n"
+                    "|---|---|---|---|---|\n")
             for t in tab:
                 if "K_slope_N_m2_edge_se" in t:
-                    f.write("| %g | %s | %+.1f | %+.1f |\n" % (t["s"], t["law"], t["K_slope_N_m2_edge_se"],
-                                                               t["p_u_N_m_edge_se"]))
+                    f.write("| %g | %s | %g | %+.1f | %+.1f |\n" % (t["s"], t["law"], t["porosity_target"],
+                                                                   t["K_slope_N_m2_edge_se"], t["p_u_N_m_edge_se"]))
         if eq3_runs:
             by_run = {(r["s"], r["law"], r["seed"]): r for r in rows if r["law"] != "scaled_eq3"}
             f.write("\neq3 runs (size_correction = \"eq3\") against a(s) K and b(s) p_u of the same cell run "
@@ -265,11 +282,11 @@ def main():
     if not rows:
         sys.exit("report.py: no runs under " + out)
     rows += corrected(rows)
-    cell = ["h", "wall_zone_m"] if wall_zone else []
+    cell = ["h", "wall_zone_m", "porosity_target"] if wall_zone else []
     write_csv(os.path.join(out, stem + ".csv"), rows,
               ["run", "s", "law"] + cell + ["seed", "particles", "kn_N_m"] + FIELDS + ["push_steps", "wall_s"])
     tab = table(rows)
-    keys = ["s", "law"] + (["h_m", "grains_high", "wall_zone_m"] if wall_zone else []) + ["seeds", "particles", "wall_s"]
+    keys = ["s", "law"] + (["h_m", "grains_high", "wall_zone_m", "porosity_target"] if wall_zone else []) + ["seeds", "particles", "wall_s"]
     for k in FIELDS:
         keys += [k + "_mean", k + "_sd"] + ([k + "_ratio", k + "_ratio_se"] if k in ("K_slope_N_m2", "p_u_N_m") else [])
     if wall_zone:
