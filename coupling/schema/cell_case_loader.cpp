@@ -175,6 +175,9 @@ void read_packing_keys(TomlSection& n, dem::PackingControl& packing) {
       static_cast<int>(n.integer_or("packing_steps_per_stage", packing.steps_per_stage, 1, 10000000));
   packing.relax_steps = static_cast<int>(n.integer_or("packing_relax_steps", packing.relax_steps, 0, 100000000));
   packing.relax_ufr = n.number_or("packing_relax_ufr", packing.relax_ufr, in_open(0.0, 1.0));
+  packing.relax_stress_ratio =
+      n.number_or("packing_relax_stress_ratio", packing.relax_stress_ratio, NumberRule{[](double x) {
+        return x >= 0 && x < 1 ? std::string() : std::string("must be 0 (off) or in (0, 1)"); }});
   packing.friction = n.number_or("packing_friction", packing.friction, NumberRule{[](double x) {
     return x == -1.0 || (x >= 0 && x <= 2) ? std::string() : std::string("must be -1 (the gravel's f) or in [0, 2]"); }});
   packing.control.coarse_fraction =
@@ -188,6 +191,7 @@ void write_packing_keys(toml::table& t, const dem::PackingControl& pk) {
   t.insert_or_assign("packing_steps_per_stage", pk.steps_per_stage);
   t.insert_or_assign("packing_relax_steps", pk.relax_steps);
   t.insert_or_assign("packing_relax_ufr", pk.relax_ufr);
+  t.insert_or_assign("packing_relax_stress_ratio", pk.relax_stress_ratio);
   t.insert_or_assign("packing_friction", pk.friction);
   t.insert_or_assign("packing_coarse_fraction", pk.control.coarse_fraction);
 }

@@ -102,7 +102,8 @@ toml::table gravel_table_toml(const std::string& preset, const dem::GravelSpec& 
                               const SizeCorrectionLaw* size_correction = nullptr);
 
 /// The radius-expansion keys packing_initial_scale, packing_stages, packing_steps_per_stage,
-/// packing_relax_steps, packing_relax_ufr, packing_friction of a table ([numerics] of a cell
+/// packing_relax_steps, packing_relax_ufr, packing_relax_stress_ratio, packing_friction,
+/// packing_coarse_fraction of a table ([numerics] of a cell
 /// case, [full_dem] of a full 3-D DEM pile case) with their rules.
 void read_packing_keys(TomlSection& table, dem::PackingControl& packing);
 /// Those keys of `packing` into a resolved table (what read_packing_keys reads back).

@@ -14,7 +14,14 @@ namespace dembeam::dem {
 
 namespace {
 StopHook g_stop_hook = nullptr;
+PhaseCheckObserver g_check_observer = nullptr;
 }  // namespace
+
+void set_phase_check_observer(PhaseCheckObserver observer) { g_check_observer = observer; }
+
+void notify_phase_check(const PhaseCheck& check) {
+  if (g_check_observer != nullptr) g_check_observer(check);
+}
 
 void set_preparation_stop_hook(StopHook hook) { g_stop_hook = hook; }
 
@@ -54,6 +61,7 @@ ConsolidationReport consolidate(Engine& engine, const ConsolidationControl& ctrl
     rep.ufr = m.unbalanced_force_ratio;
     rep.kinetic_energy_ratio = m.elastic_energy > 0 ? (m.kinetic_energy + m.rotational_energy) / m.elastic_energy
                                                     : std::numeric_limits<double>::infinity();
+    notify_phase_check({"consolidation", rep.steps, err, rep.ufr, pile_err, rep.kinetic_energy_ratio, m.elastic_energy, 0.0});
     if (ctrl.criterion == ConsolidationCriterion::kEnergy) {
       if (err < ctrl.stress_tolerance && pile_err < ctrl.stress_tolerance &&
           rep.kinetic_energy_ratio < ctrl.kinetic_energy_ratio) {

@@ -52,6 +52,25 @@ struct ConsolidationReport {
   double kinetic_energy_ratio = 0; ///< (kinetic + rotational) / elastic energy at the end [-]
 };
 
+/// One check of a preparation phase (a consolidation, or the relaxation after the grain growth):
+/// the quantities its stop criteria look at, for a tool's history of where the steps go.
+struct PhaseCheck {
+  const char* phase = "";          ///< "consolidation" or "relaxation"
+  std::int64_t steps = 0;          ///< steps of the phase so far
+  double stress_error = 0;         ///< worst relative wall-stress error over servo walls [-]
+  double ufr = 0;                  ///< unbalanced-force ratio [-]
+  double pile_force_error = 0;     ///< servo pile: |F_lateral| / servo_force_scale [-]
+  double kinetic_energy_ratio = 0; ///< (kinetic + rotational) / elastic energy [-]
+  double elastic_energy = 0;       ///< elastic energy in the contacts [J]
+  double mean_stress = 0;          ///< relaxation: the grains' mean stress (Monitors) [Pa]
+};
+/// Observer of every check of consolidate() and of the relaxation of grow_grains(). Null
+/// (default) = none. Set by a measuring tool; only for serial callers.
+using PhaseCheckObserver = void (*)(const PhaseCheck& check);
+void set_phase_check_observer(PhaseCheckObserver observer);
+/// Calls the observer, if one is set.
+void notify_phase_check(const PhaseCheck& check);
+
 /// Callback run before each chunk of steps (updates the loaded areas of walls as they move).
 using WallAreaUpdate = void (*)(Engine&, void*);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <map>
 #include <cmath>
 #include <numbers>
@@ -390,8 +391,10 @@ PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, do
 
 StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
                        const Exclusion& ex, const Gradation& g, double porosity_target,
-                       const PackingControl& ctrl, std::uint64_t seed) {
+                       const PackingControl& ctrl, std::uint64_t seed, double compaction_stress_Pa) {
   DB_CHECK(engine.particles().size() == 0, "packing into a non-empty engine");
+  DB_CHECK(!(ctrl.relax_stress_ratio > 0) || compaction_stress_Pa > 0,
+           "relaxation stress ratio " << ctrl.relax_stress_ratio << " without a compaction stress");
   DB_CHECK(porosity_target > 0 && porosity_target < 1, "porosity " << porosity_target);
   const double vol = soil_volume(region, ex);
   std::vector<double> d = sample_diameters(g, (1.0 - porosity_target) * vol, seed);
@@ -480,7 +483,13 @@ StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
     poll_preparation_stop("packing (relaxation)", engine.counters().steps);
     r = engine.advance(100);
     if (!r.ok()) return r;
-    if (engine.monitors().unbalanced_force_ratio < ctrl.relax_ufr) break;
+    const Monitors m = engine.monitors();
+    notify_phase_check({"relaxation", s + 100, 0.0, m.unbalanced_force_ratio, 0.0,
+                        m.elastic_energy > 0 ? (m.kinetic_energy + m.rotational_energy) / m.elastic_energy
+                                             : std::numeric_limits<double>::infinity(),
+                        m.elastic_energy, m.mean_stress});
+    if (m.unbalanced_force_ratio < ctrl.relax_ufr) break;
+    if (ctrl.relax_stress_ratio > 0 && m.mean_stress < ctrl.relax_stress_ratio * compaction_stress_Pa) break;
   }
   return r;
 }

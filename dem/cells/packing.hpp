@@ -98,6 +98,14 @@ struct PackingControl {
   int steps_per_stage = 300;     ///< DEM steps per stage
   int relax_steps = 3000;        ///< max steps of the final relaxation at full size
   double relax_ufr = 1e-2;       ///< stop relaxing below this unbalanced-force ratio [-]
+  /// Stop relaxing, too, once the mean stress of the grains (Monitors::mean_stress over the
+  /// growth box: grain–grain and grain–wall contacts) is below this fraction of the stress the
+  /// packing is then compacted to (grow_grains' `compaction_stress_Pa`) [-]; 0 = off. The
+  /// growth box of the porosity control is looser than jamming: the overlaps the last stage
+  /// left relax within a few hundred steps, and then the unbalanced-force ratio of a gas of
+  /// sparse contacts no longer measures equilibrium (it falls for thousands of steps more). A
+  /// packing that jams during the growth keeps its stress and relaxes by the ratio as before.
+  double relax_stress_ratio = 0;
   /// Grain friction while growing, and the switch of the porosity control: −1 (default) =
   /// automatic (PorosityControl: the friction of the compaction is searched so that the target
   /// porosity is met); ≥ 0 = the legacy procedure, grown with this friction in the target
@@ -257,9 +265,13 @@ Box enlarged_region(const Box& region, const Exclusion& ex, double target, doubl
 
 /// Radius expansion of the grains of porosity `porosity_target` in `region` (their solid volume
 /// and count) inside `growth_box` (⊇ region; equal for the legacy procedure).
+/// The relaxation at full size ends at ctrl.relax_steps, or at the first check (every 100
+/// steps) where the unbalanced-force ratio is below ctrl.relax_ufr or (ctrl.relax_stress_ratio
+/// > 0) the grains' mean stress is below ctrl.relax_stress_ratio × `compaction_stress_Pa` (> 0
+/// whenever the ratio is).
 StepReport grow_grains(Engine& engine, const Box& region, const Box& growth_box,
                        const Exclusion& ex, const Gradation& g, double porosity_target,
-                       const PackingControl& ctrl, std::uint64_t seed);
+                       const PackingControl& ctrl, std::uint64_t seed, double compaction_stress_Pa = 0);
 
 /// Fills `engine` (no particles yet; walls added; not initialised) with grains for porosity
 /// `porosity_target` of `region` minus the exclusion, places them and grows them to full size.

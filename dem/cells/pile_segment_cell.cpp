@@ -250,7 +250,7 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
   // control's growth box); returns the cell
   auto grow = [&](const Box& reg, const Box& box) {
     PileSegmentCell c = new_cell(box);
-    StepReport r = grow_grains(*c.engine_, reg, box, ex, g, spec.porosity, grow_ctrl, seed);
+    StepReport r = grow_grains(*c.engine_, reg, box, ex, g, spec.porosity, grow_ctrl, seed, spec.packing_stress_Pa);
     if (!r.ok()) throw UserError("packing failed: " + r.cause, exit_code::kNumericalFault);
     steps += c.engine_->counters().steps;
     c.engine_->zero_velocities();

@@ -95,7 +95,7 @@ TriaxialPacking make_triaxial_packing(const TriaxialSpec& spec, std::uint64_t se
     auto e = make_cell_engine(spec.gravel, spec.confining_Pa.front(), spec.grain_multiplier, spec.local_damping,
                               0.2 * dmin, spec.threads, true);
     e->add_box_walls(box, 0.0);
-    StepReport r = grow_grains(*e, reg, box, Exclusion{}, g, spec.porosity, grow_ctrl, seed);
+    StepReport r = grow_grains(*e, reg, box, Exclusion{}, g, spec.porosity, grow_ctrl, seed, spec.confining_Pa.front());
     if (!r.ok()) throw UserError("triaxial packing failed: " + r.cause, exit_code::kNumericalFault);
     e->zero_velocities();
     p.steps += e->counters().steps;

@@ -69,6 +69,8 @@ std::vector<Problem> SoilBodySpec::validate(const std::string& prefix) const {
         "must be in [-1, 1] (the porosity control's x)");
   req(packing.control.coarse_fraction == 0, "packing_coarse_fraction", packing.control.coarse_fraction,
       "must be 0: the full 3-D body has no coarse-seeded search (a pile-segment or triaxial cell's)");
+  req(packing.relax_stress_ratio == 0, "packing_relax_stress_ratio", packing.relax_stress_ratio,
+      "must be 0: the full 3-D body relaxes its growth by the unbalanced-force ratio only (a pile-segment or triaxial cell's option)");
   req(packing_stress_Pa >= 0, "packing_stress_Pa", packing_stress_Pa, "must be >= 0 (0 = gamma H / 2) [Pa]");
   req(stiffness_stress_Pa >= 0, "stiffness_stress_Pa", stiffness_stress_Pa,
       "must be >= 0 (0 = the rule's (1 + 2 K0)/3 gamma L/2) [Pa]");

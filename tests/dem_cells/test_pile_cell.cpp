@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
@@ -482,4 +485,101 @@ TEST_CASE("small cell: z_profile partitions the segment, and the wall layers are
   // p and p0 of the window: the force of its grains per metre of it
   CHECK(cw.p_raw_N_m() == cw.p_raw_window_N_m(lo, hi));
   CHECK(cw.p0_N_m() == Approx(cw.p_raw_N_m()).epsilon(1e-12));
+}
+
+namespace {
+std::vector<PhaseCheck> g_relaxation_checks;
+void record_relaxation(const PhaseCheck& c) {
+  if (std::string(c.phase) == "relaxation") g_relaxation_checks.push_back(c);
+}
+/// The small cell's grains grown in the porosity control's growth box at x = 0 (the loose gas
+/// of the search) with `ratio` as PackingControl::relax_stress_ratio: every relaxation check,
+/// the engine at the end.
+std::unique_ptr<Engine> grow_small_gas(double ratio, std::vector<PhaseCheck>& checks) {
+  const PileCellSpec s = PileSegmentCell::small_spec("126");
+  const Box region = s.box();
+  Exclusion ex;
+  ex.active = true;
+  ex.radius = 0.5 * s.pile_diameter_m;
+  const PorosityControl& pc = s.packing.control;
+  const Box box = enlarged_region(region, ex, s.porosity, pc.generation_porosity_at(0.0, s.porosity) - s.porosity);
+  const Gradation g{s.gravel.d_min, s.gravel.d_max, s.distribution, s.grain_multiplier};
+  auto e = make_cell_engine(s.gravel, s.packing_stress_Pa, s.grain_multiplier, s.local_damping,
+                            0.2 * s.gravel.d_min * s.grain_multiplier, 1, false, kGrownOverlapTolerance);
+  e->add_box_walls(box, 0.0);
+  e->pile().active = true;
+  e->pile().radius = ex.radius;
+  e->pile().centre = {0.0, 0.0, 0.5 * s.height_m};
+  PackingControl pk = s.packing;
+  pk.friction = s.gravel.friction;
+  pk.relax_stress_ratio = ratio;
+  g_relaxation_checks.clear();
+  set_phase_check_observer(&record_relaxation);
+  const StepReport r = grow_grains(*e, region, box, ex, g, s.porosity, pk, 7, s.packing_stress_Pa);
+  set_phase_check_observer(nullptr);
+  REQUIRE(r.ok());
+  checks = g_relaxation_checks;
+  return e;
+}
+}  // namespace
+
+TEST_CASE("growth relaxation: the stress stop ends at the first check below its share of the packing stress, on the "
+          "capped relaxation's path",
+          "[cells][packing]") {
+  const PileCellSpec s = PileSegmentCell::small_spec("126");
+  const double ratio = 0.01, limit = ratio * s.packing_stress_Pa;
+  std::vector<PhaseCheck> stop, capped;
+  const auto e = grow_small_gas(ratio, stop);
+  grow_small_gas(0.0, capped);
+  REQUIRE_FALSE(stop.empty());
+  INFO("stress stop after " << stop.size() << " checks (mean stress " << stop.back().mean_stress << " Pa, limit "
+                            << limit << " Pa); without it " << capped.size() << " checks, ufr at the end "
+                            << capped.back().ufr);
+  // the stop state meets the criterion, recomputed from the engine ...
+  CHECK(e->monitors().mean_stress == stop.back().mean_stress);
+  CHECK(stop.back().mean_stress < limit);
+  // ... and no check before met it, nor the ratio's criterion
+  for (std::size_t k = 0; k + 1 < stop.size(); ++k) {
+    CHECK(stop[k].mean_stress >= limit);
+    CHECK(stop[k].ufr >= s.packing.relax_ufr);
+  }
+  // in the loose gas the unbalanced-force ratio alone relaxes longer (here to the cap), and the
+  // stop only cuts that relaxation short: the same states, check by check
+  CHECK(capped.size() > stop.size());
+  REQUIRE(capped.size() >= stop.size());
+  for (std::size_t k = 0; k < stop.size(); ++k) {
+    CHECK(capped[k].mean_stress == stop[k].mean_stress);
+    CHECK(capped[k].ufr == stop[k].ufr);
+  }
+}
+
+TEST_CASE("growth relaxation: the packing from the stress stop has the capped relaxation's porosity and p within "
+          "their noise",
+          "[cells][packing]") {
+  // Two packings of one seed, the growth relaxed to the stress stop and to the ratio's
+  // criterion (the cap): different microstates of one procedure. Both meet the porosity
+  // target; the first compaction (x = 0, the natural packing) of each lands within the
+  // control's tolerance of the other's; p at 0.04 D after the consolidation at 2 m differs by
+  // less than 3 sigma of the two cells' discreteness noise of p (CellMonitors::p_noise_N_m).
+  PileCellSpec s = small_spec_depth(2.0);
+  PileCellSpec t = s;
+  t.packing.relax_stress_ratio = 0.01;
+  const CellPacking a = PileSegmentCell::make_packing(s, 7), b = PileSegmentCell::make_packing(t, 7);
+  REQUIRE(a.control.reached);
+  REQUIRE(b.control.reached);
+  REQUIRE(a.control.trials.front().parameter == 0.0);
+  REQUIRE(b.control.trials.front().parameter == 0.0);
+  INFO("n(0): capped " << a.control.trials.front().porosity << ", stress stop " << b.control.trials.front().porosity);
+  CHECK(std::fabs(a.control.trials.front().porosity - b.control.trials.front().porosity) <= s.packing.control.tolerance);
+  PileSegmentCell ca = PileSegmentCell::from_packing(s, a), cb = PileSegmentCell::from_packing(t, b);
+  REQUIRE(ca.consolidation().converged);
+  REQUIRE(cb.consolidation().converged);
+  PushControl ctrl;
+  const PushReport ra = ca.push_to(0.04 * s.pile_diameter_m, ctrl), rb = cb.push_to(0.04 * s.pile_diameter_m, ctrl);
+  REQUIRE(ra.ok());
+  REQUIRE(rb.ok());
+  const double na = ca.monitors().p_noise_N_m, nb = cb.monitors().p_noise_N_m;
+  INFO("p(0.04 D): capped " << ra.p_N_m << " (noise " << na << "), stress stop " << rb.p_N_m << " (noise " << nb
+                            << ") N/m");
+  CHECK(std::fabs(ra.p_N_m - rb.p_N_m) <= 3.0 * std::hypot(na, nb));
 }

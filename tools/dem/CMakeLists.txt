@@ -35,3 +35,8 @@ if(TARGET dembeam_coupling)
   add_executable(cell_profile cell_profile.cpp)
   target_link_libraries(cell_profile PRIVATE dembeam_coupling dembeam_options)
 endif()
+# Steps and CPU seconds of a py-cell case's phases, with every check of the stop criteria.
+if(TARGET dembeam_coupling)
+  add_executable(cell_phases cell_phases.cpp)
+  target_link_libraries(cell_phases PRIVATE dembeam_coupling dembeam_options)
+endif()
