@@ -309,7 +309,7 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
   CHECK(good.spec->kind == CaseKind::kHybrid);
   CHECK(good.spec->hybrid.cell_depths_m == std::vector<double>{0.75, 1.5, 2.5});
   CHECK(good.spec->hybrid.dem_cell.pile_diameter_m == 0.25);
-  CHECK(good.spec->hybrid.dem_cell.grain_multiplier == 2.5);  // from cells.toml
+  CHECK(good.spec->hybrid.dem_cell.grain_multiplier == 3.0);  // from cells.toml
   std::ifstream in(f);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -412,37 +412,19 @@ TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][ca
 
 TEST_CASE("hybrid cases: the cells' size correction comes from their cell case", "[io][case][hybrid]") {
   const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126";
-  // the variants go to a folder of this process's own, never into cases/ (see above)
-  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_hybrid_eq3_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  auto read = [](const fs::path& f) {
-    std::ifstream in(f);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  CaseLoad plain = load_case_file(src / "case.toml");
+  // fidelity.toml's cells (fidelity_cells.toml) name no correction; case.toml's (cells.toml) eq3
+  CaseLoad plain = load_case_file(src / "fidelity.toml");
   REQUIRE(plain.report.ok());
   CHECK(plain.spec->hybrid.size_correction.identity());
-  std::string cells = read(src / "cells.toml");
-  const std::string g = "grain_multiplier = 2.5\n";
-  REQUIRE(cells.find(g) != std::string::npos);
-  cells.replace(cells.find(g), g.size(), g + "size_correction = \"eq3\"\n");
-  std::string text = read(src / "case.toml");
-  const std::string from = "cell_case = \"cells.toml\"";
-  REQUIRE(text.find(from) != std::string::npos);
-  text.replace(text.find(from), from.size(), "cell_case = \"cells_eq3_under_test.toml\"");
-  { std::ofstream(dir / "cells_eq3_under_test.toml") << cells; }
-  { std::ofstream(dir / "case_eq3_under_test.toml") << text; }
-  CaseLoad r = load_case_file(dir / "case_eq3_under_test.toml");
-  fs::remove_all(dir);
+  CaseLoad r = load_case_file(src / "case.toml");
   INFO(r.report.str());
   REQUIRE(r.report.ok());
   const SizeCorrection& c = r.spec->hybrid.size_correction;
   CHECK(c.law == SizeCorrectionLaw::kEq3);
-  // Eq 3 for soil 126 (d = 14.25 mm) at grains x 2.5
-  CHECK(c.a == Approx((0.00526 * 14.25 + 0.925) / (0.00526 * 2.5 * 14.25 + 0.925)).epsilon(1e-14));
-  CHECK(c.b == Approx((0.00935 * 14.25 + 0.867) / (0.00935 * 2.5 * 14.25 + 0.867)).epsilon(1e-14));
+  REQUIRE(r.spec->hybrid.dem_cell.grain_multiplier == 3.0);
+  // Eq 3 for soil 126 (d = 14.25 mm) at grains x 3
+  CHECK(c.a == Approx((0.00526 * 14.25 + 0.925) / (0.00526 * 3.0 * 14.25 + 0.925)).epsilon(1e-14));
+  CHECK(c.b == Approx((0.00935 * 14.25 + 0.867) / (0.00935 * 3.0 * 14.25 + 0.867)).epsilon(1e-14));
 }
 
 TEST_CASE("inputs beyond what the solver can resolve are refused with the rule", "[io][case][validation]") {

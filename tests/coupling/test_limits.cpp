@@ -198,12 +198,19 @@ TEST_CASE("a segment fewer than 8 grains high warns once, with the height that d
   c.height_m = 0.1;
   CHECK(cell_warnings(c, {1.0, 1e6}).size() == 2);
   // the seed's cell (0.2 m of true grains, 14 grains high) does not warn; the default hybrid's
-  // coarse cell (0.1 m of grains × 2.5, 2.8 grains high) does
+  // coarse cell (0.1875 m of grains × 3, 4.4 grains high) measured clear of the walls does not;
+  // the fidelity example's whole-segment cell (0.1 m of grains × 2.5, 2.8 grains high) does
   CellCaseLoad seed = load_cell_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/py_cell_126/case.toml");
   REQUIRE(seed.report.ok());
   CHECK(segment_height_warning(seed.spec->cell).empty());
   CaseLoad hybrid = load_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/hybrid_seed_126/case.toml");
   REQUIRE(hybrid.report.ok());
-  CHECK(segment_height_warning(hybrid.spec->hybrid.dem_cell).find("2.81 mean grain diameters high") !=
+  const dem::PileCellSpec& cell = hybrid.spec->hybrid.dem_cell;
+  REQUIRE(cell.height_m < kMinSegmentGrains * cell.grain_multiplier * d);  // thin, but clear of the walls
+  REQUIRE(cell.wall_zone_m >= cell.grain_multiplier * d);
+  CHECK(segment_height_warning(cell).empty());
+  CaseLoad fidelity = load_case_file(std::string(DEMBEAM_SOURCE_DIR) + "/cases/hybrid_seed_126/fidelity.toml");
+  REQUIRE(fidelity.report.ok());
+  CHECK(segment_height_warning(fidelity.spec->hybrid.dem_cell).find("2.81 mean grain diameters high") !=
         std::string::npos);
 }

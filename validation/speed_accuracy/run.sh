@@ -5,13 +5,15 @@
 # cheapest point); errors of the mean head deflection at a working load (4 kN) and a large load
 # (8 kN) relative to the mean of the finest point, with their standard errors.
 #
-#   validation/speed_accuracy/run.sh [--quick|--full|--wall-zone] [--seeds 1,2,3] [--resume] [--points A,B] [-o OUT]
+#   validation/speed_accuracy/run.sh [--quick|--full|--wall-zone [--reference-mult S]] [--seeds 1,2,3] [--resume]
+#                                    [--points A,B] [-o OUT]
 #
 #   --quick (default)  reference grains ×3, 14 variants                   (see README for the time)
 #   --full             reference grains ×1.5, + ×3, ×2.5, ×2, 5 cells, adaptive ≤ 5
 #   --wall-zone        cells measured clear of the walls' loose layers (wall_zone_m = one grain):
 #                      reference grains ×1 (0.125 m, 8.8 grains high), grains ×1.5–×3 at 4.4 and
 #                      8.8 grains high, each as measured and read by Eq 3 (size_correction = eq3)
+#   --reference-mult S with --wall-zone: the reference grains ×S (8.8 grains high), not ×1
 #   --seeds            packing seeds of every point (default 1,2,3)
 #   --resume           keep the complete runs of an earlier sweep into OUT
 #   --points A,B       run only these points (and the reference); with --resume, sweeps combine
@@ -25,6 +27,7 @@ mode=quick
 seeds=1,2,3
 resume=""
 points=""
+refmult=""
 out="$root/results/validation/speed_accuracy"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -35,7 +38,8 @@ while [ $# -gt 0 ]; do
     --seeds) seeds="$2"; shift ;;
     --resume) resume=--resume ;;
     --points) points="--points $2"; shift ;;
-    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
+    --reference-mult) refmult="--reference-mult $2"; shift ;;
+    -h|--help) sed -n 2,18p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -53,6 +57,6 @@ fi
 [ -n "$resume" ] || rm -rf "$out"
 mkdir -p "$out"; touch "$out/.dembeam_validation"
 echo "speed_accuracy ($mode) -> $out"
-"$PY" "$here/sweep.py" "$out" "$DB" "--$mode" --seeds "$seeds" $resume $points
+"$PY" "$here/sweep.py" "$out" "$DB" "--$mode" --seeds "$seeds" $resume $points $refmult
 "$PY" "$here/plot.py" "$out/speed_accuracy.csv" "$out" > /dev/null
 echo "speed_accuracy ($mode) done in $(( $(date +%s) - t0 )) s: $out/REPORT.md, $out/speed_accuracy.png"

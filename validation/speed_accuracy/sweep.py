@@ -17,7 +17,8 @@ last --resume run finds every run complete); --points runs only the named points
 `reference` among them the error columns stay empty).
 --wall-zone: the cells measured on a window clear of the flat walls' loose layers (`[cell]
 wall_zone_m` = one mean grain diameter s d), against the true grains (grains x1, 8.8 grains high;
---reference-mult S: grains x S at 8.8 grains high, the points finer than S left out);
+--reference-mult S: grains x S at 8.8 grains high, the points finer than S left out, the
+reference's own cells read by Eq 3 a point);
 the candidates keep the segment height in grains (h proportional to s), each read as measured
 (`size_correction = "none"`) and at the true grain size (`"eq3"`). These runs share one cell
 cache (OUT/cell_cache): an eq3 point has the cells of its `none` twin (the correction maps the
@@ -54,13 +55,15 @@ def wall_zone_variants(ref_mult=1.0):
           % (ref_mult, 0.125 * ref_mult), dict(cell(ref_mult, 0.125)))]
     # h1: the segment at grains x1 (0.0625 m = 4.4 grains, 0.125 m = 8.8 grains), the height x s
     for s, h1 in ((1.5, 0.0625), (2.0, 0.0625), (2.5, 0.0625), (3.0, 0.0625), (1.5, 0.125), (2.0, 0.125), (3.0, 0.125)):
-        if s <= ref_mult:
+        if s < ref_mult:
             continue
+        is_ref = s == ref_mult and h1 == 0.125  # the reference's cells, read by Eq 3
         name = "wz_m%g_h%.1f" % (s, h1 / D_MEAN_126)
         desc = "grains x%g, segment %.4g m (%.1f grains), wall zone 1 grain" % (s, h1 * s, h1 / D_MEAN_126)
-        v.append((name, "grain multiplier (wall zone)", desc, cell(s, h1)))
+        if not is_ref:
+            v.append((name, "grain multiplier (wall zone)", desc, cell(s, h1)))
         v.append((name + "_eq3", "grain multiplier (wall zone, eq3)", desc + ", eq3",
-                  dict(cell(s, h1), size_correction="eq3", _cells_of=name)))
+                  dict(cell(s, h1), size_correction="eq3", _cells_of="reference" if is_ref else name)))
     return v
 
 
@@ -206,7 +209,9 @@ def main(argv):
     runs = []
     by_name = {}
     for name, knob, desc, ov in variants(full, ref_mult):
-        if only is not None and name not in only and ov.get("_cells_of") not in only:
+        # a named point brings its eq3 reading; the reference's only when named itself
+        if only is not None and name not in only and ov.get("_cells_of") in (None, "reference", *[
+                n for n, _, _, _ in variants(full, ref_mult) if n not in only]):
             continue
         k = dict(BASE)
         k.update(ov)
