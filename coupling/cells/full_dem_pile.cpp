@@ -110,6 +110,7 @@ Status FullDemPileExecutor::move_and_relax(const std::vector<double>& x, std::st
     for (int k = 0; k < all; ++k)
       pile.set_velocity(e, k, {(target(k) - pile.offset(e, k)[0]) / (static_cast<double>(steps) * dt), 0.0});
     r = e.advance(steps);
+    move_steps_ += steps;
     for (int k = 0; k < all; ++k) {
       pile.set_velocity(e, k, {0.0, 0.0});
       pile.set_offset(e, k, {target(k), pile.offset(e, k)[1]});  // exact end point
@@ -117,6 +118,7 @@ Status FullDemPileExecutor::move_and_relax(const std::vector<double>& x, std::st
   }
   for (std::int64_t s = 0; r.ok() && s < ctrl_.relax_max_steps; s += 100) {
     r = e.advance(100);
+    relax_steps_ += 100;
     if (r.ok() && e.monitors().unbalanced_force_ratio < ctrl_.relax_ufr) break;
   }
   if (!r.ok()) {

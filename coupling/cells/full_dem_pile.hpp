@@ -28,6 +28,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -88,6 +89,11 @@ class FullDemPileExecutor final : public CellExecutor {
   double probed_stiffness_N_m2(int k) const { return k_probe_[static_cast<std::size_t>(k)]; }
   /// Evaluations refused by the move bound so far.
   long refused() const { return refused_; }
+  /// Moves (the at-rest relaxation and the probe included) and their DEM steps so far (the
+  /// push and the relaxation; the engine's own counter goes back with every restore).
+  long moves() const { return moves_; }
+  std::int64_t move_steps() const { return move_steps_; }
+  std::int64_t relax_steps() const { return relax_steps_; }
   /// Threads of the body's engine (results do not depend on it).
   void set_threads(int threads) { body_.engine().set_threads(std::max(threads, 1)); }
 
@@ -105,6 +111,7 @@ class FullDemPileExecutor final : public CellExecutor {
   double wall_s_ = 0;
   long moves_ = 0;
   long refused_ = 0;
+  std::int64_t move_steps_ = 0, relax_steps_ = 0;
   std::string failure_;
 };
 

@@ -10,6 +10,7 @@
 
 #include "core/blob.hpp"
 #include "core/check.hpp"
+#include "core/cpu_clock.hpp"
 #include "core/exit_codes.hpp"
 #include "core/interrupt.hpp"
 #include "core/log.hpp"
@@ -91,10 +92,11 @@ void write_vtk(const OutputDir& out, const FullDemPileExecutor& exec, int step) 
 
 int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const RunOptions& options, Json* summary) {
   const auto t_all = Clock::now();
+  const double cpu_all = process_cpu_s();
   Json local;
   Json& S = summary ? *summary : local;
   const FullDemPileSpec& run = spec.run;
-  std::vector<std::pair<std::string, double>> phases;
+  std::vector<std::pair<std::string, double>> phases, cpu_phases;
   S["analysis"] = "full_dem_pile";
   {  // stresses beyond the gravel's range (coupling/schema/limits.hpp): warned, never silent
     Json wj = Json::array();
@@ -108,10 +110,21 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   // 1. The body: packing and settling (SIGINT polled every few hundred steps), at-rest forces,
   // stiffness probe.
   auto t = Clock::now();
+  double cpu = process_cpu_s();
   FullDemPileResult res;
   std::unique_ptr<FullDemPileExecutor> exec;
   DB_INFO("full 3-D DEM pile: preparing the soil body (packing, settling)");
   dem::set_preparation_stop_hook(&interrupt_requested);
+  // every trial of the porosity control in the log, with the process's CPU time so far (a long
+  // preparation's progress)
+  dem::set_porosity_trial_observer([](const dem::PorosityTrial& tr, int k) {
+    DB_INFO("porosity trial " << k + 1 << ": x " << tr.parameter << ", compaction friction " << tr.friction
+                              << ", growth porosity " << tr.generation_porosity << " -> porosity " << tr.porosity
+                              << " (" << tr.steps << " steps; process CPU " << process_cpu_s() << " s)");
+  });
+  struct ObserverGuard {
+    ~ObserverGuard() { dem::set_porosity_trial_observer(nullptr); }
+  } observer_guard;
   try {
     exec = prepare_full_dem_pile(run, run.body.threads, &res);
   } catch (const UserError& e) {
@@ -124,6 +137,7 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   }
   dem::set_preparation_stop_hook(nullptr);
   phases.push_back({"body_preparation", seconds_since(t)});
+  cpu_phases.push_back({"body_preparation", process_cpu_s() - cpu});
   const dem::SoilBodyReport& br = res.body;
   Json B = Json::object();
   B["grains"] = br.grains;
@@ -149,6 +163,31 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   B["contact_stiffness_N_m"] = br.kn_N_m;
   B["reference_stress_Pa"] = run.body.reference_stress_Pa();
   B["wall_s"] = br.wall_s;
+  B["cpu_s"] = br.cpu_s;
+  {  // where the preparation's time goes (the kept body's preparations; every trial's total)
+    auto cost_json = [](const dem::PreparationCost& c) {
+      Json j = Json::object();
+      j["wall_s"] = c.wall_s, j["cpu_s"] = c.cpu_s, j["steps"] = static_cast<double>(c.steps);
+      j["grow_steps"] = static_cast<double>(c.grow_steps), j["compact_steps"] = static_cast<double>(c.compact_steps);
+      j["settle_steps"] = static_cast<double>(c.settle_steps), j["grains"] = c.grains;
+      if (!c.failure.empty()) j["failure"] = c.failure;
+      return j;
+    };
+    Json C = Json::object();
+    C["first_preparation"] = cost_json(br.first);
+    if (run.body.level_ground) {
+      C["fill_preparation"] = cost_json(br.fill);
+      C["levelled_settling"] = cost_json(br.level);
+    }
+    Json tr = Json::array();
+    for (std::size_t k = 0; k < br.trial_costs.size(); ++k) {
+      const dem::PreparationCost& c = br.trial_costs[k];
+      tr.push_back(cost_json(c));
+      if (!c.failure.empty()) DB_WARN("porosity trial " << k + 1 << " failed: " << c.failure);
+    }
+    C["trials"] = tr;
+    B["cost"] = C;
+  }
   const double D = run.body.pile_diameter_m;
   B["extents_D"]["front"] = run.body.front_D, B["extents_D"]["behind"] = run.body.behind_D;
   B["extents_D"]["side"] = run.body.side_D, B["extents_D"]["below_toe"] = run.body.below_toe_D;
@@ -163,7 +202,9 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   }
   DB_INFO("soil body: " << br.grains << " grains, interior porosity " << br.porosity << " (target "
                         << run.body.porosity << "), settled in " << br.steps << " steps, " << exec->cells()
-                        << " segments");
+                        << " segments; preparation CPU " << br.cpu_s << " s (first " << br.first.cpu_s << ", fill "
+                        << br.fill.cpu_s << ", levelled settling " << br.level.cpu_s << "), wall " << br.wall_s
+                        << " s");
   Json probe = Json::array();
   for (const CellInfo& ci : exec->info()) probe.push_back(ci.k0_N_m2);
   S["segment_probe_stiffness_N_m2"] = probe;
@@ -184,6 +225,7 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
     if (spec.vtk) write_vtk(out, *exec, step);
     if (!spec.checkpoint_file.empty()) blob::write_file(spec.checkpoint_file, frame, full_dem_checkpoint_pack(surfaces, b));
     progress.update(step, "converged");
+    DB_INFO("load step " << step << " converged (process CPU " << process_cpu_s() << " s)");
   };
   if (spec.resume && !spec.checkpoint_file.empty() && std::filesystem::exists(spec.checkpoint_file)) {
     ck.resume = full_dem_checkpoint_unpack(blob::read_file(spec.checkpoint_file, frame), x_bins.size(), &surfaces);
@@ -192,11 +234,29 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
     DB_INFO("resuming the coupling from " << spec.checkpoint_file);
   }
   t = Clock::now();
+  cpu = process_cpu_s();
+  const long moves0 = exec->moves();
+  const std::int64_t push0 = exec->move_steps(), relax0 = exec->relax_steps();
+  {  // the at-rest relaxation and the stiffness probe (in body_preparation)
+    Json A = Json::object();
+    A["moves"] = static_cast<double>(moves0);
+    A["push_steps"] = static_cast<double>(push0), A["relax_steps"] = static_cast<double>(relax0);
+    S["at_rest_and_probe"] = A;
+  }
   res.coupling = run_scheme_b(run.analysis, *exec, nullptr, run.coupling, &ck);
   collect_segments(*exec, &res);
   const SchemeBResult& rb = res.coupling;
   if (rb.complete) progress.finish("all steps converged");
   phases.push_back({"coupled_run", seconds_since(t)});
+  cpu_phases.push_back({"coupled_run", process_cpu_s() - cpu});
+  {  // the coupled run's DEM work: evaluations (moves of the body) and their steps
+    Json R = Json::object();
+    R["evaluations"] = static_cast<double>(exec->moves() - moves0);
+    R["refused"] = static_cast<double>(exec->refused());
+    R["push_steps"] = static_cast<double>(exec->move_steps() - push0);
+    R["relax_steps"] = static_cast<double>(exec->relax_steps() - relax0);
+    S["coupled_run_dem"] = R;
+  }
   phases.push_back({"coupled_run_dem", rb.wall_cells_s});
   phases.push_back({"coupled_run_beam", rb.wall_beam_s});
 
@@ -229,6 +289,7 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   out.write("coupling_steps.csv", st.str());
   phases.push_back({"outputs", seconds_since(t)});
   phases.push_back({"total", seconds_since(t_all)});
+  cpu_phases.push_back({"total", process_cpu_s() - cpu_all});
 
   S["segments"] = exec->cells();
   S["segment_depths_m"] = Json(res.segment_depth_m);
@@ -256,6 +317,7 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
     if (n > 0) S["body"]["grain_tops_in_front_z_m"] = sum / n;
   }
   for (const auto& [name, w] : phases) S["wall_s"][name] = w;
+  for (const auto& [name, c] : cpu_phases) S["cpu_s"][name] = c;
   if (!rb.message.empty()) S["message"] = rb.message;
   const std::string reason = rb.interrupted ? interrupt_reason() + ": " + rb.message : rb.message;
   if (!rb.complete) S["status_reason"] = reason;

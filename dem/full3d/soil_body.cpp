@@ -1,13 +1,13 @@
 #include "dem/full3d/soil_body.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
 
 #include "core/check.hpp"
+#include "core/cpu_clock.hpp"
 #include "core/exit_codes.hpp"
 #include "dem/cells/cell_common.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
@@ -84,19 +84,30 @@ SoilBody::~SoilBody() = default;
 SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
   const std::vector<Problem> pr = spec.validate();
   if (!pr.empty()) throw UserError("invalid soil body:\n" + format_problems(pr), exit_code::kBadInput);
-  const auto t0 = std::chrono::steady_clock::now();
+  const CpuWallMark t0;
   if (spec.packing.friction >= 0) return build_once(spec, seed, false, 0.0, nullptr);
   const PorosityControl& pc = spec.packing.control;
   SoilBody best;
   bool have = false;
   double best_err = 0.0;
   std::int64_t steps = 0;
-  // one trial: a whole preparation; the body strictly closest to the target is kept (the
-  // search's own rule, so the report names the body kept)
+  std::vector<PreparationCost> costs;
+  // one trial: one preparation in the box of height H (with the fill, the first preparation
+  // only: the fill and the levelling follow for the kept trial alone, from its settled ground);
+  // the body strictly closest to the target is kept (the search's own rule, so the report
+  // names the body kept)
+  SoilBodySpec trial_spec = spec;
+  trial_spec.level_ground = false;
   auto trial = [&](double x) {
     PorosityTrial t;
-    SoilBody b = build_once(spec, seed, true, x, &t);
+    const CpuWallMark tt;
+    SoilBody b = build_once(trial_spec, seed, true, x, &t);
     steps += b.report_.steps;
+    PreparationCost c;
+    c.wall_s = tt.wall_s(), c.cpu_s = tt.cpu_s(), c.steps = b.report_.steps, c.grains = b.report_.grains;
+    if (!b.report_.step.ok()) c.failure = b.report_.step.cause;
+    else if (!b.report_.settled) c.failure = "not settled";
+    costs.push_back(c);
     const double err = std::fabs(t.porosity - spec.porosity);
     if (b.report_.step.ok() && (!have || err < best_err)) {
       best = std::move(b);
@@ -128,15 +139,29 @@ SoilBody SoilBody::build(const SoilBodySpec& spec, std::uint64_t seed) {
   } else {
     rep = search_compaction(spec.porosity, pc, trial);
   }
+  if (spec.level_ground && have) {
+    // the kept trial filled and levelled: the same preparation as one trial at its x with the
+    // fill (build_once's first preparation is this trial's, bit for bit)
+    if (best.report_.step.ok() && best.report_.settled) {
+      const SoilBody first = std::move(best);
+      PorosityTrial t;
+      best = build_once(spec, seed, true, rep.parameter, &t, &first);
+      steps += best.report_.steps - first.report_.steps;
+    } else {
+      best.spec_ = spec;  // not settled: its report says why
+    }
+  }
   best.report_.control = rep;
   best.report_.steps = steps;
-  best.report_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  best.report_.trial_costs = costs;
+  best.report_.wall_s = t0.wall_s();
+  best.report_.cpu_s = t0.cpu_s();
   return best;
 }
 
 SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool control, double x,
-                              PorosityTrial* trial) {
-  const auto t0 = std::chrono::steady_clock::now();
+                              PorosityTrial* trial, const SoilBody* first_done) {
+  const CpuWallMark t0;
   SoilBody b;
   b.spec_ = spec;
   const double D = spec.pile_diameter_m, H = spec.height_m();
@@ -149,7 +174,14 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
   // ground of a body scales with the height it is prepared in
   double H_f = H;
   std::int64_t steps = 0;
-  if (spec.level_ground) {
+  if (spec.level_ground && first_done) {
+    // the first preparation already made (the kept trial of the search): its settled ground
+    DB_CHECK(first_done->report_.step.ok() && first_done->report_.settled, "first preparation not settled");
+    steps += first_done->report_.steps;
+    b.report_.fill_first_ground_z_m = first_done->report_.ground_z_m;
+    b.report_.first = first_done->report_.first;
+    H_f = H * (H + kFillMargin * dmax) / first_done->report_.ground_z_m;
+  } else if (spec.level_ground) {
     SoilBodySpec first = spec;
     first.level_ground = false;
     SoilBody b0 = build_once(first, seed, control, x, nullptr);
@@ -165,8 +197,10 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
       return b0;
     }
     b.report_.fill_first_ground_z_m = b0.report_.ground_z_m;
+    b.report_.first = b0.report_.first;
     H_f = H * (H + kFillMargin * dmax) / b0.report_.ground_z_m;
   }
+  const CpuWallMark t_prep;  // this preparation (the fill's, or the only one)
   const bool fill = H_f > H;
   // walls: all fixed and frictionless (see the header); the grains are prepared in the box of
   // the fill's height (H without the fill); with the control the top wall starts at the height
@@ -255,6 +289,9 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
   if (grow.friction < 0) grow.friction = spec.gravel.friction;  // the control grows with the gravel's f
   StepReport r = grow_grains(e, fbox, gbox, exc, g, spec.porosity, grow, seed);
   b.report_.grains = static_cast<int>(e.particles().size());
+  PreparationCost prep_cost;
+  prep_cost.grains = b.report_.grains;
+  prep_cost.grow_steps = e.counters().steps;
   {
     trial->parameter = x;
     trial->generation_porosity = ng;
@@ -290,9 +327,15 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
     top.motion = WallMotion::kFixed;
     top.velocity.setZero();
   }
+  prep_cost.compact_steps = e.counters().steps - prep_cost.grow_steps;
   b.report_.step = r;
   if (r.ok()) r = settle(r);
   steps += b.engine_->counters().steps;
+  prep_cost.steps = b.engine_->counters().steps;
+  prep_cost.settle_steps = prep_cost.steps - prep_cost.grow_steps - prep_cost.compact_steps;
+  prep_cost.wall_s = t_prep.wall_s(), prep_cost.cpu_s = t_prep.cpu_s();
+  (fill ? b.report_.fill : b.report_.first) = prep_cost;
+  const CpuWallMark t_level;
   if (r.ok() && fill) {
     // levelling: the fill's ground must lie above H + d_max (grains to remove everywhere), every
     // grain whose centre lies above H is removed, the rest settle again in the body's engine
@@ -327,6 +370,9 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
       if (r.ok()) r = b.engine_->initialize();
       if (r.ok()) r = settle(r);
       steps += b.engine_->counters().steps;
+      b.report_.level.steps = b.report_.level.settle_steps = b.engine_->counters().steps;
+      b.report_.level.grains = b.report_.grains;
+      b.report_.level.wall_s = t_level.wall_s(), b.report_.level.cpu_s = t_level.cpu_s();
     }
   }
   b.report_.step = r;
@@ -354,7 +400,8 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
     trial->steps = b.report_.steps;
     trial->converged = trial->converged && b.report_.settled && b.report_.step.ok();
   }
-  b.report_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  b.report_.wall_s = t0.wall_s();
+  b.report_.cpu_s = t0.cpu_s();
   return b;
 }
 

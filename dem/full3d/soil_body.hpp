@@ -38,8 +38,13 @@
 //   a centre below H reaching above it is balanced by one above H that would have reached below
 //   it, whatever the sizes). The removed fill loaded every depth by γ × 3 d_max more during the
 //   settling than after it (its unloading loosens the body a little: the contacts' elastic
-//   overlaps). A fill that settles below H + d_max is a failed preparation. The cost: two
-//   preparations per trial of the porosity control. level_ground = false: the first
+//   overlaps). A fill that settles below H + d_max is a failed preparation. With the porosity
+//   control the trials are first preparations (the box of height H, not levelled; a trial's
+//   porosity is its interior's) and only the kept trial is filled and levelled, from its own
+//   settled ground: a search of n trials costs n + 1 preparations, one trial at a given x two,
+//   and the levelled body is the one of a single trial at the kept x bit for bit. The
+//   levelled body's interior (SoilBodyReport::porosity) is denser than its trial's by the
+//   fill's load (0.358 against 0.366 on the test body). level_ground = false: the first
 //   preparation only (its ground lies below H).
 // Contact stiffness (the rule, stated): kn = ks = GravelSpec::stiffness_at(p_ref, s), seed Eq 2
 //   with the gravel's coarse-graining law (× s by default, as the cells),
@@ -111,6 +116,19 @@ struct SoilBodySpec {
   std::vector<Problem> validate(const std::string& prefix = "body") const;
 };
 
+/// Cost of one preparation (radius expansion, compaction under the top wall, settling) or of
+/// the levelled body's re-settling: wall and process CPU time (every thread) and DEM steps.
+struct PreparationCost {
+  double wall_s = 0;               ///< wall time [s]
+  double cpu_s = 0;                ///< CPU time of the process (all threads) [s]
+  std::int64_t steps = 0;          ///< DEM steps
+  std::int64_t grow_steps = 0;     ///< of those, the radius expansion's
+  std::int64_t compact_steps = 0;  ///< the top wall's servo (both frictions)
+  std::int64_t settle_steps = 0;   ///< the settling under gravity
+  int grains = 0;                  ///< grains prepared
+  std::string failure;             ///< why it failed or did not settle (empty: it settled)
+};
+
 /// Outcome of building the body.
 struct SoilBodyReport {
   StepReport step;                 ///< last engine report (guards)
@@ -140,6 +158,13 @@ struct SoilBodyReport {
   double kn_N_m = 0;               ///< contact stiffness of the rule [N/m]
   int grains = 0;                  ///< number of grains
   double wall_s = 0;               ///< wall time [s]
+  double cpu_s = 0;                ///< CPU time of the process (all threads) [s]
+  /// The kept body's preparations: the first (which sizes the fill; the only one without the
+  /// fill), the fill's, and the levelled body's re-settling (zero without the fill).
+  PreparationCost first, fill, level;
+  /// Every trial of the porosity control in order (one entry without the search): its whole
+  /// cost (both preparations and the re-settling).
+  std::vector<PreparationCost> trial_costs;
   /// The porosity control (active = false: the legacy procedure); every trial's porosity is
   /// the interior's after settling.
   PorosityControlReport control;
@@ -197,9 +222,10 @@ class SoilBody {
 
  private:
   SoilBody() = default;
-  /// One preparation: legacy (x ignored) or one trial of the porosity control at x.
+  /// One preparation: legacy (x ignored) or one trial of the porosity control at x; with the
+  /// fill, `first_done` (may be null: made here) is its first preparation, settled.
   static SoilBody build_once(const SoilBodySpec& spec, std::uint64_t seed, bool control, double x,
-                             PorosityTrial* trial);
+                             PorosityTrial* trial, const SoilBody* first_done = nullptr);
   SoilBodySpec spec_;
   std::unique_ptr<Engine> engine_;
   SegmentedPile pile_;

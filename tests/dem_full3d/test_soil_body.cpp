@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 
 #include "dem/full3d/soil_body.hpp"
@@ -20,13 +21,13 @@ const SoilBody& searched_body() {
   return b;
 }
 
-/// The small body as one trial at x = 0, the parameter the search keeps for it (the porosity
+/// The small body as one trial at x = 1, the parameter the search keeps for it (the porosity
 /// test checks that one trial at the kept parameter is the searched body bit for bit): the
 /// body of the tests at rest, at a third of the search's cost.
 const SoilBody& body() {
   static const SoilBody b = [] {
     SoilBodySpec s = testing::small_body();
-    s.porosity_parameter = 0.0;
+    s.porosity_parameter = 1.0;
     return SoilBody::build(s, 3);
   }();
   return b;
@@ -110,7 +111,8 @@ TEST_CASE("soil body: the porosity control keeps its closest trial, and one tria
   for (const PorosityTrial& t : c.trials)
     std::cout << "  x " << t.parameter << ": friction " << t.friction << ", growth porosity " << t.generation_porosity
               << " -> interior porosity " << t.porosity << " (" << t.steps << " steps)\n";
-  std::cout << "  kept: interior " << r.porosity << ", with the wall layers " << r.porosity_with_walls << "\n";
+  std::cout << "  kept x " << c.parameter << ", levelled: interior " << r.porosity << ", with the wall layers "
+            << r.porosity_with_walls << "\n";
   REQUIRE(c.trials.size() >= 2);
   // the search's trials follow PorosityControl: x = 0 first, then towards the bound of the
   // side the target lies on; each trial's growth porosity and friction are the control's
@@ -120,18 +122,29 @@ TEST_CASE("soil body: the porosity control keeps its closest trial, and one tria
     CHECK(t.generation_porosity == pc.generation_porosity_at(t.parameter, 0.43));
     CHECK(t.friction == pc.friction_at(t.parameter, b.spec().gravel.friction));
   }
-  // the body kept is the trial strictly closest to the target, and the report's porosity is
-  // that body's
+  // the trial kept is the one strictly closest to the target; with the fill the trials are
+  // first preparations (the box of height H, not levelled) and only the kept one is filled
+  // and levelled: the control reports the trial's porosity, the body its levelled interior's
   double best = 1e300;
   for (const PorosityTrial& t : c.trials) best = std::min(best, std::fabs(t.porosity - 0.43));
-  CHECK(std::fabs(r.porosity - 0.43) == best);
-  CHECK(r.porosity == c.porosity);
+  CHECK(std::fabs(c.porosity - 0.43) == best);
+  REQUIRE(b.spec().level_ground);
+  CHECK(r.fill_grains > r.grains);
+  CHECK(r.trial_costs.size() == c.trials.size());
+  // the first preparation of the kept body is the kept trial: its settled ground sized the fill
+  CHECK(r.first.steps == [&] {
+    for (std::size_t i = 0; i < c.trials.size(); ++i)
+      if (c.trials[i].parameter == c.parameter) return r.trial_costs[i].steps;
+    return std::int64_t{-1};
+  }());
   // a trial is a function of (spec, seed, x): one preparation at the kept parameter without
   // the search is the kept body, bit for bit
   SoilBodySpec one = b.spec();
   one.porosity_parameter = c.parameter;
   const SoilBody b1 = SoilBody::build(one, 3);
   REQUIRE(b1.report().control.trials.size() == 1);
+  CHECK(b1.report().control.porosity == c.porosity);
+  CHECK(b1.report().fill_first_ground_z_m == r.fill_first_ground_z_m);
   CHECK(b1.report().porosity == r.porosity);
   CHECK(b1.report().porosity_with_walls == r.porosity_with_walls);
   REQUIRE(b1.engine().particles().size() == b.engine().particles().size());

@@ -3,7 +3,7 @@
 (driven by run.sh; standard library, matplotlib for the chart when present).
 
     compare.py DEMBEAM OUT [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
-                         [--own-stiffness] [--surface-block DEPTH] [--report-only]
+                         [--full-threads 1] [--porosity-parameter X] [--own-stiffness] [--surface-block DEPTH] [--report-only]
 
 Per packing seed: one `kind = "full_dem_pile"` run (the pile in one DEM body) and one hybrid
 run per cell count (cases by validation/hybrid_case.py), all displacement-controlled to a head
@@ -19,6 +19,11 @@ Writes OUT/REPORT.md, OUT/results.csv, OUT/head.csv (all curves) and OUT/compari
 REPORT.md also gives per run kind the head shear at 0.02, 0.04 and 0.1 D over the seeds (mean
 ± sd, and its difference from the full model of the same seed) and each body's settled ground
 against the pile's ground level.
+--porosity-parameter X: the full body and the block one trial of the porosity control at x = X
+(no search; e.g. the x a search kept on one seed, reused: the body is then the searched one bit
+for bit).
+--full-threads N: the full model's engine threads (results do not depend on it; the hybrids
+run on one thread each).
 Every run's wall time and the CPU time of its process (user + system, os.wait4) are reported:
 on a shared machine the CPU time is the figure that does not depend on the other users.
 """
@@ -176,7 +181,7 @@ def main(argv):
         print(__doc__)
         return 2
     dembeam, out = argv[1], argv[2]
-    opts = dict(mode="full", seeds="1,2,3", mult="4", cells="3,5,7", jobs="2", own="0", block="0")
+    opts = dict(mode="full", seeds="1,2,3", mult="4", cells="3,5,7", jobs="2", own="0", block="0", full_threads="1")
     i = 3
     while i < len(argv):
         a = argv[i]
@@ -194,11 +199,19 @@ def main(argv):
         elif a == "--surface-block":
             opts["block"] = argv[i + 1]
             i += 1
+        elif a == "--porosity-parameter":
+            opts["x"] = argv[i + 1]
+            i += 1
+        elif a == "--full-threads":
+            opts["full_threads"] = argv[i + 1]
+            i += 1
         else:
             print("compare.py: unknown argument %s" % a, file=sys.stderr)
             return 2
         i += 1
-    m = MODES[opts["mode"]]
+    m = dict(MODES[opts["mode"]])
+    if "x" in opts:
+        m["porosity_parameter"] = float(opts["x"])
     seeds = [int(s) for s in opts["seeds"].split(",")]
     ncells = [int(c) for c in opts["cells"].split(",")]
     mult = float(opts["mult"])
@@ -207,7 +220,7 @@ def main(argv):
     pr = p_ref(m["L"])
     jobs = []
     for sd in seeds:
-        c = full_case(os.path.join(out, "cases", "full_s%d" % sd), m, mult, sd, threads=1)
+        c = full_case(os.path.join(out, "cases", "full_s%d" % sd), m, mult, sd, threads=int(opts["full_threads"]))
         jobs.append(("full_s%d" % sd, c, os.path.join(out, "full_s%d" % sd), os.path.join(out, "full_s%d.log" % sd)))
         for n in ncells:
             knobs = dict(mult=mult, seed=sd, L_m=m["L"], y_head_D=0.1, steps=m["steps"],
@@ -285,6 +298,18 @@ def main(argv):
                 row["porosity_with_walls"] = b.get("porosity_with_walls")
                 row["grains"] = b.get("grains")
                 row["body_prep_wall_s"] = b.get("wall_s")
+                row["body_prep_cpu_s"] = b.get("cpu_s")
+                c = b.get("cost", {})
+                for part in ("first_preparation", "fill_preparation", "levelled_settling"):
+                    if part in c:
+                        row[part + "_cpu_s"] = c[part].get("cpu_s")
+                        row[part + "_steps"] = c[part].get("steps")
+                row["porosity_trials"] = len(c.get("trials", []))
+                row["coupled_run_cpu_s"] = s.get("cpu_s", {}).get("coupled_run")
+                row["coupled_run_wall_s"] = s.get("wall_s", {}).get("coupled_run")
+                row["coupling_iterations"] = s.get("coupling_iterations")
+                dm = s.get("coupled_run_dem", {})
+                row["coupled_run_dem_steps"] = (dm.get("push_steps") or 0) + (dm.get("relax_steps") or 0)
                 # the settled ground against the pile's ground level (0 when levelled)
                 if "ground_level_m" in b:
                     row["ground_offset_m"] = b.get("ground_z_m") - b["ground_level_m"]

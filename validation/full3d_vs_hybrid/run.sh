@@ -4,7 +4,8 @@
 # largest moment and its depth, p–y near three depths, wall and CPU time of every run.
 #
 #   validation/full3d_vs_hybrid/run.sh [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
-#                                      [--jobs 2] [--own-stiffness] [--surface-block DEPTH] [-o OUT]
+#                                      [--jobs 2] [--full-threads 1] [--porosity-parameter X] [--own-stiffness]
+#                                      [--surface-block DEPTH] [-o OUT]
 #
 #   (default)        the seed's 0.25 m x 5 m pile, gravel 126 x 4, the reference's extents
 #                    (8D front, 4D behind, 4D side, 2D below the toe), 10 steps to 0.1 D, the
@@ -12,6 +13,9 @@
 #   --quick          a 0.25 m x 1 m pile in a small body (4D, 2D, 2D, 1D), 4 steps, one trial
 #                    of the porosity control at its loosest; seed 1 unless --seeds is given
 #   --medium         the seed's pile in a body of the quick extents, 5 steps, one trial
+#   --full-threads N the full model's engine threads (its results do not depend on them)
+#   --porosity-parameter X  the body and the block: one trial of the porosity control at x = X
+#                    (no search; the x a search kept, reused: the same body bit for bit)
 #   --own-stiffness  the hybrid cells keep their depths' Eq 2 stiffness (default: the body's one)
 #   --surface-block DEPTH  also the hybrids with a near-surface block DEPTH m deep (segments of D,
 #                    the body's extents, porosity control and compaction stress) on top of the
@@ -34,9 +38,9 @@ while [ $# -gt 0 ]; do
     --medium) quick=2; args+=(--medium) ;;
     --own-stiffness) args+=(--own-stiffness) ;;
     --seeds) seeds_given=1; args+=(--seeds "$2"); shift ;;
-    --mult|--cells|--jobs|--surface-block) args+=("$1" "$2"); shift ;;
+    --mult|--cells|--jobs|--full-threads|--porosity-parameter|--surface-block) args+=("$1" "$2"); shift ;;
     -o) out="$2"; shift ;;
-    -h|--help) sed -n 2,23p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,27p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
