@@ -8,14 +8,13 @@
 // steps, the stress error, the unbalanced-force ratio, the pile's force error, kinetic / elastic
 // energy, elastic energy, the grains' mean stress (relaxation), and the process CPU seconds at the check. On stdout: the steps and
 // the CPU seconds (user + system, all threads) of each stage.
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "core/cpu_clock.hpp"
 #include "core/check.hpp"
 #include "coupling/schema/cell_case_loader.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
@@ -24,12 +23,7 @@
 using namespace dembeam;
 
 namespace {
-double cpu_s() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+double cpu_s() { return dembeam::process_cpu_s(); }
 std::FILE* g_history = nullptr;
 const char* g_stage = "packing";
 std::int64_t g_relax_steps = 0, g_relax_runs = 0;

@@ -8,8 +8,6 @@
 // coarse fraction F (0 = the full-size search) in turn in one process: the grains, every coarse
 // and full-size trial (x, porosity, steps), the porosity kept, the DEM steps, the wall and CPU
 // seconds of the packing.
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cpu_clock.hpp"
 #include "dem/cells/pile_segment_cell.hpp"
 
 namespace {
@@ -28,12 +27,7 @@ std::vector<double> list(const char* s) {
   while (std::getline(ss, tok, ',')) v.push_back(std::atof(tok.c_str()));
   return v;
 }
-double cpu_s() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+double cpu_s() { return dembeam::process_cpu_s(); }
 }  // namespace
 
 int main(int argc, char** argv) {
