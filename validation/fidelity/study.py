@@ -83,6 +83,9 @@ def passes(out, mode, seed):
 
 
 def main(argv):
+    if len(argv) < 3 or argv[1] in ("-h", "--help"):  # usage, not a traceback
+        print(__doc__.strip() if __doc__ else "usage: see the file's header", file=sys.stdout if len(argv) > 1 else sys.stderr)
+        return 0 if len(argv) > 1 and argv[1] in ("-h", "--help") else 2
     out, db = argv[1], argv[2]
     seeds = [int(x) for x in argv[argv.index("--seeds") + 1].split(",")] if "--seeds" in argv else [1, 2, 3]
     tol = argv[argv.index("--tol") + 1] if "--tol" in argv else "0.02"
@@ -135,4 +138,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    main(sys.argv)
+    sys.exit(main(sys.argv))

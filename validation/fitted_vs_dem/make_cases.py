@@ -12,6 +12,9 @@ GAMMA_126 = 2600 * 9.81 * (1 - 0.43)  # docs/gravel_py.md A10: 14.54 kN/m3
 
 
 def main(argv):
+    if len(argv) < 4 or argv[1] in ("-h", "--help"):  # usage, not a traceback
+        print(__doc__.strip() if __doc__ else "usage: see the file's header", file=sys.stdout if len(argv) > 1 else sys.stderr)
+        return 0 if len(argv) > 1 and argv[1] in ("-h", "--help") else 2
     out, H, steps = argv[1], argv[2], argv[3]
     base = open(os.path.join(ROOT, "cases", "seed_pile_126", "case.toml"), encoding="utf-8").read()
     os.makedirs(out, exist_ok=True)

@@ -96,6 +96,9 @@ def seed_mean(heads):
 
 
 def main(argv):
+    if len(argv) < 2 or argv[1] in ("-h", "--help"):  # usage, not a traceback
+        print(__doc__.strip() if __doc__ else "usage: see the file's header", file=sys.stdout if len(argv) > 1 else sys.stderr)
+        return 0 if len(argv) > 1 and argv[1] in ("-h", "--help") else 2
     out = argv[1]
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
     from hybrid_case import resolve, height_m  # noqa: E402

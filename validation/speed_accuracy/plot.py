@@ -34,6 +34,9 @@ def pm(m, sd, scale=1e3, fmt="%.2f"):
 
 
 def main(argv):
+    if len(argv) < 2 or argv[1] in ("-h", "--help"):  # usage, not a traceback
+        print(__doc__.strip() if __doc__ else "usage: see the file's header", file=sys.stdout if len(argv) > 1 else sys.stderr)
+        return 0 if len(argv) > 1 and argv[1] in ("-h", "--help") else 2
     path = argv[1]
     out = argv[2] if len(argv) > 2 else os.path.dirname(os.path.abspath(path))
     os.makedirs(out, exist_ok=True)

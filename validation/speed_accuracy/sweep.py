@@ -177,6 +177,9 @@ def one_run(db, out, name, seed, knobs, W, L, resume, cache=False):
 
 
 def main(argv):
+    if len(argv) < 3 or argv[1] in ("-h", "--help"):  # usage, not a traceback
+        print(__doc__.strip() if __doc__ else "usage: see the file's header", file=sys.stdout if len(argv) > 1 else sys.stderr)
+        return 0 if len(argv) > 1 and argv[1] in ("-h", "--help") else 2
     out, db = argv[1], argv[2]
     full = "wall_zone" if "--wall-zone" in argv else "--full" in argv
     # the wall-zone mode's eq3 points take their twins' cells from one cache of the sweep's own
