@@ -1,11 +1,10 @@
 #include "dem/reference_scene.hpp"
 
-#include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <sstream>
 
 #include "core/check.hpp"
+#include "core/cpu_clock.hpp"
 #include "core/exit_codes.hpp"
 
 namespace dembeam::dem {
@@ -108,14 +107,10 @@ SceneRun run_reference_scene(const PackingFile& pack, int threads, int warm, int
   out.steps = steps;
   StepReport r = eng->advance(warm);
   const EngineCounters before = eng->counters();
-  timespec c0, c1;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-  const auto t0 = std::chrono::steady_clock::now();
+  const CpuWallMark mark;
   if (r.ok()) r = eng->advance(steps);
-  const auto t1 = std::chrono::steady_clock::now();
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-  out.cpu_s = (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec);
-  out.wall_s = std::chrono::duration<double>(t1 - t0).count();
+  out.wall_s = mark.wall_s();
+  out.cpu_s = mark.cpu_s();
   out.particle_steps_per_s = static_cast<double>(out.n) * steps / out.wall_s;
   out.ns_per_particle_step = 1e9 * out.wall_s / (static_cast<double>(out.n) * steps);
   out.ok = r.ok();
