@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "core/blob.hpp"
@@ -56,6 +57,8 @@ void put_start(blob::BlobWriter& w, const CellStart& s) {
   w.put<double>(s.packing_porosity);
   w.put<std::uint8_t>(s.packing_converged ? 1 : 0);
   w.put<double>(s.packing_wall_s);
+  w.put<std::uint8_t>(s.packing_target_reached ? 1 : 0);
+  w.str(s.packing_control_message);
 }
 
 CellStart get_start(blob::BlobReader& r) {
@@ -69,6 +72,8 @@ CellStart get_start(blob::BlobReader& r) {
   s.packing_porosity = r.get<double>();
   s.packing_converged = r.flag();
   s.packing_wall_s = r.get<double>();
+  s.packing_target_reached = r.flag();
+  s.packing_control_message = r.str();
   return s;
 }
 
@@ -124,9 +129,13 @@ CellStart start_of(const dem::PileSegmentCell& c, const dem::CellPacking* pk, co
     s.packing_porosity = pk->porosity;
     s.packing_converged = pk->converged;
     s.packing_wall_s = pk->wall_s;
+    s.packing_target_reached = packing_target_reached(*pk);
+    s.packing_control_message = packing_control_message(*pk);
   } else if (pk_from) {
     s.packing_grains = pk_from->packing_grains, s.packing_porosity = pk_from->packing_porosity;
     s.packing_converged = pk_from->packing_converged, s.packing_wall_s = pk_from->packing_wall_s;
+    s.packing_target_reached = pk_from->packing_target_reached;
+    s.packing_control_message = pk_from->packing_control_message;
   }
   return s;
 }
@@ -200,7 +209,9 @@ std::string cell_key_text(const dem::PileCellSpec& cell, std::uint64_t seed, Cel
                 {"engine", cell_engine_version()},
                 {"push_sign", cell.push_sign},
                 {"spatial_sort", cell.spatial_sort}};
-  if (stage != CellStage::kPacking) c.insert_or_assign("depth_m", cell.depth_m);
+  // a packing made for the consolidated target is made for its depth's consolidation
+  if (stage != CellStage::kPacking || cell.porosity_target.state == dem::PorosityTargetState::kConsolidated)
+    c.insert_or_assign("depth_m", cell.depth_m);
   if (stage == CellStage::kCurve) c.insert_or_assign("targets", family);
   t.insert_or_assign("cache", std::move(c));
   std::ostringstream os;
@@ -209,6 +220,29 @@ std::string cell_key_text(const dem::PileCellSpec& cell, std::uint64_t seed, Cel
 }
 
 // ---- CellCache --------------------------------------------------------------------------------
+
+bool packing_target_reached(const dem::CellPacking& pk) {
+  if (pk.consolidated_control.active) return pk.consolidated_control.reached;
+  return !pk.control.active || pk.control.reached;
+}
+
+std::string packing_control_message(const dem::CellPacking& pk) {
+  if (pk.consolidated_control.active) return pk.consolidated_control.message;
+  return pk.control.active ? pk.control.message : std::string();
+}
+
+void CellCache::note_start(const dem::PileCellSpec& cell, const CellStart& start) const {
+  if (start.packing_target_reached) return;
+  std::lock_guard<std::mutex> l(mutex_);
+  for (const MissedTarget& m : missed_)
+    if (m.depth_m == cell.depth_m && m.grain_multiplier == cell.grain_multiplier) return;
+  missed_.push_back({cell.depth_m, cell.grain_multiplier, start.packing_control_message});
+}
+
+std::vector<CellCache::MissedTarget> CellCache::missed_targets() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return missed_;
+}
 
 CellCache::Counters CellCache::counters() const {
   std::lock_guard<std::mutex> l(mutex_);
@@ -266,13 +300,20 @@ std::shared_ptr<const dem::CellPacking> cached_packing(const CellCache& cache, c
 PackingSource lazy_packing(std::shared_ptr<const CellCache> cache, dem::PileCellSpec cell, std::uint64_t seed) {
   struct Shared {
     std::mutex m;
-    std::shared_ptr<const dem::CellPacking> pk;
+    std::map<double, std::shared_ptr<const dem::CellPacking>> pk;  ///< by depth (one key: every depth)
   };
   auto sh = std::make_shared<Shared>();
-  return [sh, cache, cell, seed]() {
+  const bool by_depth = cell.porosity_target.state == dem::PorosityTargetState::kConsolidated;
+  return [sh, cache, cell, seed, by_depth](double depth_m) {
     std::lock_guard<std::mutex> l(sh->m);
-    if (!sh->pk) sh->pk = cached_packing(*cache, cell, seed);
-    return sh->pk;
+    const double key = by_depth ? depth_m : 0.0;
+    auto& pk = sh->pk[key];
+    if (!pk) {
+      dem::PileCellSpec c = cell;
+      if (by_depth) c.depth_m = depth_m;
+      pk = cached_packing(*cache, c, seed);
+    }
+    return pk;
   };
 }
 
@@ -374,7 +415,7 @@ void CachedCell::consolidate_or_restore_start() {
     }
   }
   DB_CHECK(packing_ != nullptr, "a cell to consolidate needs a packing");
-  const std::shared_ptr<const dem::CellPacking> pk = packing_();
+  const std::shared_ptr<const dem::CellPacking> pk = packing_(spec_.depth_m);
   dem::PileCellSpec sp = spec_;
   sp.threads = threads_;
   cell_ = std::make_unique<dem::PileSegmentCell>(dem::PileSegmentCell::from_packing(sp, *pk));
@@ -396,6 +437,7 @@ void CachedCell::consolidate_or_restore_start() {
 
 const CellStart& CachedCell::start() {
   load_start();
+  cache_->note_start(spec_, *start_);
   return *start_;
 }
 

@@ -73,7 +73,16 @@ struct CellStart {
   double packing_porosity = 0;
   bool packing_converged = false;
   double packing_wall_s = 0;
+  /// the packing's porosity target (of the packing, or with porosity_target_state =
+  /// "consolidated" of the consolidated cell) met; the control's one-line message
+  bool packing_target_reached = true;
+  std::string packing_control_message;
 };
+
+/// The porosity target of a packing met (PorosityControlReport::reached, or the consolidated
+/// control's when active; the legacy procedure has no target: true) and its message.
+bool packing_target_reached(const dem::CellPacking& pk);
+std::string packing_control_message(const dem::CellPacking& pk);
 
 /// One move of the pile: the target, the push report and the monitors after it.
 struct CellPoint {
@@ -111,11 +120,20 @@ struct CellCache {
   };
   Counters counters() const;
   void count(const std::function<void(Counters&)>& f) const;
+  /// A cell start of the run (CachedCell: made or served) whose packing missed its porosity
+  /// target: what a run warns of. One per depth and grain multiplier.
+  struct MissedTarget {
+    double depth_m = 0, grain_multiplier = 0;
+    std::string message;
+  };
+  void note_start(const dem::PileCellSpec& cell, const CellStart& start) const;
+  std::vector<MissedTarget> missed_targets() const;
   explicit CellCache(std::shared_ptr<const cache::Store> s = nullptr) : store(std::move(s)) {}
 
  private:
   mutable std::mutex mutex_;
   mutable Counters counters_;
+  mutable std::vector<MissedTarget> missed_;
 };
 
 /// The `cell_cache` object of a run's summary: the folder ("" = no cache) and the counters.
@@ -125,8 +143,10 @@ Json cell_cache_summary(const CellCache& cache, const std::string& folder);
 std::shared_ptr<const dem::CellPacking> cached_packing(const CellCache& cache, const dem::PileCellSpec& cell,
                                                        std::uint64_t seed, bool* served = nullptr);
 
-/// Lazily made or fetched packing, shared by the cells of a run (thread-safe, made once).
-using PackingSource = std::function<std::shared_ptr<const dem::CellPacking>()>;
+/// Lazily made or fetched packing of the cell at a depth [m], shared by the cells of a run
+/// (thread-safe, made once: once for every depth, or with porosity_target_state =
+/// "consolidated" once per depth, the packing then being made for that depth's consolidation).
+using PackingSource = std::function<std::shared_ptr<const dem::CellPacking>(double depth_m)>;
 PackingSource lazy_packing(std::shared_ptr<const CellCache> cache, dem::PileCellSpec cell, std::uint64_t seed);
 
 /// One cell at one depth run through the cached stages.

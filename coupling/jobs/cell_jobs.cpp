@@ -70,6 +70,48 @@ void log_porosity_control(const dem::PorosityControlReport& c) {
   else DB_WARN("porosity control: " << c.message);
 }
 
+Json consolidated_porosity_json(const dem::ConsolidatedPorosityReport& c) {
+  Json j = Json::object();
+  j["active"] = c.active;
+  if (!c.active) {
+    j["message"] = "porosity_target_state = packed: the porosity target is the packing's";
+    return j;
+  }
+  j["reached"] = c.reached;
+  j["target"] = c.target;
+  j["tolerance"] = c.tolerance;
+  j["depth_m"] = c.depth_m;
+  j["porosity"] = c.porosity;
+  j["message"] = c.message;
+  Json tr = Json::array();
+  for (const dem::ConsolidatedPorosityTrial& t : c.trials) {
+    Json x = Json::object();
+    x["packing_target"] = t.packing_target;
+    x["packed_porosity"] = t.packed_porosity;
+    x["packing_reached"] = t.packing_reached;
+    x["consolidated_porosity"] = t.consolidated_porosity;
+    x["consolidated"] = t.consolidated;
+    x["steps"] = static_cast<long>(t.steps);
+    tr.push_back(x);
+  }
+  j["trials"] = tr;
+  return j;
+}
+
+void log_consolidated_porosity(const dem::ConsolidatedPorosityReport& c) {
+  if (!c.active) return;
+  for (std::size_t k = 0; k < c.trials.size(); ++k) {
+    const dem::ConsolidatedPorosityTrial& t = c.trials[k];
+    DB_INFO("consolidated porosity control: packing " << k + 1 << " of " << c.trials.size() << ": target "
+                                                      << t.packing_target << ", packed " << t.packed_porosity
+                                                      << (t.packing_reached ? "" : " (packing target NOT reached)")
+                                                      << ", consolidated at " << c.depth_m << " m "
+                                                      << t.consolidated_porosity);
+  }
+  if (c.reached) DB_INFO("consolidated porosity control: " << c.message);
+  else DB_WARN("consolidated porosity control: " << c.message);
+}
+
 namespace {
 
 bool has(const fs::path& dir, const std::string& name) {
@@ -275,7 +317,9 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   } else {
     DB_INFO("packing: radius expansion, porosity target " << spec.cell.porosity << ", isotropic "
                                                          << spec.cell.packing_stress_Pa << " Pa");
-    pkp = cached_packing(*cache, spec.cell, spec.seed);
+    dem::PileCellSpec pc = spec.cell;  // a packing for the consolidated target is made for the (one) depth
+    pc.depth_m = spec.depths_m.front();
+    pkp = cached_packing(*cache, pc, spec.seed);
     out.write("packing.bin", blob::seal(pk_frame, dem::packing_to_blob(*pkp)));
     DB_INFO("packing: " << pkp->r.size() << " grains, porosity " << pkp->porosity << ", " << pkp->steps
                         << " steps, " << pkp->wall_s << " s, converged " << pkp->converged);
@@ -290,7 +334,11 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   pj["wall_s"] = pk.wall_s;
   pj["porosity_control"] = porosity_control_json(pk.control);
   log_porosity_control(pk.control);
+  pj["consolidated_porosity_control"] = consolidated_porosity_json(pk.consolidated_control);
+  log_consolidated_porosity(pk.consolidated_control);
   summary["packing"] = pj;
+  // the porosity target met (the packing's, or the consolidated cell's): false is said, never hidden
+  summary["porosity_target_reached"] = packing_target_reached(pk);
   const int n_samples = static_cast<int>(std::llround(std::ceil(P.y_max_m / P.sample_every_m - 1e-9)));
   // [gravel] size_correction (A21): the cell is pushed as it is and its curve mapped at the
   // output, p -> b p, y -> y b / a (coupling/cells/size_correction.hpp). K, p_u and the Eq 5a fit
@@ -382,7 +430,7 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
     } else {
       try {
         cached.emplace(cache, cs, spec.seed, P.control, py_cell_family(P.sample_every_m),
-                       [pkp] { return pkp; });
+                       [pkp](double) { return pkp; });
         cached->start();  // consolidated (or served): polls the stop hook
       } catch (const UserError& e) {
         if (e.exit_code() != exit_code::kInterrupted || di == 0) throw;

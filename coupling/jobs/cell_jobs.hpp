@@ -25,6 +25,11 @@ namespace dembeam::coupling {
 Json porosity_control_json(const dem::PorosityControlReport& c);
 /// Logs the control's one-line message (info when reached, warning otherwise; none if inactive).
 void log_porosity_control(const dem::PorosityControlReport& c);
+/// The consolidated porosity control of a packing (porosity_target_state) for summary.json.
+Json consolidated_porosity_json(const dem::ConsolidatedPorosityReport& c);
+/// Logs each of its packings (target, packed and consolidated porosity) and its outcome (a
+/// warning when the target is not reached).
+void log_consolidated_porosity(const dem::ConsolidatedPorosityReport& c);
 
 /// Run the triaxial case `spec` (kind triaxial) into `out`; options.resume reads back the
 /// packing and the finished tests found there. Fills `*summary` (may be null; "case", "kind",

@@ -210,6 +210,30 @@ void publish_points(const std::vector<std::shared_ptr<CellCurveCache>>& caches) 
       if (auto* cd = dynamic_cast<CachedDemCell*>(&uncorrected(cc->cell()))) cd->cached().publish();
 }
 
+/// The cells whose packing missed its porosity target (CellCache::missed_targets) since the
+/// first `*warned`: each warned once in the log and added to the summary's warnings and to
+/// dem_packing.porosity_target_missed; dem_packing.porosity_target_reached says whether any did.
+void report_missed_targets(const CellCache& cache, Json& S, std::size_t* warned) {
+  const std::vector<CellCache::MissedTarget> missed = cache.missed_targets();
+  Json all = Json::array();
+  for (std::size_t i = 0; i < missed.size(); ++i) {
+    const CellCache::MissedTarget& m = missed[i];
+    Json j = Json::object();
+    j["depth_m"] = m.depth_m;
+    j["grain_multiplier"] = m.grain_multiplier;
+    j["message"] = m.message;
+    all.push_back(j);
+    if (i < *warned) continue;
+    const std::string w = "the DEM cell at " + format_double(m.depth_m) + " m (grains x" +
+                          format_double(m.grain_multiplier) + "): porosity target NOT reached: " + m.message;
+    DB_WARN(w);
+    S["warnings"].push_back(w);
+  }
+  S["dem_packing"]["porosity_target_missed"] = all;
+  *warned = missed.size();
+  S["dem_packing"]["porosity_target_reached"] = missed.empty();
+}
+
 }  // namespace
 
 int serve_hybrid_cells(const HybridSpec& spec) {
@@ -280,6 +304,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     S["warnings"] = wj;
   }
   double packing_porosity = std::numeric_limits<double>::quiet_NaN();
+  std::size_t missed_warned = 0;  // cells whose missed porosity target is warned of (report_missed_targets)
   std::vector<std::unique_ptr<LateralCell>> cells;
   // Over MPI ranks (mpirun -np N, N > 1) every rank builds its own cells; rank 0 runs the rest.
 #ifdef DEMBEAM_HAVE_MPI
@@ -326,14 +351,21 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
     if (c0) {
       s0 = const_cast<CachedDemCell*>(c0)->cached().start();
     } else {
-      const auto pk = packing();
+      dem::PileCellSpec c = spec.dem_cell;
+      if (!depths.empty()) c.depth_m = depths.front();
+      const auto pk = packing(c.depth_m);
       s0.packing_grains = static_cast<std::int64_t>(pk->r.size()), s0.packing_porosity = pk->porosity;
       s0.packing_converged = pk->converged, s0.packing_wall_s = pk->wall_s;
+      s0.packing_target_reached = packing_target_reached(*pk);
+      s0.packing_control_message = packing_control_message(*pk);
+      cell_cache->note_start(c, s0);
     }
     S["dem_packing"]["grains"] = static_cast<int>(s0.packing_grains);
     S["dem_packing"]["porosity"] = s0.packing_porosity;
     S["dem_packing"]["converged"] = s0.packing_converged;
     S["dem_packing"]["wall_s"] = s0.packing_wall_s;
+    S["dem_packing"]["porosity_control"] = s0.packing_control_message;
+    report_missed_targets(*cell_cache, S, &missed_warned);
     S["size_correction"]["law"] = to_string(spec.size_correction.law);
     S["size_correction"]["K_factor_a"] = spec.size_correction.a;
     S["size_correction"]["p_u_factor_b"] = spec.size_correction.b;
@@ -632,6 +664,7 @@ int run_hybrid_job(const HybridSpec& spec, const OutputDir& out, const RunOption
   }
   for (const auto& [name, w] : phases) S["wall_s"][name] = w;
   if (!message.empty()) S["message"] = message;
+  if (cell_cache) report_missed_targets(*cell_cache, S, &missed_warned);  // cells started during the run too
   out.write("hybrid_summary.json", S.dump());
   if (interrupted) {
     DB_WARN(reason);

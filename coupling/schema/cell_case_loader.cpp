@@ -307,6 +307,17 @@ void read_cell(TomlSection c, dem::PileCellSpec& s, std::vector<double>& depths)
   s.pile_servo = c.boolean_or("pile_servo", true);
   s.lateral_wall_friction = c.number_or("lateral_wall_friction", -1.0);
   s.wall_zone_m = c.number_or("wall_zone_m", 0.0);
+  // the rules of the consolidated control's numbers are the spec's (PileCellSpec::validate)
+  const std::string state = c.choice_or("porosity_target_state", {"packed", "consolidated"}, "packed");
+  s.porosity_target.state =
+      state == "consolidated" ? dem::PorosityTargetState::kConsolidated : dem::PorosityTargetState::kPacked;
+  s.porosity_target.tolerance = c.number_or("consolidated_porosity_tolerance", s.porosity_target.tolerance);
+  s.porosity_target.max_trials = static_cast<int>(
+      c.integer_or("consolidated_porosity_trials", s.porosity_target.max_trials, 2, 20));
+  if (state == "consolidated" && depths.size() > 1)
+    c.problem("porosity_target_state", "consolidated",
+              "needs one depth in depths_m (" + std::to_string(depths.size()) +
+                  " given): the packing is made for the consolidation at that depth");
   c.finish();
 }
 
@@ -571,7 +582,12 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
                                               {"pile_friction", s.pile_friction},
                                               {"pile_servo", s.pile_servo},
                                               {"lateral_wall_friction", s.lateral_wall_friction},
-                                              {"wall_zone_m", s.wall_zone_m}});
+                                              {"wall_zone_m", s.wall_zone_m},
+                                              {"porosity_target_state",
+                                               s.porosity_target.state == dem::PorosityTargetState::kConsolidated
+                                                   ? "consolidated" : "packed"},
+                                              {"consolidated_porosity_tolerance", s.porosity_target.tolerance},
+                                              {"consolidated_porosity_trials", s.porosity_target.max_trials}});
     const auto& p = spec.push;
     root.insert_or_assign("push", toml::table{{"y_max_m", p.y_max_m},
                                               {"sample_every_m", p.sample_every_m},

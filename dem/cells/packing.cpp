@@ -327,7 +327,7 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
 
 PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, double target, double f_cell,
                                       const PorosityControl& ctrl, double d_max_m, const GrowTrialGrains& grow,
-                                      const CompactTrial& compact) {
+                                      const CompactTrial& compact, const SearchStart* start_at) {
   DB_CHECK(ctrl.coarse_fraction >= 0 && ctrl.coarse_fraction < 1, "coarse fraction " << ctrl.coarse_fraction);
   struct Cell {
     Box region;
@@ -354,6 +354,7 @@ PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, do
   ClosestTrial closest(target);
   const KeepTrial keep = [&closest](const CompactedGrains& c) { return closest.improves(c.porosity); };
   Cell full{region, {}};
+  if (start_at != nullptr) return search_compaction(target, ctrl, trials_of(full, false, keep), *start_at);
   if (!(ctrl.coarse_fraction > 0)) return search_compaction(target, ctrl, trials_of(full, false, keep));
   // the coarse search (to half the tolerance: its trials are cheap, and the crossing is
   // interpolated between them) on the porosities carried over to the cell, then the

@@ -221,9 +221,11 @@ using KeepTrial = std::function<bool(const CompactedGrains& compacted)>;
 using GrowTrialGrains = std::function<GrownGrains(const Box& region, const Box& box)>;
 using CompactTrial = std::function<PorosityTrial(const Box& box, const GrownGrains& grains, double friction,
                                                  const KeepTrial& keep)>;
+/// `start` (non-null): the full-size search starts there and no coarse search is run (a
+/// repacking seeded by the trials of an earlier search, crossing()).
 PorosityControlReport search_porosity(const Box& region, const Exclusion& ex, double target, double f_cell,
                                       const PorosityControl& ctrl, double d_max_m, const GrowTrialGrains& grow,
-                                      const CompactTrial& compact);
+                                      const CompactTrial& compact, const SearchStart* start = nullptr);
 
 /// The coarse cell of the coarse-seeded search: `region` narrowed in x and y by one factor s
 /// about the pile axis (or the centre), its height kept, so that its soil volume (the pile

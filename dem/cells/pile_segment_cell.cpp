@@ -5,6 +5,7 @@
 #include <limits>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "core/check.hpp"
@@ -95,6 +96,13 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
                "must be in [0, 1)");
   const std::string dt_rule = dt_factor_rule(dt_factor);
   require_rule(out, dt_rule.empty(), k + "dt_factor", dt_factor, dt_rule);
+  if (porosity_target.state == PorosityTargetState::kConsolidated) {
+    require_rule(out, porosity_target.tolerance > 0 && porosity_target.tolerance < 0.05,
+                 k + "consolidated_porosity_tolerance", porosity_target.tolerance, "must be in (0, 0.05)");
+    if (packing.friction != -1.0)
+      out.push_back(Problem::of(k + "porosity_target_state", "consolidated",
+                                "needs the porosity control (packing_friction = -1): the packing is re-targeted by it"));
+  }
   if (top_pressure == TopPressure::kCalibrated50 && depth_m > 0)
     require_rule(out, depth_m >= 1.0, k + "depth_m", depth_m,
                  "must be >= 1 m with top_pressure = \"calibrated_50kPa\" (50 kPa + γ(H − 1))");
@@ -189,6 +197,91 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
   const auto pr = spec.validate();
   if (!pr.empty())
     throw UserError("invalid pile cell:\n" + format_problems(pr), exit_code::kBadInput);
+  if (spec.porosity_target.state == PorosityTargetState::kConsolidated) return make_consolidated_target(spec, seed);
+  return make_packed(spec, seed, nullptr);
+}
+
+CellPacking PileSegmentCell::make_consolidated_target(const PileCellSpec& spec, std::uint64_t seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ConsolidatedPorosityControl& cc = spec.porosity_target;
+  DB_CHECK(cc.max_trials >= 1, "consolidated porosity control: max_trials " << cc.max_trials);
+  const double target = spec.porosity;
+  ConsolidatedPorosityReport rep;
+  rep.active = true;
+  rep.target = target;
+  rep.tolerance = cc.tolerance;
+  rep.depth_m = spec.depth_m;
+  PileCellSpec ps = spec;  // the packing's spec: its own target; the consolidation keeps `spec` (σ_v of γ(n))
+  ps.porosity_target.state = PorosityTargetState::kPacked;
+  const double repack_tolerance = std::min(spec.packing.control.tolerance, 0.5 * cc.tolerance);
+  std::vector<PorosityTrial> compactions;  // every compaction so far: where a repacking starts
+  std::optional<CellPacking> kept;
+  double kept_error = std::numeric_limits<double>::infinity();
+  std::int64_t steps = 0;
+  double next = target;
+  for (int k = 0; k < cc.max_trials; ++k) {
+    ps.porosity = next;
+    CellPacking pk;
+    if (k == 0) {
+      pk = make_packed(ps, seed, nullptr);
+    } else {
+      ps.packing.control.tolerance = repack_tolerance;
+      const SearchStart start = crossing(compactions, next);
+      pk = make_packed(ps, seed, &start);
+    }
+    compactions.insert(compactions.end(), pk.control.trials.begin(), pk.control.trials.end());
+    const PileSegmentCell cell = from_packing(spec, pk);
+    ConsolidatedPorosityTrial t;
+    t.packing_target = next;
+    t.packed_porosity = pk.porosity;
+    t.packing_reached = pk.control.reached;
+    t.consolidated_porosity = cell.monitors().porosity;
+    t.consolidated = cell.consolidation().converged;
+    t.steps = pk.steps + cell.consolidation().steps;
+    steps += t.steps;
+    rep.trials.push_back(t);
+    const double err = std::fabs(t.consolidated_porosity - target);
+    if (err < kept_error) {
+      kept_error = err;
+      rep.porosity = t.consolidated_porosity;
+      kept = std::move(pk);
+    }
+    if (err <= cc.tolerance) break;
+    // the next packing target: n_p + (target − n_c) / slope (slope dn_c/dn_p: the last two
+    // trials' secant, else 1)
+    double slope = 1.0;
+    if (rep.trials.size() >= 2) {
+      const ConsolidatedPorosityTrial& a = rep.trials[rep.trials.size() - 2];
+      const double s = (t.consolidated_porosity - a.consolidated_porosity) / (t.packed_porosity - a.packed_porosity);
+      if (std::isfinite(s) && s >= 0.25 && s <= 4.0) slope = s;
+    }
+    next = std::clamp(t.packed_porosity + (target - t.consolidated_porosity) / slope, 0.21, 0.69);
+  }
+  rep.reached = kept_error <= cc.tolerance;
+  std::ostringstream m;
+  m.precision(4);
+  if (rep.reached)
+    m << "consolidated porosity " << rep.porosity << " at " << spec.depth_m << " m (target " << target << " ± "
+      << cc.tolerance << ") after " << rep.trials.size() << " packings";
+  else
+    m << "consolidated porosity target " << target << " at " << spec.depth_m << " m NOT reached: no packing within ± "
+      << cc.tolerance << " after " << rep.trials.size() << " packings; the closest is kept: consolidated porosity "
+      << rep.porosity;
+  m << " (packing target, packed, consolidated:";
+  for (std::size_t k = 0; k < rep.trials.size(); ++k) {
+    const ConsolidatedPorosityTrial& t = rep.trials[k];
+    m << (k ? "; " : " ") << t.packing_target << ", " << t.packed_porosity << ", " << t.consolidated_porosity;
+  }
+  m << ")";
+  rep.message = m.str();
+  CellPacking out = std::move(*kept);
+  out.consolidated_control = std::move(rep);
+  out.steps = steps;
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+CellPacking PileSegmentCell::make_packed(const PileCellSpec& spec, std::uint64_t seed, const SearchStart* start) {
   const auto t0 = std::chrono::steady_clock::now();
   const double dmin = spec.gravel.d_min * spec.grain_multiplier;
   const Box region = spec.box();
@@ -294,7 +387,8 @@ CellPacking PileSegmentCell::make_packing(const PileCellSpec& spec, std::uint64_
     };
     // the cell's own friction: its engine's contact law at the packing stress
     const double f_cell = spec.gravel.contact_at(spec.packing_stress_Pa, spec.grain_multiplier).friction;
-    out.control = search_porosity(region, ex, spec.porosity, f_cell, pc, g.multiplier * g.d_max_m, grown, compact);
+    out.control =
+        search_porosity(region, ex, spec.porosity, f_cell, pc, g.multiplier * g.d_max_m, grown, compact, start);
   }
   out.steps = steps;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -413,14 +507,24 @@ std::string packing_to_blob(const CellPacking& p) {
     w.i64(t.steps); w.i64(t.converged ? 1 : 0);
   }
   w.str(c.message);
-  // the coarse cell's trials (appended only when there are: a packing without them keeps its
-  // bytes)
-  if (!c.coarse_trials.empty()) {
+  // the coarse cell's trials (appended only when there are, or a consolidated control follows:
+  // a packing without them keeps its bytes)
+  const ConsolidatedPorosityReport& cr = p.consolidated_control;
+  if (!c.coarse_trials.empty() || cr.active) {
     w.i64(static_cast<std::int64_t>(c.coarse_trials.size()));
     for (const PorosityTrial& t : c.coarse_trials) {
       w.f64(t.parameter); w.f64(t.friction); w.f64(t.generation_porosity); w.f64(t.porosity);
       w.i64(t.steps); w.i64(t.converged ? 1 : 0);
     }
+  }
+  if (cr.active) {  // the consolidated control (appended)
+    w.i64(cr.reached ? 1 : 0); w.f64(cr.target); w.f64(cr.tolerance); w.f64(cr.depth_m); w.f64(cr.porosity);
+    w.i64(static_cast<std::int64_t>(cr.trials.size()));
+    for (const ConsolidatedPorosityTrial& t : cr.trials) {
+      w.f64(t.packing_target); w.f64(t.packed_porosity); w.i64(t.packing_reached ? 1 : 0);
+      w.f64(t.consolidated_porosity); w.i64(t.consolidated ? 1 : 0); w.i64(t.steps);
+    }
+    w.str(cr.message);
   }
   return w.b;
 }
@@ -456,13 +560,28 @@ CellPacking packing_from_blob(const std::string& blob) {
     c.message = r.str();
     if (r.pos < r.b.size()) {
       const std::int64_t nc = r.i64();
-      if (nc < 1 || nc > 1000) throw UserError("cell packing file corrupt (coarse trials)", exit_code::kIo);
+      if (nc < 0 || nc > 1000) throw UserError("cell packing file corrupt (coarse trials)", exit_code::kIo);
       for (std::int64_t k = 0; k < nc; ++k) {
         PorosityTrial t;
         t.parameter = r.f64(); t.friction = r.f64(); t.generation_porosity = r.f64(); t.porosity = r.f64();
         t.steps = r.i64(); t.converged = r.i64() != 0; t.coarse = true;
         c.coarse_trials.push_back(t);
       }
+    }
+    if (r.pos < r.b.size()) {
+      ConsolidatedPorosityReport& cr = p.consolidated_control;
+      cr.active = true;
+      cr.reached = r.i64() != 0; cr.target = r.f64(); cr.tolerance = r.f64(); cr.depth_m = r.f64();
+      cr.porosity = r.f64();
+      const std::int64_t nt2 = r.i64();
+      if (nt2 < 1 || nt2 > 1000) throw UserError("cell packing file corrupt (consolidated trials)", exit_code::kIo);
+      for (std::int64_t k = 0; k < nt2; ++k) {
+        ConsolidatedPorosityTrial t;
+        t.packing_target = r.f64(); t.packed_porosity = r.f64(); t.packing_reached = r.i64() != 0;
+        t.consolidated_porosity = r.f64(); t.consolidated = r.i64() != 0; t.steps = r.i64();
+        cr.trials.push_back(t);
+      }
+      cr.message = r.str();
     }
   }
   r.finish();

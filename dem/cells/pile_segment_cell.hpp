@@ -63,6 +63,51 @@ inline ConsolidationControl energy_consolidation() {
   return c;
 }
 
+/// What the cell's porosity target is the porosity of (`[cell] porosity_target_state`).
+enum class PorosityTargetState {
+  kPacked,        ///< the packing's (PorosityControl, at the packing stress): the cell as before
+  kConsolidated,  ///< the cell's after its consolidation at depth_m (ConsolidatedPorosityControl)
+};
+
+/// The porosity control on the consolidated cell: the porosity of the measuring window after the
+/// consolidation at depth_m (CellMonitors::porosity, what the cell reports) is brought to the
+/// target by re-targeting the packing. Trial 0 packs to the target itself and consolidates; each
+/// later trial packs to n_p + (target − n_c) / slope, (n_p, n_c) the last trial's packed and
+/// consolidated porosity and slope dn_c/dn_p the secant of the last two trials (1 for the first
+/// step, or when the secant is not in [0.25, 4]: the compaction of the last consolidation kept).
+/// The repacking searches start from the crossing of all earlier compaction trials (crossing())
+/// and are run to min(PorosityControl::tolerance, tolerance / 2). The packing kept is the trial
+/// whose consolidated porosity is closest to the target; a target missed after max_trials is
+/// reported, never claimed.
+struct ConsolidatedPorosityControl {
+  PorosityTargetState state = PorosityTargetState::kPacked;
+  double tolerance = 0.001;  ///< |n_c − target| accepted [-]
+  int max_trials = 4;        ///< packings (each consolidated once) at most
+};
+
+/// One packing of the consolidated control: its target, the porosity it reached and the cell's
+/// after the consolidation.
+struct ConsolidatedPorosityTrial {
+  double packing_target = 0;         ///< the packing's porosity target [-]
+  double packed_porosity = 0;        ///< the packing's porosity (PorosityControlReport::porosity) [-]
+  bool packing_reached = false;      ///< the packing met its target (PorosityControlReport::reached)
+  double consolidated_porosity = 0;  ///< the cell's after the consolidation at depth (CellMonitors::porosity) [-]
+  bool consolidated = false;         ///< the consolidation met its criteria
+  std::int64_t steps = 0;            ///< DEM steps of the packing and the consolidation
+};
+
+/// Outcome of the consolidated control (active = false: porosity_target_state = "packed").
+struct ConsolidatedPorosityReport {
+  bool active = false;
+  bool reached = false;              ///< |porosity − target| ≤ tolerance
+  double target = 0;                 ///< asked, of the consolidated cell [-]
+  double tolerance = 0;              ///< [-]
+  double depth_m = 0;                ///< the depth of the consolidation [m]
+  double porosity = 0;               ///< the kept packing's consolidated porosity [-]
+  std::vector<ConsolidatedPorosityTrial> trials;  ///< in order
+  std::string message;               ///< one line for logs and summaries
+};
+
 /// Everything that defines one pile-segment cell (SI units).
 struct PileCellSpec {
   GravelSpec gravel = named_gravel("126");  ///< grains: sizes, f, density, Eq 2 (Table 1)
@@ -106,6 +151,9 @@ struct PileCellSpec {
                                    ///< depend on it (1: best on a shared, loaded machine)
   bool spatial_sort = true;        ///< engine spatial sort (off for exact mirror tests)
   PackingControl packing;          ///< radius-expansion controls
+  /// Whether `porosity` is the packing's or the consolidated cell's (then the packing depends on
+  /// depth_m and is made by make_packing for it)
+  ConsolidatedPorosityControl porosity_target;
   /// servo convergence criteria (the stress and kinetic-energy criterion, ConsolidationCriterion)
   ConsolidationControl consolidation = energy_consolidation();
 
@@ -199,6 +247,8 @@ struct CellPacking {
   std::int64_t steps = 0;          ///< DEM steps used
   double wall_s = 0;               ///< wall time [s]
   PorosityControlReport control;   ///< the automatic porosity control (active = false: legacy)
+  /// the control on the consolidated cell (active = false: the target was the packing's)
+  ConsolidatedPorosityReport consolidated_control;
 };
 
 /// CellPacking as a binary blob (positions and radii bit-exact) and back (UserError kIo).
@@ -213,7 +263,10 @@ CellPacking mirror_packing(const CellPacking& p, int axis);
 class PileSegmentCell {
  public:
   /// A packing for spec's gravel, porosity, geometry and grains (radius expansion + isotropic
-  /// servo at packing_stress_Pa). Throws UserError (kBadInput) when the spec is invalid.
+  /// servo at packing_stress_Pa). Throws UserError (kBadInput) when the spec is invalid. With
+  /// porosity_target.state = kConsolidated the packing is re-targeted until the cell that
+  /// from_packing(spec, packing) consolidates at spec.depth_m has the target porosity
+  /// (ConsolidatedPorosityControl; its report in CellPacking::consolidated_control).
   static CellPacking make_packing(const PileCellSpec& spec, std::uint64_t seed);
   /// The cell at spec.depth_m from a packing: Eq 2 stiffness, servo consolidation (top σ_v,
   /// lateral K0 σ_v), lateral walls then fixed. Check consolidation().converged.
@@ -278,6 +331,11 @@ class PileSegmentCell {
 
  private:
   PileSegmentCell() = default;
+  /// make_packing's packing to spec.porosity (the target the packing's); `start`: the search's
+  /// first trial (search_porosity).
+  static CellPacking make_packed(const PileCellSpec& spec, std::uint64_t seed, const SearchStart* start);
+  /// make_packing's packing for the consolidated target (ConsolidatedPorosityControl).
+  static CellPacking make_consolidated_target(const PileCellSpec& spec, std::uint64_t seed);
   void update_areas();
   static void update_areas_cb(Engine& e, void* self);
 

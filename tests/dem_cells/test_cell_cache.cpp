@@ -60,7 +60,7 @@ std::vector<std::function<void(toml::node&)>> changes(const toml::node& n) {
   } else if (n.is_string()) {
     for (const char* alt : {"uniform_by_number", "uniform_by_volume", "constant_stiffness", "scaled_stiffness",
                             "calibrated_50kPa", "overburden", "constant_torque", "elastic_plastic", "equilibrium", "energy",
-                            "eq3", "none", "532", "other text"})
+                            "eq3", "none", "532", "consolidated", "packed", "other text"})
       out.push_back([alt](toml::node& m) { *m.as_string() = std::string(alt); });
   } else if (n.is_array()) {
     for (double f : {1.1, 0.9})
@@ -143,6 +143,23 @@ TEST_CASE("cell cache keys: each key of a resolved cell case moves exactly the s
   CHECK(tested > 30);
 }
 
+TEST_CASE("cell cache keys: a packing for the consolidated porosity is one per depth, a packed one is shared",
+          "[cache]") {
+  const CellCaseLoad base =
+      load_cell_case_file(fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_seed_126" / "cells.toml");
+  REQUIRE(base.spec.has_value());
+  dem::PileCellSpec c = base.spec->cell;
+  REQUIRE(c.porosity_target.state == dem::PorosityTargetState::kPacked);
+  auto packing_key = [&](double depth) {
+    c.depth_m = depth;
+    return cell_key_text(c, 1, CellStage::kPacking);
+  };
+  CHECK(packing_key(1.0) == packing_key(2.0));
+  c.porosity_target.state = dem::PorosityTargetState::kConsolidated;
+  CHECK(packing_key(1.0) != packing_key(2.0));
+  CHECK(packing_key(2.0) == packing_key(2.0));
+}
+
 TEST_CASE("cell cache keys: the hybrid's grid family names the grid and the diameter", "[cache]") {
   CurveGrid g;
   const std::string a = grid_family(g, 0.25);
@@ -150,4 +167,35 @@ TEST_CASE("cell cache keys: the hybrid's grid family names the grid and the diam
   g.growth = 1.3;
   CHECK(grid_family(g, 0.25) != a);
   CHECK(py_cell_family(1e-3) != py_cell_family(2e-3));
+}
+
+TEST_CASE("cell cache: a cell start whose packing missed its porosity target is noted once for the run to warn of",
+          "[cache][packing]") {
+  // 0.30 is below random close packing of the small cell's grains (test_pile_cell.cpp): the
+  // porosity control keeps the closest packing and says NOT reached; every CachedCell start of
+  // it is noted (once per depth and grain multiplier), a reached target is not
+  auto cache = std::make_shared<const CellCache>();
+  dem::PileCellSpec far = dem::PileSegmentCell::small_spec("126");
+  far.porosity = 0.30;
+  far.depth_m = 1.0;
+  far.packing.control.max_trials = 3;  // the search reaches x = −1 within three compactions
+  const PackingSource pk = lazy_packing(cache, far, 7);
+  CachedCell a(cache, far, 7, dem::PushControl{}, "", pk);
+  CHECK_FALSE(a.start().packing_target_reached);
+  CachedCell again(cache, far, 7, dem::PushControl{}, "", pk);
+  again.start();
+  const auto missed = cache->missed_targets();
+  REQUIRE(missed.size() == 1);
+  CHECK(missed[0].depth_m == 1.0);
+  CHECK(missed[0].grain_multiplier == far.grain_multiplier);
+  CHECK(missed[0].message.find("NOT reached") != std::string::npos);
+  CHECK(missed[0].message == a.start().packing_control_message);
+  // the same grains at 0.43 (reached): nothing noted
+  auto ok_cache = std::make_shared<const CellCache>();
+  dem::PileCellSpec near = far;
+  near.porosity = 0.43;
+  near.packing.control.max_trials = dem::PorosityControl{}.max_trials;
+  CachedCell b(ok_cache, near, 7, dem::PushControl{}, "", lazy_packing(ok_cache, near, 7));
+  CHECK(b.start().packing_target_reached);
+  CHECK(ok_cache->missed_targets().empty());
 }

@@ -217,6 +217,51 @@ TEST_CASE("cell loader: every bad-input rule has its message", "[cells][loader]"
   CHECK(!load_cell_case_file("/nonexistent/case.toml").report.ok());
 }
 
+TEST_CASE("cell loader: porosity_target_state and its consolidated control: one message per bad value",
+          "[cells][loader]") {
+  const std::string head = "[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\n";
+  struct Bad {
+    std::string cell, extra, key, rule;
+  };
+  const std::vector<Bad> bad = {
+      {"depths_m = [1.5]\nporosity_target_state = \"consolidate\"\n", "", "cell.porosity_target_state",
+       "one of"},
+      {"depths_m = [1.0, 3.0]\nporosity_target_state = \"consolidated\"\n", "", "cell.porosity_target_state",
+       "needs one depth in depths_m (2 given)"},
+      {"depths_m = [1.5]\nporosity_target_state = \"consolidated\"\n", "[numerics]\npacking_friction = 0.5\n",
+       "cell.porosity_target_state", "needs the porosity control (packing_friction = -1)"},
+      {"depths_m = [1.5]\nporosity_target_state = \"consolidated\"\nconsolidated_porosity_tolerance = 0.05\n", "",
+       "cell.consolidated_porosity_tolerance", "(0, 0.05)"},
+      {"depths_m = [1.5]\nporosity_target_state = \"consolidated\"\nconsolidated_porosity_trials = 1\n", "",
+       "cell.consolidated_porosity_trials", ""},
+  };
+  for (const Bad& b : bad) {
+    const CellCaseLoad l = load_cell_case_string(head + b.cell + b.extra, "bad.toml");
+    INFO("input:\n" << head << b.cell << b.extra << "\nproblems:\n" << all_problems(l));
+    CHECK_FALSE(l.spec.has_value());
+    REQUIRE(l.report.problems().size() == 1);
+    const Problem& p = l.report.problems().front();
+    CHECK(p.key == b.key);
+    CHECK(p.file == "bad.toml");
+    CHECK(p.line > 0);
+    CHECK(p.rule.find(b.rule) != std::string::npos);
+  }
+  // the default is the packing's target, named in the resolved case; "consolidated" round-trips
+  const CellCaseLoad d = load_cell_case_string(kPy, "p.toml");
+  REQUIRE(d.spec.has_value());
+  CHECK(d.spec->cell.porosity_target.state == dem::PorosityTargetState::kPacked);
+  CHECK(resolved_cell_case_toml(*d.spec).find("porosity_target_state = 'packed'") != std::string::npos);
+  const CellCaseLoad c = load_cell_case_string(
+      head + "depths_m = [1.5]\nporosity_target_state = \"consolidated\"\nconsolidated_porosity_tolerance = 0.002\n",
+      "c.toml");
+  REQUIRE(c.spec.has_value());
+  CHECK(c.spec->cell.porosity_target.state == dem::PorosityTargetState::kConsolidated);
+  CHECK(c.spec->cell.porosity_target.tolerance == 0.002);
+  const CellCaseLoad r = load_cell_case_string(resolved_cell_case_toml(*c.spec), "resolved.toml");
+  REQUIRE(r.spec.has_value());
+  CHECK(resolved_cell_case_toml(*r.spec) == resolved_cell_case_toml(*c.spec));
+}
+
 TEST_CASE("cell loader: dt_factor follows the cell specs' one rule at both of its bounds", "[cells][loader]") {
   // the loader writes no rule of its own: it reports the spec's (dem::dt_factor_rule), so the two
   // paths agree on either side of each bound

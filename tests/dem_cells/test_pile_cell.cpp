@@ -583,3 +583,58 @@ TEST_CASE("growth relaxation: the packing from the stress stop has the capped re
                             << ") N/m");
   CHECK(std::fabs(ra.p_N_m - rb.p_N_m) <= 3.0 * std::hypot(na, nb));
 }
+
+TEST_CASE("consolidated porosity control: the small cell consolidated at depth meets a target its first packing misses",
+          "[cells][packing]") {
+  // The shared packing (packed to 0.43) consolidates at 1.5 m to n_c0, looser than it was
+  // packed by 1-3e-3. A consolidated target 0.005 below n_c0 (inside the reach 0.417-0.43 of
+  // these grains, see above), to ±1e-3, is missed by packing to the target itself, so the
+  // control re-targets the packing; the cell consolidated from the packing kept has, bit for
+  // bit, the porosity the control reports, within its tolerance of the target.
+  PileCellSpec s = small_spec_depth(1.5);
+  const double nc0 = PileSegmentCell::from_packing(s, small_packing()).monitors().porosity;
+  s.porosity = std::round((nc0 - 0.005) * 1e4) / 1e4;
+  s.porosity_target.state = PorosityTargetState::kConsolidated;
+  s.porosity_target.tolerance = 1e-3;
+  const CellPacking pk = PileSegmentCell::make_packing(s, 7);
+  const ConsolidatedPorosityReport& r = pk.consolidated_control;
+  INFO("n_c0 " << nc0 << "; " << r.message);
+  REQUIRE(r.active);
+  CHECK(r.target == s.porosity);
+  CHECK(r.depth_m == 1.5);
+  REQUIRE(r.reached);
+  CHECK(std::fabs(r.porosity - s.porosity) <= s.porosity_target.tolerance);
+  CHECK(r.trials.size() >= 2);  // the first packing (to the target itself) misses by more than the tolerance
+  CHECK(std::fabs(r.trials.front().consolidated_porosity - s.porosity) > s.porosity_target.tolerance);
+  CHECK(static_cast<int>(r.trials.size()) <= s.porosity_target.max_trials);
+  // the re-targeted packing is denser than the target: the consolidation of these grains loosens or compacts
+  // by the first trial's packed − consolidated difference, which the second target carries
+  const ConsolidatedPorosityTrial& t0 = r.trials[0];
+  CHECK(r.trials[1].packing_target == Approx(t0.packed_porosity + (s.porosity - t0.consolidated_porosity)).margin(1e-15));
+  const PileSegmentCell cell = PileSegmentCell::from_packing(s, pk);
+  CHECK(cell.monitors().porosity == r.porosity);
+  // the message names every packing; the blob keeps the report
+  CHECK(r.message.find("after " + std::to_string(r.trials.size()) + " packings") != std::string::npos);
+  const CellPacking back = packing_from_blob(packing_to_blob(pk));
+  CHECK(back.consolidated_control.active);
+  CHECK(back.consolidated_control.porosity == r.porosity);
+  REQUIRE(back.consolidated_control.trials.size() == r.trials.size());
+  CHECK(back.consolidated_control.trials.back().packed_porosity == r.trials.back().packed_porosity);
+  CHECK(back.consolidated_control.message == r.message);
+  CHECK(back.x == pk.x);
+  // a consolidated 0.40 is below the densest these grains pack to (about 0.417, above): after
+  // max_trials packings the status says so and the closest is kept, never claimed
+  s.porosity = 0.40;
+  s.porosity_target.max_trials = 2;
+  const CellPacking far = PileSegmentCell::make_packing(s, 7);
+  const ConsolidatedPorosityReport& f = far.consolidated_control;
+  INFO(f.message);
+  CHECK_FALSE(f.reached);
+  CHECK(f.message.find("NOT reached") != std::string::npos);
+  CHECK(f.trials.size() == 2);
+  CHECK(f.porosity > 0.40 + 0.01);
+  for (const ConsolidatedPorosityTrial& t : f.trials) CHECK(t.consolidated_porosity >= f.porosity);
+  // a packing of the default state has no consolidated report, and its blob no such block
+  CHECK_FALSE(small_packing().consolidated_control.active);
+  CHECK_FALSE(packing_from_blob(packing_to_blob(small_packing())).consolidated_control.active);
+}

@@ -78,6 +78,8 @@ void kill_and_resume(const std::string& case_name) {
     }
     if (case_name == "monotonic") CHECK(dembeam::test::json_value(a, "cell_moves") != "0");
   }
+  // the small cells reach their porosity target (0.43): the run says so (a missed one is warned)
+  CHECK(dembeam::test::json_value(text_of(full / "hybrid_summary.json"), "porosity_target_reached") == "true");
   {
     std::ifstream s(killed / "hybrid_summary.json");
     std::stringstream ss;
