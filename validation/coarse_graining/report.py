@@ -16,6 +16,16 @@ checked against it (REPORT.md, "eq3 runs").
     report.py --wall-zone OUT           # the cells with a wall zone (cg_s<s>_<law>[_h<H>]_wz<G>_seed<n>):
                                         # OUT/wall_zone_convergence.csv, _table.csv, .png, WALL_ZONE_REPORT.md
     report.py --wall-zone --table TABLE.csv OUT   # redraws OUT/wall_zone_convergence.png
+    report.py --wall-zone --stem STEM --reference consolidated:0.395 [--reference-csv RUNS.csv] OUT
+
+--stem names the files (STEM.csv, STEM_table.csv, STEM.png, STEM.md). --reference STATE:TARGET
+is the s = 1 point the ratios are against (default packed:0.40); --reference-csv adds the runs
+of a committed per-run CSV (wall_zone_convergence.csv) as that point's runs, read as cells of
+that state and target (say, the s = 1 cells packed to 0.40, whose consolidated porosity is
+0.395 within the control's tolerance). Cells made with make_cases.py --porosity-target-state
+consolidated (_nc<target> in the names) are points of state "consolidated"; each run's CPU time
+is read from OUT/cpu/<run>.txt ("user U sys S wall W", /usr/bin/time -f) when it is there, and
+the consolidated control's packings and outcome from its summary.json.
 
 With --wall-zone a point is an (s, law, porosity target) and must be one cell (one height, one
 zone); its table has the height, the height in grains, the zone and the target (other than 0.40:
@@ -67,7 +77,7 @@ def complete_runs(out, pattern):
 NAME = re.compile(r"cg_s(?P<s>[0-9.]+)_(?P<law>scaled|constant)(?P<eq3>_eq3)?_seed(?P<seed>\d+)$")
 # the cells with a wall zone (make_cases.py --height H --wall-zone G): height and zone from the name
 WZ_NAME = re.compile(r"cg_s(?P<s>[0-9.]+)_(?P<law>scaled|constant)(?P<eq3>_eq3)?(?:_h(?P<h>[0-9.]+))?"
-                     r"_wz(?P<wz>[0-9.]+)(?:_n(?P<n>[0-9.]+))?_seed(?P<seed>\d+)$")
+                     r"_wz(?P<wz>[0-9.]+)(?:_n(?P<n>[0-9.]+))?(?:_nc(?P<nc>[0-9.]+))?_seed(?P<seed>\d+)$")
 TARGET = 0.40  # make_cases.py's porosity target; another adds _n<target> to the names
 
 
@@ -80,11 +90,54 @@ def collect(out, pattern=NAME):
         row = {"run": os.path.basename(run), "s": float(m["s"]), "law": m["law"], "seed": int(m["seed"])}
         if "wz" in pattern.groupindex:
             row["h"], row["wall_zone_m"] = float(m["h"] or 0.125), float(m["wz"])
-            row["porosity_target"] = float(m["n"] or TARGET)
+            row["porosity_target"] = float(m["nc"] or m["n"] or TARGET)
+            row["target_state"] = "consolidated" if m["nc"] else "packed"
+            row.update(run_costs(out, run))
         for k in FIELDS + ["particles", "wall_s", "kn_N_m", "push_steps"]:
             row[k] = float(r[k])
         (eq3_runs if m["eq3"] else rows).append(row)
     return rows, eq3_runs
+
+
+def run_costs(out, run):
+    """CPU seconds of a run (OUT/cpu/<run>.txt, /usr/bin/time -f "user %U sys %S wall %e") and its
+    consolidated porosity control (summary.json): packings made, target reached (1/0)."""
+    import json
+    name = os.path.basename(run)
+    c = {"cpu_s": float("nan"), "packings": 1.0, "target_reached": float("nan")}
+    try:
+        with open(os.path.join(out, "cpu", name + ".txt")) as f:
+            w = f.read().split()
+        c["cpu_s"] = float(w[w.index("user") + 1]) + float(w[w.index("sys") + 1])
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        with open(os.path.join(run, "summary.json")) as f:
+            pk = json.load(f).get("packing", {})
+        cc = pk.get("consolidated_porosity_control", {})
+        if cc.get("active"):
+            c["packings"], c["target_reached"] = float(len(cc["trials"])), float(bool(cc["reached"]))
+        elif "porosity_control" in pk:
+            c["target_reached"] = float(bool(pk["porosity_control"].get("reached", True)))
+    except (OSError, ValueError, KeyError):
+        pass
+    return c
+
+
+def reference_rows(path, target):
+    """The s = 1 kn ∝ s runs at packing target `target` of a committed per-run CSV."""
+    out = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            if r["law"] != "scaled" or float(r["s"]) != 1.0 or abs(float(r["porosity_target"]) - target) > 1e-9:
+                continue
+            row = {"run": r["run"], "s": 1.0, "law": "scaled", "seed": int(r["seed"]), "h": float(r["h"]),
+                   "wall_zone_m": float(r["wall_zone_m"]), "porosity_target": target,
+                   "cpu_s": float("nan"), "packings": 1.0, "target_reached": float("nan")}
+            for k in FIELDS + ["particles", "wall_s", "kn_N_m", "push_steps"]:
+                row[k] = float(r[k])
+            out.append(row)
+    return out
 
 
 def corrected(rows):
@@ -99,21 +152,28 @@ def corrected(rows):
     return out
 
 
-def table(rows):
+def table(rows, reference=("packed", TARGET)):
     groups = {}
     for r in rows:
-        groups.setdefault((r["s"], r["law"], r.get("porosity_target", TARGET)), []).append(r)
-    ref = groups.get((1.0, "scaled", TARGET), [])  # every point against the s = 1 cell at the target
+        groups.setdefault((r["s"], r["law"], r.get("porosity_target", TARGET), r.get("target_state", "packed")),
+                          []).append(r)
+    # every point against the s = 1 cell of the reference state and target
+    ref = groups.get((1.0, "scaled", reference[1], reference[0]), [])
     ref_mean = {k: stats([r[k] for r in ref])[0] for k in FIELDS} if ref else {}
     ref_se2 = {k: (stats([r[k] for r in ref])[1] / ref_mean[k]) ** 2 / len(ref) if len(ref) > 1 else float("nan")
                for k in FIELDS} if ref else {}
     out = []
     order = {"constant": 0, "scaled": 1, "scaled_eq3": 2}
-    for (s, law, target), g in sorted(groups.items(), key=lambda t: (order[t[0][1]], -t[0][2], -t[0][0])):
+    for (s, law, target, state), g in sorted(groups.items(),
+                                             key=lambda t: (order[t[0][1]], t[0][3], -t[0][2], -t[0][0])):
         t = {"s": s, "law": law, "seeds": len(g), "particles": stats([r["particles"] for r in g])[0],
              "wall_s": stats([r["wall_s"] for r in g])[0]}
         if "porosity_target" in g[0]:
             t["porosity_target"] = target
+            t["target_state"] = state
+            t["cpu_s"] = stats([r.get("cpu_s", float("nan")) for r in g])[0]
+            t["packings"] = stats([r.get("packings", 1.0) for r in g])[0]
+            t["targets_reached"] = sum(1 for r in g if r.get("target_reached") == 1.0)
         if "h" in g[0]:  # cells with a wall zone: one height and one zone per point
             cells = sorted({(r["h"], r["wall_zone_m"]) for r in g})
             if len(cells) > 1:
@@ -127,7 +187,7 @@ def table(rows):
             if k in ("K_slope_N_m2", "p_u_N_m") and ref_mean:
                 t[k + "_ratio"] = m / ref_mean[k]
                 # standard error of the ratio of two independent means (first order); 0 at s = 1
-                if s == 1.0:
+                if s == 1.0 and (target, state) == (reference[1], reference[0]):
                     t[k + "_ratio_se"] = 0.0
                 else:
                     se2 = (sd / m) ** 2 / len(g) if len(g) > 1 else float("nan")
@@ -163,7 +223,7 @@ TITLE = "Pile-segment cell at 1.5 m, soil 126, target porosity 0.40"
 WZ_TITLE = ("Cell at 1.5 m, soil 126, height 8.8 grains, wall zone of one grain, porosity 0.40 in the window")
 
 
-def plot(tab, png, title=TITLE):
+def plot(tab, png, title=TITLE, reference=("packed", TARGET)):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -172,8 +232,9 @@ def plot(tab, png, title=TITLE):
         print("report.py: matplotlib missing, no plot")
         return
     # the points at another porosity target (the consolidated porosity matched): ratios only, open markers
-    matched = [t for t in tab if t.get("porosity_target", TARGET) != TARGET]
-    tab = [t for t in tab if t.get("porosity_target", TARGET) == TARGET]
+    is_ref = lambda t: (t.get("target_state", "packed") or "packed", t.get("porosity_target", TARGET)) == reference
+    matched = [t for t in tab if not is_ref(t)]
+    tab = [t for t in tab if is_ref(t)]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, k, lab, scale in ((axes[0], "K_slope_N_m2", "K (initial slope) [kN/m²]", 1e-3),
                               (axes[1], "p_u_N_m", "p_u = p(0.1 m) [kN/m]", 1e-3)):
@@ -231,24 +292,29 @@ def write_report(path, tab, rows, eq3_runs, wall_zone):
     with open(path, "w") as f:
         cell = "h [m] | grains high | target | " if wall_zone else ""
         f.write("| s | law | %sseeds | grains | porosity | K [kN/m²] | K / K(s=1) | p_u [kN/m] | p_u / p_u(s=1) "
-                "| wall [s] |\n" % cell)
-        f.write("|---|---|%s---|---|---|---|---|---|---|---|\n" % ("---|---|---|" if wall_zone else ""))
+                "| wall [s] |%s\n" % (cell, " packings | CPU [s] |" if wall_zone else ""))
+        f.write("|---|---|%s---|---|---|---|---|---|---|---|%s\n" % ("---|---|---|" if wall_zone else "",
+                                                                    "---|---|" if wall_zone else ""))
         ratio = lambda t, k: ("%.3f ± %.3f" % (t[k + "_ratio"], t[k + "_ratio_se"])) if k + "_ratio" in t else "-"
         for t in tab:
-            f.write("| %g | %s | %s%d | %.0f | %.3f ± %.3f | %.0f ± %.0f | %s | %.2f ± %.2f | %s | %.0f |\n" % (
+            f.write("| %g | %s | %s%d | %.0f | %.3f ± %.3f | %.0f ± %.0f | %s | %.2f ± %.2f | %s | %.0f |" % (
                 t["s"], t["law"],
-                ("%g | %.1f | %g | " % (t["h_m"], t["grains_high"], t["porosity_target"])) if wall_zone else "",
+                ("%g | %.1f | %g%s | " % (t["h_m"], t["grains_high"], t["porosity_target"],
+                                          " consolidated" if t.get("target_state") == "consolidated" else ""))
+                if wall_zone else "",
                 t["seeds"], t["particles"], t["porosity_mean"], t["porosity_sd"],
                 t["K_slope_N_m2_mean"] / 1e3, t["K_slope_N_m2_sd"] / 1e3, ratio(t, "K_slope_N_m2"),
                 t["p_u_N_m_mean"] / 1e3, t["p_u_N_m_sd"] / 1e3, ratio(t, "p_u_N_m"),
-                t["wall_s"]))
+                t["wall_s"]) + (" %.1f | %.0f |" % (t.get("packings", 1.0), t.get("cpu_s", float("nan")))
+                                if wall_zone else "") + "\n")
         f.write("\n(ratio ± its standard error: the two means' relative standard errors added in quadrature)\n")
         if wall_zone:
             f.write("\nStandard errors inside (+) or outside (-) |ratio - 1| <= 10 %:\n\n| s | law | target | K | p_u |\n"
                     "|---|---|---|---|---|\n")
             for t in tab:
                 if "K_slope_N_m2_edge_se" in t:
-                    f.write("| %g | %s | %g | %+.1f | %+.1f |\n" % (t["s"], t["law"], t["porosity_target"],
+                    f.write("| %g | %s | %g%s | %+.1f | %+.1f |\n" % (t["s"], t["law"], t["porosity_target"],
+                                                                   " consolidated" if t.get("target_state") == "consolidated" else "",
                                                                    t["K_slope_N_m2_edge_se"], t["p_u_N_m_edge_se"]))
         if eq3_runs:
             by_run = {(r["s"], r["law"], r["seed"]): r for r in rows if r["law"] != "scaled_eq3"}
@@ -270,6 +336,19 @@ def main():
     wall_zone = "--wall-zone" in args
     args = [a for a in args if a != "--wall-zone"]
     stem = "wall_zone_convergence" if wall_zone else "convergence"
+    reference, reference_csv = ("packed", TARGET), None
+    for opt in ("--stem", "--reference", "--reference-csv"):
+        if opt in args:
+            i = args.index(opt)
+            v = args[i + 1]
+            del args[i:i + 2]
+            if opt == "--stem":
+                stem = v
+            elif opt == "--reference":
+                st, tg = v.split(":")
+                reference = (st, float(tg))
+            else:
+                reference_csv = v
     title = WZ_TITLE if wall_zone else TITLE
     if args and args[0] == "--table":
         tab = read_table(args[1])
@@ -279,21 +358,27 @@ def main():
         return
     out = args[0]
     rows, eq3_runs = collect(out, WZ_NAME if wall_zone else NAME)
+    if reference_csv:
+        for r in reference_rows(reference_csv, TARGET if reference[0] == "consolidated" else reference[1]):
+            r["porosity_target"], r["target_state"] = reference[1], reference[0]
+            rows.append(r)
     if not rows:
         sys.exit("report.py: no runs under " + out)
     rows += corrected(rows)
-    cell = ["h", "wall_zone_m", "porosity_target"] if wall_zone else []
+    cell = ["h", "wall_zone_m", "porosity_target", "target_state", "packings", "target_reached", "cpu_s"] if wall_zone else []
     write_csv(os.path.join(out, stem + ".csv"), rows,
               ["run", "s", "law"] + cell + ["seed", "particles", "kn_N_m"] + FIELDS + ["push_steps", "wall_s"])
-    tab = table(rows)
-    keys = ["s", "law"] + (["h_m", "grains_high", "wall_zone_m", "porosity_target"] if wall_zone else []) + ["seeds", "particles", "wall_s"]
+    tab = table(rows, reference)
+    keys = ["s", "law"] + (["h_m", "grains_high", "wall_zone_m", "porosity_target", "target_state", "targets_reached",
+                            "packings", "cpu_s"] if wall_zone else []) + ["seeds", "particles", "wall_s"]
     for k in FIELDS:
         keys += [k + "_mean", k + "_sd"] + ([k + "_ratio", k + "_ratio_se"] if k in ("K_slope_N_m2", "p_u_N_m") else [])
     if wall_zone:
         keys += ["K_slope_N_m2_edge_se", "p_u_N_m_edge_se"]
     write_csv(os.path.join(out, stem + "_table.csv"), tab, keys)
-    plot(tab, os.path.join(out, stem + ".png"), title)
-    report = os.path.join(out, "WALL_ZONE_REPORT.md" if wall_zone else "REPORT.md")
+    plot(tab, os.path.join(out, stem + ".png"), title, reference)
+    report = os.path.join(out, ("WALL_ZONE_REPORT.md" if stem == "wall_zone_convergence" else stem + ".md")
+                          if wall_zone else "REPORT.md")
     write_report(report, tab, rows, eq3_runs, wall_zone)
     print(open(report).read())
 
