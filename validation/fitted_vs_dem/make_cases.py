@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Pile cases of the seed's pile for fitted_vs_dem: cases/seed_pile_126 on the hybrid's load
 path (fitted), and the same pile with API sand at phi = 40 and 45 deg (gamma of gravel 126,
-above water).   python3 make_cases.py OUTDIR MAX_SHEAR_N STEPS"""
+above water).   python3 make_cases.py OUTDIR MAX_SHEAR_N STEPS
+python3 make_cases.py --porosity N FILE: the fitted case at porosity N (both readings, A12; gamma
+kept at the nominal 0.43's), as the hybrid's fitted reference is evaluated at its cells' porosity."""
 import os
 import sys
 
@@ -15,8 +17,16 @@ def main(argv):
     if len(argv) < 4 or argv[1] in ("-h", "--help"):  # usage, not a traceback
         print(__doc__.strip() if __doc__ else "usage: see the file's header", file=sys.stdout if len(argv) > 1 else sys.stderr)
         return 0 if len(argv) > 1 and argv[1] in ("-h", "--help") else 2
-    out, H, steps = argv[1], argv[2], argv[3]
     base = open(os.path.join(ROOT, "cases", "seed_pile_126", "case.toml"), encoding="utf-8").read()
+    if argv[1] == "--porosity":
+        n, path = float(argv[2]), argv[3]
+        t = set_key(base, "name", '"seed_pile_126_fitted_n%.4f"' % n)
+        for key, v in (("unit_weight_N_m3", GAMMA_126), ("porosity_dem", n), ("porosity", n)):
+            t = set_key(t, key, repr(v), section="[[soil.layers]]")
+        t += "\n[output]\nplots = false\ncritical_length = false\n"
+        open(path, "w", encoding="utf-8").write(t)
+        return 0
+    out, H, steps = argv[1], argv[2], argv[3]
     os.makedirs(out, exist_ok=True)
     sets = {"fitted": lambda t: t}
     for phi in (40, 45):
