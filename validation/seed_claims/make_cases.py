@@ -1,7 +1,15 @@
 #!/usr/bin/env python3
 """Writes the case files of the seed-claims validation (run.sh calls it).
 
-usage: make_cases.py quick|full|fine|paper OUTDIR
+usage: make_cases.py quick|full|fine|paper OUTDIR [--no-wall-zone] [--seeds 1,2,3]
+
+Every pile-segment cell is measured on the window clear of the flat walls' loose layers
+(`[cell] wall_zone_m` = one mean grain diameter of its grains, s d_mean; validation/coarse_graining),
+its segment at least 4.4 mean grain diameters high and its window at least 1.5 largest grains
+(the thin variants: only the latter), so a cell of coarse grains is taller than the height asked.
+--no-wall-zone: the cells measured over the whole segment at the heights asked (the earlier
+reading). --seeds: the packing seeds of the depth cells (the DEM-against-fitted claims; default
+1,2,3 in quick and full mode; the first is the plain name, the others `_s<seed>`).
 
 fine: only the fidelity/cost set at grains x2 (fine_<variant>, reference fine_ref: the finest
 full cell affordable on the shared 2-core machine; about 25 min in all).
@@ -20,11 +28,16 @@ unreachable target is reported in the case's summary.json, packing.porosity_cont
 uses diameters uniform by number (PFC's `generate` default): uniform by volume cannot be
 packed looser than ≈ 0.38 with f = 0.24 (Table 1: 0.408), see RESULTS.md.
 """
+import math
 import os
 import sys
 
 mode, out = sys.argv[1], sys.argv[2]
 quick = mode == "quick"
+WALL_ZONE = "--no-wall-zone" not in sys.argv[3:]
+SEEDS = [1, 2, 3]
+if "--seeds" in sys.argv[3:]:
+    SEEDS = [int(v) for v in sys.argv[sys.argv.index("--seeds") + 1].split(",")]
 os.makedirs(out, exist_ok=True)
 
 M = 4.0 if quick else 1.0          # grain multiplier of the claim cells
@@ -35,11 +48,28 @@ DEPTHS = [1.0, 3.0, 5.0] if quick else [1.0, 2.0, 3.0, 4.0, 5.0]
 
 
 DIST = {"126": "uniform_by_volume", "532": "uniform_by_number"}
+SIZES_MM = {"126": (12.5, 16.0), "532": (5.0, 32.0)}   # d_min, d_max; d_mean = their mean (packing.hpp)
+
+
+def cell_height(soil, mult, height, thin=False):
+    """(segment height, wall zone) [m] of a cell asked at `height`: with the wall zone, one mean
+    grain diameter s d_mean at each wall, the segment raised to the next mm above 4.4 s d_mean
+    (not for the thin variants) and above a window of 1.5 s d_max, the loader's floor."""
+    if not WALL_ZONE:
+        return height, 0.0
+    d_mean = 0.5 * sum(SIZES_MM[soil]) * mult / 1e3
+    d_max = SIZES_MM[soil][1] * mult / 1e3
+    floor = 2 * d_mean + 1.5 * d_max
+    if not thin:
+        floor = max(floor, 4.4 * d_mean)
+    return max(height, (math.floor(floor * 1e3 + 1e-9) + 1) / 1e3), round(d_mean, 6)  # the next mm above
 
 
 def py_case(name, soil, n, depths, mult=M, half=HALF, inertial=I, height=0.2, y_max=0.1,
-            every=0.002, seed=1):
+            every=0.002, seed=1, thin=False):
     win = max(3 * every, 0.005)
+    height, zone = cell_height(soil, mult, height, thin)
+    wz = f"wall_zone_m = {zone}\n" if zone > 0 else ""
     return f'''[case]
 name = "{name}"
 question = "seed-claims validation cell ({mode})"
@@ -54,7 +84,7 @@ porosity = {n}
 depths_m = {depths}
 half_symmetry = {"true" if half else "false"}
 height_m = {height}
-[push]
+{wz}[push]
 y_max_m = {y_max}
 sample_every_m = {every}
 inertial_number_max = {inertial}
@@ -100,12 +130,16 @@ cases = {}
 if mode == "paper":
     here = os.path.dirname(os.path.abspath(__file__))
     with open(os.path.join(here, "cases", "full_126_H1.toml")) as f:
-        cases["full_126_H1"] = f.read()
+        full = f.read()
+    if WALL_ZONE:  # the committed case is the whole-segment cell (RESULTS.md); here its window
+        full = full.replace("depths_m = [1.0]\n", "depths_m = [1.0]\nheight_m = 0.2\nwall_zone_m = %r\n"
+                            % cell_height("126", 1.0, 0.2)[1])
+    cases["full_126_H1"] = full
     paper = {
         "paper_half": dict(mult=1.0, half=True, inertial=2.5e-3),
         "paper_mult_x1.5": dict(mult=1.5, half=False, inertial=2.5e-3),
         "paper_mult_x2": dict(mult=2.0, half=False, inertial=2.5e-3),
-        "paper_thin": dict(mult=1.0, half=False, inertial=2.5e-3, height=0.1),
+        "paper_thin": dict(mult=1.0, half=False, inertial=2.5e-3, height=0.1, thin=True),
     }
     for name, kw in paper.items():
         cases[name] = py_case(name, "126", 0.41, [1.0], every=0.002, **kw)
@@ -118,7 +152,7 @@ if mode == "fine":
         "fine_half": dict(mult=2.0, half=True, inertial=1e-3),
         "fine_mult_x1.5": dict(mult=3.0, half=False, inertial=1e-3),
         "fine_mult_x2": dict(mult=4.0, half=False, inertial=1e-3),
-        "fine_thin": dict(mult=2.0, half=False, inertial=1e-3, height=0.1),
+        "fine_thin": dict(mult=2.0, half=False, inertial=1e-3, height=0.1, thin=True),
         "fine_fast_I2.5e-3": dict(mult=2.0, half=False, inertial=2.5e-3),
     }
     for name, kw in fine.items():
@@ -136,7 +170,9 @@ for soil in ("126", "532"):
     for n in (0.43, 0.40, 0.37):
         tag = f"{soil}_n{int(round(n * 100))}"
         if abs(n - base[soil]) < 1e-9:
-            cases["depth_" + tag] = py_case("depth_" + tag, soil, n, DEPTHS)
+            for i, sd in enumerate(SEEDS):  # DEM against the fitted equations: several packings
+                nm = "depth_" + tag + ("" if i == 0 else "_s%d" % sd)
+                cases[nm] = py_case(nm, soil, n, DEPTHS, seed=sd)
         else:
             cases["sweep_" + tag] = py_case("sweep_" + tag, soil, n, [SWEEP_H])
 # fidelity / cost: soil 126, porosity 0.43, H = 1 m
@@ -146,7 +182,7 @@ fid = {
     "fid_half": dict(mult=FM, half=True, inertial=1e-3),
     "fid_mult_x1.5": dict(mult=FM * 1.5, half=False, inertial=1e-3),
     "fid_mult_x2": dict(mult=FM * 2.0, half=False, inertial=1e-3),
-    "fid_thin": dict(mult=FM, half=False, inertial=1e-3, height=0.1),
+    "fid_thin": dict(mult=FM, half=False, inertial=1e-3, height=0.1, thin=True),
     "fid_fast_I2.5e-3": dict(mult=FM, half=False, inertial=2.5e-3),
     "fid_fast_I1e-2": dict(mult=FM, half=False, inertial=1e-2),
 }

@@ -41,6 +41,67 @@ def py_at(name, H):
     return None
 
 
+def cpu_s(name):
+    """CPU time (user + system) of a case's runs, summed over resumed runs (run.sh: NAME.cpu)."""
+    p = os.path.join(res, name + ".cpu")
+    if not os.path.exists(p):
+        return float("nan")
+    t = 0.0
+    for line in open(p):
+        v = line.split()
+        if len(v) == 2:
+            try:
+                t += float(v[0]) + float(v[1])
+            except ValueError:
+                pass
+    return t
+
+
+def cell_geometry(name):
+    """(segment height, wall zone) [m] from the case file."""
+    h, g = float("nan"), 0.0
+    p = os.path.join(res, "cases", name + ".toml")
+    if os.path.exists(p):
+        for line in open(p):
+            k = line.split("=")
+            if len(k) == 2 and k[0].strip() == "height_m":
+                h = float(k[1].split("#")[0])
+            if len(k) == 2 and k[0].strip() == "wall_zone_m":
+                g = float(k[1].split("#")[0])
+    return h, g
+
+
+def seed_runs(name):
+    """The runs of a case over its packing seeds: NAME (the first seed) and NAME_s<seed>."""
+    names = [name] + sorted(n for n in os.listdir(res) if n.startswith(name + "_s") and n[len(name) + 2:].isdigit())
+    return [s for s in (load(n) for n in names) if s and s["_rows"]]
+
+
+def mean_sd(xs):
+    xs = [x for x in xs if x == x]
+    if not xs:
+        return float("nan"), float("nan")
+    m = sum(xs) / len(xs)
+    return m, (math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 else float("nan"))
+
+
+def pm(xs, f="%.1f"):
+    """mean ± sd of xs as text (the mean alone for one value)."""
+    m, sd = mean_sd(xs)
+    return (f % m) + ("" if sd != sd else " ± " + f % sd)
+
+
+def depth_values(runs, H):
+    """Per seed at depth H: (summary.csv row, the summary.json depth entry)."""
+    out = []
+    for s in runs:
+        r = next((q for q in s["_rows"] if abs(q["depth_m"] - H) < 1e-9), None)
+        dj = next((q for q in s.get("depths", []) if abs(q.get("depth_m", -1) - H) < 1e-9), {})
+        if r:
+            out.append((r, dj))
+    return out
+
+
 def K_seed(r, soil, D=0.25):
     phi = 0.8232 * D + 0.7942
     return r["K_slope_N_m2"] / 1e3 / (ALPHA[soil] * phi * r["depth_m"])
@@ -177,49 +238,67 @@ if dens and dens.get("packing", {}).get("porosity_control", {}).get("active"):
 row("7× grain size at 30 % porosity: K ×1.45, p_u ×1.8", "×1.45, ×1.8",
     "not run: n = 0.30 is below random close packing of these spheres (the porosity control reports it out of reach)" + dtxt,
     "not checked")
-# 532 at 0.40 above 126 at 0.43 at every depth
-d126, d532 = load("depth_126_n43"), load("depth_532_n40")
-if d126 and d532:
+# 532 at 0.40 above 126 at 0.43 at every depth (mean ± sd over the packing seeds)
+r126, r532 = seed_runs("depth_126_n43"), seed_runs("depth_532_n40")
+nseed = "%d/%d seeds" % (len(r126), len(r532))
+if r126 and r532:
     pairs = []
-    for r in d126["_rows"]:
-        q = py_at("depth_532_n40", r["depth_m"])
-        if q:
-            pairs.append((r["depth_m"], r["p_u_N_m"] / 1e3, q["p_u_N_m"] / 1e3, K_seed(r, "126"), K_seed(q, "532")))
-    ok = bool(pairs) and all(p[2] > p[1] for p in pairs)
-    row("532 (n 0.40) above 126 (n 0.43) at every depth (p_u)", "yes, 1–5 m; gap grows with depth",
-        "; ".join("H %g: 532 %.1f vs 126 %.1f kN/m" % (p[0], p[2], p[1]) for p in pairs) or "532 cells not run",
+    for r in r126[0]["_rows"]:
+        H = r["depth_m"]
+        a, b = depth_values(r126, H), depth_values(r532, H)
+        if a and b:
+            pairs.append((H, [q[0]["p_u_N_m"] / 1e3 for q in b], [q[0]["p_u_N_m"] / 1e3 for q in a]))
+    ok = bool(pairs) and all(mean_sd(p[1])[0] > mean_sd(p[2])[0] for p in pairs)
+    row("532 (n 0.40) above 126 (n 0.43) at every depth (p_u; %s)" % nseed, "yes, 1–5 m; gap grows with depth",
+        "; ".join("H %g: 532 %s vs 126 %s kN/m" % (p[0], pm(p[1]), pm(p[2])) for p in pairs) or "532 cells not run",
         ("yes" if ok else "no") if pairs else "not checked")
 for soil, nm, n in (("126", "depth_126_n43", 0.43), ("532", "depth_532_n40", 0.40)):
-    s = load(nm)
-    if s and s["_rows"]:
-        # like with like: the equations at the cell's consolidated porosity (the py-cell's fitted_* columns,
-        # coupling/fitted_reference), the nominal porosity's value after the slash
-        def eq_pu(r):
-            v = r.get("fitted_p_u_N_m", float("nan"))
-            return v / 1e3 if v == v else fitted_pu(soil, n, r["depth_m"])
+    runs = seed_runs(nm)
+    if not runs:
+        continue
+    # like with like: the equations at each cell's consolidated porosity n_c (the py-cell's `fitted`
+    # entry, coupling/fitted_reference), the band to its packing porosity in brackets, the nominal
+    # porosity's value last; ratios per seed, then mean ± sd
+    Hs = [r["depth_m"] for r in runs[0]["_rows"]]
+    per = {H: depth_values(runs, H) for H in Hs}
 
-        def eq_E0(r):
-            v = r.get("fitted_E0_N_m2", float("nan"))
-            return v / 1e3 if v == v else fitted_E0(soil, r["depth_m"])
-        txt = "; ".join("H %g: DEM %.1f / eq %.1f at n_c (%.1f at n %.2f) kN/m" % (
-            r["depth_m"], r["p_u_N_m"] / 1e3, eq_pu(r), fitted_pu(soil, n, r["depth_m"]), n) for r in s["_rows"])
-        row(f"DEM p_u vs the seed's Eq 6–8 at the cells' consolidated porosity n_c, soil {soil} (n_c " +
-            "/".join("%.3f" % r["porosity"] for r in s["_rows"]) + ")",
-            "Fig. 15 'fair agreement'", txt,
-            "ratio " + "/".join("%.2f" % (r["p_u_N_m"] / 1e3 / max(eq_pu(r), 1e-9)) for r in s["_rows"])
-            + (" (coarse cells: not comparable in absolute)" if mode == "quick" else ""))
-        txt = "; ".join("H %g: DEM %.0f / eq %.0f at n_c (%.0f at n %.2f) kN/m2" % (
-            r["depth_m"], r["K_slope_N_m2"] / 1e3, eq_E0(r), fitted_E0(soil, r["depth_m"]), n) for r in s["_rows"])
-        row(f"DEM initial slope vs Eq 5a at n_c (K(n) from the anchor 2.5 kN/m3, A2/A6), soil {soil}", "Fig. 15", txt,
-            "K(n) = 0 for n ≥ %.4f (%s): no fitted initial slope there" % (n + 2.5 / 1500.0, soil))
+    def fit_of(dj, key):
+        v = dj.get("fitted", {}).get(key)
+        return float("nan") if v is None else v / 1e3
+
+    ncs = "/".join(pm([q[0]["porosity"] for q in per[H]], "%.3f") for H in Hs)
+    nps = pm([s_.get("packing", {}).get("porosity", float("nan")) for s_ in runs], "%.3f")
+    txt = "; ".join("H %g: DEM %s / eq %s at n_c [%s at n packing] (%.1f at n %.2f) kN/m" % (
+        H, pm([q[0]["p_u_N_m"] / 1e3 for q in per[H]]), pm([fit_of(q[1], "p_u_N_m") for q in per[H]]),
+        pm([fit_of(q[1], "p_u_packing_N_m") for q in per[H]]), fitted_pu(soil, n, H), n) for H in Hs)
+    ratio = lambda H, k: [q[0]["p_u_N_m"] / 1e3 / fit_of(q[1], k) if fit_of(q[1], k) > 0 else float("nan")  # noqa: E731
+                          for q in per[H]]
+    row(f"DEM p_u vs the seed's Eq 6–8 at the cells' consolidated porosity n_c, soil {soil} "
+        f"({len(runs)} seeds; n packing {nps}, n_c " + ncs + ")",
+        "Fig. 15 'fair agreement'", txt,
+        "ratio at n_c " + "/".join(pm(ratio(H, "p_u_N_m"), "%.2f") for H in Hs) + "; at n packing "
+        + "/".join(pm(ratio(H, "p_u_packing_N_m"), "%.2f") for H in Hs)
+        + (" (coarse cells: not comparable in absolute)" if mode == "quick" else ""))
+    txt = "; ".join("H %g: DEM %s / eq %s at n_c [%s at n packing] (%.0f at n %.2f) kN/m2" % (
+        H, pm([q[0]["K_slope_N_m2"] / 1e3 for q in per[H]], "%.0f"), pm([fit_of(q[1], "E0_N_m2") for q in per[H]], "%.0f"),
+        pm([fit_of(q[1], "E0_packing_N_m2") for q in per[H]], "%.0f"), fitted_E0(soil, H), n) for H in Hs)
+    rE = lambda H, k: [q[0]["K_slope_N_m2"] / 1e3 / fit_of(q[1], k) if fit_of(q[1], k) > 0 else float("nan")  # noqa: E731
+                       for q in per[H]]
+    row(f"DEM initial slope vs Eq 5a at n_c (K(n) from the anchor 2.5 kN/m3, A2/A6), soil {soil}", "Fig. 15", txt,
+        "ratio at n_c " + "/".join(pm(rE(H, "E0_N_m2"), "%.2f") for H in Hs) + "; at n packing "
+        + "/".join(pm(rE(H, "E0_packing_N_m2"), "%.2f") for H in Hs)
+        + "; K(n) = 0 for n ≥ %.4f (%s)" % (n + 2.5 / 1500.0, soil))
 # porosity with depth (seed §3.2.3: "porosity basically remains stable")
 for soil, nm in (("126", "depth_126_n43"), ("532", "depth_532_n40")):
-    s = load(nm)
-    if s and s["_rows"]:
-        ns = [r["porosity"] for r in s["_rows"]]
-        row(f"porosity stable with depth, soil {soil} (one packing re-consolidated per depth)", "yes (§3.2.3)",
-            "; ".join("H %g: %.3f" % (r["depth_m"], r["porosity"]) for r in s["_rows"]),
-            ("yes" if max(ns) - min(ns) < 0.01 else "no: range %.3f (Eq 2 makes shallow contacts soft, overlaps large)" % (max(ns) - min(ns))))
+    runs = seed_runs(nm)
+    if runs:
+        Hs = [r["depth_m"] for r in runs[0]["_rows"]]
+        means = [mean_sd([q[0]["porosity"] for q in depth_values(runs, H)])[0] for H in Hs]
+        row(f"porosity stable with depth, soil {soil} (one packing re-consolidated per depth; {len(runs)} seeds)",
+            "yes (§3.2.3)",
+            "; ".join("H %g: %s" % (H, pm([q[0]["porosity"] for q in depth_values(runs, H)], "%.3f")) for H in Hs),
+            ("yes" if max(means) - min(means) < 0.01 else "no: range %.3f (Eq 2 makes shallow contacts soft, overlaps large)"
+             % (max(means) - min(means))))
 # porosity control of every pile cell
 ctl_rows = []
 for nm in sorted(os.listdir(res)):
@@ -246,32 +325,35 @@ if Is:
 
 # --- fidelity / cost
 lines += ["", "## Fidelity and cost (soil 126, porosity 0.43, H = 1 m)", "",
-          "| variant | grains | wall time packing + cell (s) | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
-          "|---|---|---|---|---|---|---|"]
+          "| variant | grains | segment / wall zone (m) | porosity packing / consolidated | CPU (s) | wall time packing + cell (s) | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
 ref = py_at("fid_ref", 1.0)
 for nm in ["full_126_H1", "fid_ref", "fid_half", "fid_mult_x1.5", "fid_mult_x2", "fid_thin", "fid_fast_I2.5e-3", "fid_fast_I1e-2"]:
     s = load(nm)
     r = py_at(nm, 1.0)
     if not s or not r:
-        lines.append(f"| {nm} | – | not run | – | – | – | – |")
+        lines.append(f"| {nm} | – | – | – | – | not run | – | – | – | – |")
         continue
     wall = s.get("packing", {}).get("wall_s", 0) + r["wall_s"]
+    h, g = cell_geometry(nm)
+    geo = "%.4g / %.4g" % (h, g)
+    npk = "%.3f / %.3f" % (s.get("packing", {}).get("porosity", float("nan")), r["porosity"])
     eK = "%+.1f %%" % (100 * (r["K_slope_N_m2"] / ref["K_slope_N_m2"] - 1)) if ref else "–"
     ep = "%+.1f %%" % (100 * (r["p_u_N_m"] / ref["p_u_N_m"] - 1)) if ref else "–"
-    lines.append(f"| {nm} | {int(r['particles'])} | {wall:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
+    lines.append(f"| {nm} | {int(r['particles'])} | {geo} | {npk} | {cpu_s(nm):.0f} | {wall:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
 lines += ["", "Reference of the errors: fid_ref" + (" (grains ×4 in quick mode: the approximations are measured relative to it,"
           " not to the paper-fidelity cell)" if mode == "quick" else " (paper fidelity)") + "."]
 def fidelity_table(title, names, ref_name, ref_text):
     """The fidelity/cost table of one set of cases (errors relative to ref_name)."""
     out = ["", title, "",
-           "| variant | grains | packing porosity | wall time packing + cell (s) | particle-steps (cell) | ns per particle-step | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "| variant | grains | segment / wall zone (m) | packing porosity | CPU (s) | wall time packing + cell (s) | particle-steps (cell) | ns per particle-step | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     fref = py_at(ref_name, 1.0)
     for nm in names:
         s = load(nm)
         r = py_at(nm, 1.0)
         if not r:
-            out.append(f"| {nm} | – | – | not finished | – | – | – | – | – | – |")
+            out.append(f"| {nm} | – | – | – | – | not finished | – | – | – | – | – | – |")
             continue
         pk = s.get("packing", {})
         wall = pk.get("wall_s", 0) + r["wall_s"]
@@ -279,7 +361,8 @@ def fidelity_table(title, names, ref_name, ref_text):
         ns = 1e9 * r["wall_s"] / ps if ps else float("nan")
         eK = "%+.1f %%" % (100 * (r["K_slope_N_m2"] / fref["K_slope_N_m2"] - 1)) if fref else "–"
         ep = "%+.1f %%" % (100 * (r["p_u_N_m"] / fref["p_u_N_m"] - 1)) if fref else "–"
-        out.append(f"| {nm} | {int(r['particles'])} | {pk.get('porosity', float('nan')):.3f} | {wall:.0f} | {ps:.3g} | {ns:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
+        h, g = cell_geometry(nm)
+        out.append(f"| {nm} | {int(r['particles'])} | {h:.4g} / {g:.4g} | {pk.get('porosity', float('nan')):.3f} | {cpu_s(nm):.0f} | {wall:.0f} | {ps:.3g} | {ns:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
     return out + ["", ref_text]
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Seed-claims validation of the DEM cells (docs/gravel_py.md §4–5).
 #
-#   validation/seed_claims/run.sh [--quick | --full | --fine | --paper]
+#   validation/seed_claims/run.sh [--quick | --full | --fine | --paper] [--no-wall-zone] [--seeds 1,2,3]
 #
 #   --quick (default)  reduced-fidelity cells (grains x4, half symmetry for the sweeps, faster
 #                      push): every claim checked for its trend, < 15 min on one free core.
@@ -11,6 +11,10 @@
 #                      grains; half symmetry, grains x1.5 and x2, 0.1 m segment; I = 2.5e-3): hours.
 #   --fine             the fidelity/cost set only, at grains x2 (reference: full cell, I = 1e-3;
 #                      half symmetry, grains x3 and x4, 0.1 m segment, I = 2.5e-3): ~25 min.
+#   --no-wall-zone     the pile-segment cells measured over the whole segment at the heights asked
+#                      (the earlier reading; results/<mode>_no_wall_zone/). Default: on the window
+#                      clear of the flat walls' loose layers (make_cases.py says how).
+#   --seeds            packing seeds of the depth cells (default 1,2,3; quick and full mode)
 #
 # Needs a built `dembeam` (DEMBEAM=path, else build*/app/dembeam). Writes
 # validation/seed_claims/results/<mode>/ (not committed): the case files, one dembeam output
@@ -19,15 +23,20 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 mode=quick
-for a in "$@"; do
-  case "$a" in
+extra=()
+suffix=""
+while [ $# -gt 0 ]; do
+  case "$1" in
     --quick) mode=quick ;;
     --full) mode=full ;;
     --fine) mode=fine ;;
     --paper) mode=paper ;;
-    -h|--help) sed -n 2,18p "$0"; exit 0 ;;
-    *) echo "unknown argument $a" >&2; exit 2 ;;
+    --no-wall-zone) extra+=(--no-wall-zone); suffix=_no_wall_zone ;;
+    --seeds) extra+=(--seeds "$2"); shift ;;
+    -h|--help) sed -n 2,22p "$0"; exit 0 ;;
+    *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
+  shift
 done
 if [[ -z "${DEMBEAM:-}" ]]; then
   for c in "$root"/build/app/dembeam "$root"/build-*/app/dembeam; do
@@ -35,9 +44,9 @@ if [[ -z "${DEMBEAM:-}" ]]; then
   done
 fi
 [[ -x "${DEMBEAM:-}" ]] || { echo "no dembeam binary: build it or set DEMBEAM" >&2; exit 2; }
-out="$here/results/$mode"
+out="$here/results/$mode$suffix"
 mkdir -p "$out/cases"
-python3 "$here/make_cases.py" "$mode" "$out/cases"
+python3 "$here/make_cases.py" "$mode" "$out/cases" "${extra[@]}"
 start=$(date +%s)
 run_all() {
 for c in "$out"/cases/*.toml; do
@@ -50,12 +59,12 @@ for c in "$out"/cases/*.toml; do
   fi
   echo "== $name ($cmd)"
   t0=$(date +%s)
-  if [[ -d "$out/$name" ]]; then
-    nice -n 10 "$DEMBEAM" "$cmd" "$c" --resume "$out/$name" -q --no-plots "${nocache[@]}" || echo "   $name: exit $?"
-  else
-    nice -n 10 "$DEMBEAM" "$cmd" "$c" -o "$out/$name" -q --no-plots "${nocache[@]}" || echo "   $name: exit $?"
-  fi
-  echo "   $(( $(date +%s) - t0 )) s"
+  args=(-o "$out/$name"); [[ -d "$out/$name" ]] && args=(--resume "$out/$name")
+  # the run's CPU time (user + system) into <name>.cpu, added up over resumed runs
+  TIMEFORMAT="%U %S"
+  { time nice -n 10 "$DEMBEAM" "$cmd" "$c" "${args[@]}" -q --no-plots "${nocache[@]}" 2>> "$out/$name.log" \
+      || echo "   $name: exit $?"; } 2>> "$out/$name.cpu"
+  echo "   $(( $(date +%s) - t0 )) s wall, $(awk '{s += $1 + $2} END {printf "%.1f", s}' "$out/$name.cpu") s CPU"
 done
 }
 run_all
