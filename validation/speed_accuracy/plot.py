@@ -100,8 +100,13 @@ def main(argv):
                              "against %.2f s, measured one after the other: %s); the answer is the same bit for bit."
                              % (c["point"], c["points_served"], c["points_pushed"], ratio, f(c["served_cpu_s"]),
                                 f(c["fresh_cpu_s"]), c["command"]))
-    lines.append("\nCaveat: the reference is itself coarse-grained; errors are relative to it, not to a "
-                 "paper-fidelity cell (≈ 1.8e5 grains).")
+    if "grains x1," in ref["description"]:
+        lines.append("\nCaveat: the reference has the true grains but the hybrid's cells (%.0f grains a cell, a "
+                     "segment 8.8 grains high); errors are relative to it, not to a paper-fidelity cell (≈ 1.8e5 "
+                     "grains)." % ref["grains"])
+    else:
+        lines.append("\nCaveat: the reference is itself coarse-grained; errors are relative to it, not to a "
+                     "paper-fidelity cell (≈ 1.8e5 grains).")
     with open(os.path.join(out, "REPORT.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -5,7 +5,7 @@ packing seeds, the fitted-equation beam as the cheapest point; errors of the mea
 deflection at a working and at a large load relative to the mean of the finest point.
 
     python3 sweep.py OUT DEMBEAM [--quick|--full|--wall-zone [--reference-mult S]] [--seeds 1,2,3] [--resume]
-                     [--points NAME,...]
+                     [--points NAME,...] [--skip NAME,...]
 
 Writes OUT/runs/<point>/s<seed>/ (each run), OUT/speed_accuracy_runs.csv (one row per run),
 OUT/speed_accuracy.csv (one row per point: mean and sd over the seeds, errors with their
@@ -14,7 +14,8 @@ prints the table. plot.py draws the chart and writes the recommendation from the
 --resume keeps the complete runs of an earlier sweep into OUT (so several sweeps into one OUT, e.g.
 with --points splitting the points between machines or processes, combine into one table when a
 last --resume run finds every run complete); --points runs only the named points (without
-`reference` among them the error columns stay empty).
+`reference` among them the error columns stay empty); --skip leaves the named points out (e.g. an eq3
+reading a named point would bring).
 --wall-zone: the cells measured on a window clear of the flat walls' loose layers (`[cell]
 wall_zone_m` = one mean grain diameter s d), against the true grains (grains x1, 8.8 grains high;
 --reference-mult S: grains x S at 8.8 grains high, the points finer than S left out, the
@@ -207,6 +208,7 @@ def main(argv):
                    seeds=1, wall_s=wall_fit, wall_sd=float("nan"), cpu_s=cpu_fit, exits="%d" % rc, y_W_m=y_at(H, y, W), y_W_sd=float("nan"),
                    y_L_m=y_at(H, y, L), y_L_sd=float("nan"), grains=0, fitted_porosity=0.43, yfit_seeds=1,
                    yfit_W_m=y_at(H, y, W), yfit_L_m=y_at(H, y, L))]
+    skip = set(argv[argv.index("--skip") + 1].split(",")) if "--skip" in argv else set()
     if only is not None:  # an eq3 point's cost needs its twin's runs
         only |= {ov["_cells_of"] for name, _, _, ov in variants(full, ref_mult) if name in only and "_cells_of" in ov}
     runs = []
@@ -215,6 +217,8 @@ def main(argv):
         # a named point brings its eq3 reading; the reference's only when named itself
         if only is not None and name not in only and ov.get("_cells_of") in (None, "reference", *[
                 n for n, _, _, _ in variants(full, ref_mult) if n not in only]):
+            continue
+        if name in skip:
             continue
         k = dict(BASE)
         k.update(ov)
