@@ -201,6 +201,10 @@ void Engine::restore(const std::string& blob) {
   }
   r.finish();
   check_consistent();
+  hist32_.clear();  // single_pair_state: the steps' float history (a default engine's checkpoint
+                    // is rounded here)
+  if (spec_.single_pair_state)
+    for (double h : hist_) hist32_.push_back(static_cast<float>(h));
   resolve();
   // derive_pairs() holds orphaned worksharing: a team of its own (one thread), so that it binds
   // there and not to the team of a caller's parallel region (the hybrid restores its cells on

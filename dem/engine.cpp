@@ -157,6 +157,7 @@ StepReport Engine::initialize() {
     for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
 #pragma omp parallel num_threads(nt) if (p_.size() >= spec_.parallel_min)
   compute_pairs(false, false, false);  // (with the wall contacts and the kick, integrate_final)
+  sync_history();
   finish_final();
   compute_walls();
   spec_.dt = dt;
@@ -166,6 +167,12 @@ StepReport Engine::initialize() {
 }
 
 StepReport Engine::step() { return step_once(false); }
+
+void Engine::sync_history() {
+  if (!spec_.single_pair_state) return;
+  DB_CHECK(hist32_.size() == hist_.size(), "sync_history: float history not sized");
+  for (std::size_t k = 0; k < hist_.size(); ++k) hist_[k] = static_cast<double>(hist32_[k]);
+}
 
 StepReport Engine::advance(std::int64_t n) { return advance(n, StepObserver{}); }
 
@@ -239,6 +246,7 @@ StepReport Engine::step_once(bool another) {
   // step's, which monitors(), contacts() and checkpoint() would show as this step's. They
   // cannot be recomputed (the histories have moved on), so they read NaN instead.
   if (!r.ok() && another && ring_used_) std::fill(res_.begin(), res_.end(), std::numeric_limits<double>::quiet_NaN());
+  if (!another || !r.ok()) sync_history();
   if (bound_next && r.ok()) {
     // |x' − x_build| <= |x − x_build| + dt |v'|, |v'| <= |v| + dt/2 (1 + α) |F|/m (local
     // damping changes each component by at most α of it); 0.1 % of the half skin covers

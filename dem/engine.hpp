@@ -267,6 +267,7 @@ class Engine {
   void wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, double* fi, double* ti);
   Eigen::Vector3d pair_force(std::int64_t entry) const;  // of an upper entry of row i: force on i
   bool derive_pairs();  // pi_, pj_, slot_ from the lists; false: the full list is not symmetric
+  void sync_history();  // single_pair_state: hist_ from hist32_
   static constexpr Eigen::Index kRowBlock = 256;  // rows per block of compute_pairs
   struct RowSplit {
     Eigen::Index rb = 0, re = 0;  // the thread's rows [rb, re)
@@ -304,6 +305,9 @@ class Engine {
   std::vector<std::int32_t> nbr_;         // j of each entry
   std::vector<std::int64_t> urow_;        // N+1 starts of each row's upper entries (j > i)
   std::vector<double> hist_;              // ξ of pair q seen from i [m], planar: x, y, z blocks
+  std::vector<float> hist32_;             // single_pair_state: ξ as float, the one the steps
+                                          // read and write; hist_ holds the same values after
+                                          // step(), advance(), a build and restore()
   AlignedDoubles res_;                    // per pair q: {force on i [N], tor [N], 0, 0}
                                           // (kPairResult doubles; torque on k = −r_k tor)
   std::vector<double> roll_;              // per pair q: kRollStride rolling doubles (applied
@@ -343,6 +347,7 @@ class Engine {
     std::vector<std::int64_t> row, urow;
     std::vector<std::int32_t> nbr;
     std::vector<double> hist;
+    std::vector<float> hist32;
     AlignedDoubles res;
     std::vector<double> roll;
   } build_;

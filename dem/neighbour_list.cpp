@@ -141,6 +141,7 @@ void Engine::build_lists() {
     const std::size_t nu = static_cast<std::size_t>(S.urow[static_cast<std::size_t>(n)]);
     S.nbr.resize(np);
     S.hist.resize(3 * nu);  // every pair is written below (zero or carried over)
+    S.hist32.resize(spec_.single_pair_state ? 3 * nu : 0);
     S.res.resize(kPairResult * nu);
     S.roll.resize(law_.mu_roll > 0.0 ? kRollStride * nu : 0);
   }  // implicit barrier
@@ -152,6 +153,8 @@ void Engine::build_lists() {
     std::fill(S.hist.begin() + static_cast<std::ptrdiff_t>(k * nu) + ub, S.hist.begin() + static_cast<std::ptrdiff_t>(k * nu) + ue, 0.0);
   std::fill(S.res.begin() + kPairResult * ub, S.res.begin() + kPairResult * ue, 0.0);
   const bool roll_carry = !S.roll.empty() && roll_.size() == kRollStride * nuo;
+  // single_pair_state: the steps' history is hist32_ (hist_ may be older)
+  const bool old32 = spec_.single_pair_state && hist32_.size() == 3 * nuo;
   if (!S.roll.empty())
     std::fill(S.roll.begin() + kRollStride * ub, S.roll.begin() + kRollStride * ue, 0.0);
   // carry the tangential history (and the rolling springs) over by matching (i, j) among the upper entries (the tails
@@ -168,7 +171,8 @@ void Engine::build_lists() {
         if (po < oe && nbr_[static_cast<std::size_t>(po)] == j) {
           const std::size_t qo = static_cast<std::size_t>(urow_[ii] + (po - os));
           const std::size_t qn = static_cast<std::size_t>(S.urow[ii] + (pn - ns));
-          for (std::size_t k = 0; k < 3; ++k) S.hist[k * nu + qn] = hist_[k * nuo + qo];
+          for (std::size_t k = 0; k < 3; ++k)
+            S.hist[k * nu + qn] = old32 ? static_cast<double>(hist32_[k * nuo + qo]) : hist_[k * nuo + qo];
           if (roll_carry)
             for (std::size_t k = 3; k < kRollStride; ++k)
               S.roll[kRollStride * qn + k] = roll_[kRollStride * qo + k];
@@ -176,12 +180,17 @@ void Engine::build_lists() {
       }
     }
   }
+  if (!S.hist32.empty())
+    for (std::size_t k = 0; k < 3; ++k)
+      for (std::int64_t q = ub; q < ue; ++q)
+        S.hist32[k * nu + static_cast<std::size_t>(q)] = static_cast<float>(S.hist[k * nu + static_cast<std::size_t>(q)]);
 #pragma omp barrier
 #pragma omp single
   {
     row_.swap(S.row);
     nbr_.swap(S.nbr);
     hist_.swap(S.hist);
+    hist32_.swap(S.hist32);
     res_.swap(S.res);
     urow_.swap(S.urow);
     roll_.swap(S.roll);

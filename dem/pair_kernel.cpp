@@ -21,6 +21,20 @@ inline double lane_sum(const double* a) {
   return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
 }
 
+/// The result line of pair q (kPairResult values from f and tor): doubles, doubles rounded to
+/// float, or floats (pair_kernel.hpp, single-precision pair state).
+inline void store_result(const PairArrays& a, std::int64_t q, const double* f, const double* tor) {
+  const double v[kPairResult] = {f[0], f[1], f[2], tor[0], tor[1], tor[2], 0.0, 0.0};
+  if (a.line32) {
+    float* res = reinterpret_cast<float*>(a.res) + kPairResult * (q - a.res_q0);
+    for (int k = 0; k < kPairResult; ++k) res[k] = static_cast<float>(v[k]);
+    return;
+  }
+  double* res = a.res + kPairResult * (q - a.res_q0);
+  const bool f32 = a.hist32[0] != nullptr;
+  for (int k = 0; k < kPairResult; ++k) res[k] = f32 ? static_cast<double>(static_cast<float>(v[k])) : v[k];
+}
+
 template <bool kFull>
 void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
                   std::int64_t qe) {
@@ -32,10 +46,25 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
   double* __restrict hx = a.hist[0];
   double* __restrict hy = a.hist[1];
   double* __restrict hz = a.hist[2];
+  const bool f32 = a.hist32[0] != nullptr;
+  const auto load_h = [&](std::int64_t q, double* h) {
+    if (f32) {
+      for (int k = 0; k < 3; ++k) h[k] = static_cast<double>(a.hist32[k][q]);
+    } else {
+      h[0] = hx[q]; h[1] = hy[q]; h[2] = hz[q];
+    }
+  };
+  const auto store_h = [&](std::int64_t q, const double* h) {
+    if (f32) {
+      for (int k = 0; k < 3; ++k) a.hist32[k][q] = static_cast<float>(h[k]);
+    } else {
+      hx[q] = h[0]; hy[q] = h[1]; hz[q] = h[2];
+    }
+  };
+  const double zero3[3] = {0.0, 0.0, 0.0};
   const bool rolling = kFull && P.mu_roll > 0.0;
   for (std::int64_t q = qb; q < qe; ++q) {
     const std::int32_t i = a.pi[q], j = a.pj[q];
-    double* res = a.res + kPairResult * (q - a.res_q0);
     const double* xi = X + 3 * i;
     const double* xj = X + 3 * j;
     const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
@@ -43,8 +72,8 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
     const double ri = R[i], rj = R[j];
     const double radsum = ri + rj;
     if (rsq >= radsum * radsum) {  // not touching: the history ends (LAMMPS)
-      hx[q] = hy[q] = hz[q] = 0.0;
-      for (int k = 0; k < kPairResult; ++k) res[k] = 0.0;
+      store_h(q, zero3);
+      store_result(a, q, zero3, zero3);
       if (rolling)
         for (int k = 0; k < kRollStride; ++k) a.roll[kRollStride * q + k] = 0.0;
       continue;
@@ -53,7 +82,8 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
     const double meff = mi * mj / (mi + mj);
     const double vr[3] = {V[3 * i] - V[3 * j], V[3 * i + 1] - V[3 * j + 1],
                           V[3 * i + 2] - V[3 * j + 2]};
-    double h[3] = {hx[q], hy[q], hz[q]};
+    double h[3];
+    load_h(q, h);
     double f[3], tor[3], mw[kRollStride] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     double iroll = 0.0;
     if (rolling) {
@@ -62,10 +92,8 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
     }
     contact_pair_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i, W + 3 * j,
                           h, f, tor, mw, iroll);
-    hx[q] = h[0]; hy[q] = h[1]; hz[q] = h[2];
-    res[0] = f[0]; res[1] = f[1]; res[2] = f[2];
-    res[3] = tor[0]; res[4] = tor[1]; res[5] = tor[2];
-    res[6] = res[7] = 0.0;
+    store_h(q, h);
+    store_result(a, q, f, tor);
     if (rolling)
       for (int k = 0; k < kRollStride; ++k) a.roll[kRollStride * q + k] = mw[k];
   }
@@ -73,6 +101,7 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
 
 void gather_scalar(const LawParams& P, const PairArrays& a, Eigen::Index b, Eigen::Index e) {
   const bool rolling = P.mu_roll > 0.0;
+  const float* res32 = reinterpret_cast<const float*>(a.res);
   for (Eigen::Index i = b; i < e; ++i) {
     const double ri = a.R[i];
     double acc[6][8] = {};
@@ -80,7 +109,9 @@ void gather_scalar(const LawParams& P, const PairArrays& a, Eigen::Index b, Eige
     for (std::int64_t p = start; p < end; ++p) {
       const int lane = static_cast<int>((p - start) & 7);
       const std::int64_t q = a.slot[p];
-      const double* res = a.res + kPairResult * q;
+      double res[6];
+      for (int k = 0; k < 6; ++k)
+        res[k] = a.line32 ? static_cast<double>(res32[kPairResult * q + k]) : a.res[kPairResult * q + k];
       const bool upper = a.nbr[p] > i;
       for (int k = 0; k < 3; ++k) {
         acc[k][lane] += upper ? res[k] : -res[k];
@@ -274,7 +305,9 @@ DB_AVX512 inline void transpose8x8(const __m512d* v, __m512d* c) {
   c[7] = _mm512_shuffle_f64x2(u3, u7, 0xDD);
 }
 
-template <bool kFull>
+/// kState: 0 double history and lines; 1 float history, double lines rounded to float; 2 float
+/// history and 32-byte float lines (pair_kernel.hpp, single-precision pair state).
+template <bool kFull, int kState>
 DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
                             std::int64_t qe) {
   constexpr std::int64_t kRecAhead = 32;  // pairs (records of j prefetched)
@@ -293,9 +326,15 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
       prefetch(a.S, rj);
       prefetch(a.S, rj + 11);
     }
-    prefetch(a.hist[0], q + kAhead);
-    prefetch(a.hist[1], q + kAhead);
-    prefetch(a.hist[2], q + kAhead);
+    if constexpr (kState == 0) {
+      prefetch(a.hist[0], q + kAhead);
+      prefetch(a.hist[1], q + kAhead);
+      prefetch(a.hist[2], q + kAhead);
+    } else {
+      prefetch(a.hist32[0], q + kAhead);
+      prefetch(a.hist32[1], q + kAhead);
+      prefetch(a.hist32[2], q + kAhead);
+    }
     prefetch(a.pi, q + 2 * kAhead);
     prefetch(a.pj, q + 2 * kAhead);
     // dead lanes repeat the block's first pair: valid addresses, masked off
@@ -316,11 +355,20 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
     const __mmask8 touch =
         _mm512_mask_cmp_pd_mask(live, rsq, _mm512_mul_pd(radsum, radsum), _CMP_NGE_UQ);
     double* const res = a.res + kPairResult * (q - a.res_q0);
+    float* const res32 = reinterpret_cast<float*>(a.res) + kPairResult * (q - a.res_q0);
     if (touch == 0) {
-      _mm512_mask_storeu_pd(a.hist[0] + q, live, zero);
-      _mm512_mask_storeu_pd(a.hist[1] + q, live, zero);
-      _mm512_mask_storeu_pd(a.hist[2] + q, live, zero);
-      for (int l = 0; l < 8 && l < left; ++l) _mm512_store_pd(res + kPairResult * l, zero);
+      if constexpr (kState == 0) {
+        _mm512_mask_storeu_pd(a.hist[0] + q, live, zero);
+        _mm512_mask_storeu_pd(a.hist[1] + q, live, zero);
+        _mm512_mask_storeu_pd(a.hist[2] + q, live, zero);
+      } else {
+        for (int k = 0; k < 3; ++k) _mm256_mask_storeu_ps(a.hist32[k] + q, live, _mm256_setzero_ps());
+      }
+      if constexpr (kState == 2) {
+        for (int l = 0; l < 8 && l < left; ++l) _mm256_store_ps(res32 + kPairResult * l, _mm256_setzero_ps());
+      } else {
+        for (int l = 0; l < 8 && l < left; ++l) _mm512_store_pd(res + kPairResult * l, zero);
+      }
       continue;
     }
     __m512d vi0, vi1, vi2, mi, wi0, wi1, wi2, vj0, vj1, vj2, mj, wj0, wj1, wj2, pad;
@@ -329,30 +377,54 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
     load_block(a.S, jj, 1, vj0, vj1, vj2, mj);
     load_block(a.S, jj, 2, wj0, wj1, wj2, pad);
     (void)pad;
-    __m512d h0 = _mm512_maskz_loadu_pd(live, a.hist[0] + q);
-    __m512d h1 = _mm512_maskz_loadu_pd(live, a.hist[1] + q);
-    __m512d h2 = _mm512_maskz_loadu_pd(live, a.hist[2] + q);
+    __m512d h0, h1, h2;
+    if constexpr (kState == 0) {
+      h0 = _mm512_maskz_loadu_pd(live, a.hist[0] + q);
+      h1 = _mm512_maskz_loadu_pd(live, a.hist[1] + q);
+      h2 = _mm512_maskz_loadu_pd(live, a.hist[2] + q);
+    } else {
+      h0 = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(live, a.hist32[0] + q));
+      h1 = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(live, a.hist32[1] + q));
+      h2 = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(live, a.hist32[2] + q));
+    }
     __m512d f0, f1, f2, t0, t1, t2;
     law8<kFull>(P, vdt, xi0, xi1, xi2, ri, vi0, vi1, vi2, mi, wi0, wi1, wi2, xj0, xj1, xj2, rj,
                 vj0, vj1, vj2, mj, wj0, wj1, wj2, h0, h1, h2, f0, f1, f2, t0, t1, t2);
     // history (zero where not touching); results one line per pair (zero where not touching)
-    _mm512_mask_storeu_pd(a.hist[0] + q, live, _mm512_maskz_mov_pd(touch, h0));
-    _mm512_mask_storeu_pd(a.hist[1] + q, live, _mm512_maskz_mov_pd(touch, h1));
-    _mm512_mask_storeu_pd(a.hist[2] + q, live, _mm512_maskz_mov_pd(touch, h2));
+    if constexpr (kState == 0) {
+      _mm512_mask_storeu_pd(a.hist[0] + q, live, _mm512_maskz_mov_pd(touch, h0));
+      _mm512_mask_storeu_pd(a.hist[1] + q, live, _mm512_maskz_mov_pd(touch, h1));
+      _mm512_mask_storeu_pd(a.hist[2] + q, live, _mm512_maskz_mov_pd(touch, h2));
+    } else {  // rounding to nearest, as static_cast<float> in the scalar kernel
+      _mm256_mask_storeu_ps(a.hist32[0] + q, live, _mm512_cvtpd_ps(_mm512_maskz_mov_pd(touch, h0)));
+      _mm256_mask_storeu_ps(a.hist32[1] + q, live, _mm512_cvtpd_ps(_mm512_maskz_mov_pd(touch, h1)));
+      _mm256_mask_storeu_ps(a.hist32[2] + q, live, _mm512_cvtpd_ps(_mm512_maskz_mov_pd(touch, h2)));
+    }
     const __m512d cols[8] = {_mm512_maskz_mov_pd(touch, f0), _mm512_maskz_mov_pd(touch, f1),
                              _mm512_maskz_mov_pd(touch, f2), _mm512_maskz_mov_pd(touch, t0),
                              _mm512_maskz_mov_pd(touch, t1), _mm512_maskz_mov_pd(touch, t2),
                              zero, zero};
     __m512d lines[8];
     transpose8x8(cols, lines);
-    if (live == 0xFF) {
-      for (int l = 0; l < 8; ++l) _mm512_store_pd(res + kPairResult * l, lines[l]);
+    const int nl = live == 0xFF ? 8 : static_cast<int>(left);
+    if constexpr (kState == 0) {
+      if (live == 0xFF) {
+        for (int l = 0; l < 8; ++l) _mm512_store_pd(res + kPairResult * l, lines[l]);
+      } else {
+        for (int l = 0; l < left; ++l) _mm512_store_pd(res + kPairResult * l, lines[l]);
+      }
+    } else if constexpr (kState == 1) {
+      for (int l = 0; l < nl; ++l)
+        _mm512_store_pd(res + kPairResult * l, _mm512_cvtps_pd(_mm512_cvtpd_ps(lines[l])));
     } else {
-      for (int l = 0; l < left; ++l) _mm512_store_pd(res + kPairResult * l, lines[l]);
+      for (int l = 0; l < nl; ++l) _mm256_store_ps(res32 + kPairResult * l, _mm512_cvtpd_ps(lines[l]));
     }
   }
 }
 
+/// kLine32: the lines are 32-byte float lines (pair_kernel.hpp, single-precision pair state),
+/// widened to double before the same operations.
+template <bool kLine32>
 DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e) {
   // Entry k of a row goes to lane k mod 8, as in the scalar kernel; here a lane is a whole
   // result line {f, tor, 0, 0} times a scale line {±1, ±1, ±1, −r_i, −r_i, −r_i, 0, 0} (−1 for
@@ -372,7 +444,7 @@ DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e
     const std::int64_t start = a.row[i], end = a.row[i + 1];
     if (i + kRowAhead < e)
       for (std::int64_t p = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1]; p < pe; ++p)
-        prefetch(a.res, kPairResult * static_cast<std::int64_t>(a.slot[p]));
+        prefetch(a.res, (kLine32 ? kPairResult / 2 : kPairResult) * static_cast<std::int64_t>(a.slot[p]));
     prefetch(a.row, i + 64);
     const double nr = -a.R[i];
     scale[0][3] = scale[0][4] = scale[0][5] = scale[1][3] = scale[1][4] = scale[1][5] = nr;
@@ -390,10 +462,12 @@ DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e
       alignas(64) std::int64_t sel[8];
       _mm512_store_si512(src, _mm512_mask_mov_epi64(
                                   zero_line, live,
-                                  _mm512_add_epi64(res_base, _mm512_slli_epi64(qv, 6))));  // 64 B per line
+                                  _mm512_add_epi64(res_base, _mm512_slli_epi64(qv, kLine32 ? 5 : 6))));  // 64 (32) B per line
       _mm512_store_si512(sel, _mm512_maskz_mov_epi64(lower, _mm512_set1_epi64(kPairResult)));
       for (int l = 0; l < 8; ++l) {
-        const __m512d line = _mm512_load_pd(reinterpret_cast<const double*>(src[l]));
+        __m512d line;
+        if constexpr (kLine32) line = _mm512_cvtps_pd(_mm256_load_ps(reinterpret_cast<const float*>(src[l])));
+        else line = _mm512_load_pd(reinterpret_cast<const double*>(src[l]));
         acc[l] = _mm512_add_pd(acc[l], _mm512_mul_pd(_mm512_load_pd(scale[0] + sel[l]), line));
       }
     }
@@ -424,8 +498,16 @@ void pair_evaluate(PairKernel kernel, const LawParams& P, double dt, const PairA
                    std::int64_t qb, std::int64_t qe) {
   const bool full = needs_full(P);
   if (kernel == PairKernel::kAvx512) {
-    if (full) pairs_avx512<true>(P, dt, a, qb, qe);
-    else pairs_avx512<false>(P, dt, a, qb, qe);
+    const int state = a.hist32[0] == nullptr ? 0 : (a.line32 ? 2 : 1);
+    if (full) {
+      if (state == 0) pairs_avx512<true, 0>(P, dt, a, qb, qe);
+      else if (state == 1) pairs_avx512<true, 1>(P, dt, a, qb, qe);
+      else pairs_avx512<true, 2>(P, dt, a, qb, qe);
+    } else {
+      if (state == 0) pairs_avx512<false, 0>(P, dt, a, qb, qe);
+      else if (state == 1) pairs_avx512<false, 1>(P, dt, a, qb, qe);
+      else pairs_avx512<false, 2>(P, dt, a, qb, qe);
+    }
   } else {
     if (full) pairs_scalar<true>(P, dt, a, qb, qe);
     else pairs_scalar<false>(P, dt, a, qb, qe);
@@ -434,7 +516,10 @@ void pair_evaluate(PairKernel kernel, const LawParams& P, double dt, const PairA
 
 void pair_gather(PairKernel kernel, const LawParams& P, const PairArrays& a, Eigen::Index b,
                  Eigen::Index e) {
-  if (kernel == PairKernel::kAvx512) gather_avx512(a, b, e);
+  if (kernel == PairKernel::kAvx512) {
+    if (a.line32) gather_avx512<true>(a, b, e);
+    else gather_avx512<false>(a, b, e);
+  }
   else gather_scalar(P, a, b, e);
 }
 

@@ -32,8 +32,16 @@
 namespace dembeam::dem {
 
 /// Doubles per pair in PairArrays::res: {f_x, f_y, f_z, tor_x, tor_y, tor_z, 0, 0} (one
-/// 64-byte line per pair; the array is 64-byte aligned).
+/// 64-byte line per pair; the array is 64-byte aligned). With PairArrays::line32 the same
+/// eight values as floats (one 32-byte line per pair).
 inline constexpr int kPairResult = 8;
+
+// Single-precision pair state (PairArrays::hist32, EngineSpec::single_pair_state): the law and
+// the sums stay in double; the history is stored as float (12 B per pair instead of 24) and
+// the results are rounded to float (f and tor), in 64-byte double lines (res_) or in 32-byte
+// float lines (line32: the rings). Rounding to nearest is symmetric, so −f is still exactly
+// the force on j and the bits still do not depend on the thread count; both kernels round
+// the same values the same way.
 
 /// The arrays the kernels read and write (SoA particles; planar history; pair results AoS).
 struct PairArrays {
@@ -51,6 +59,10 @@ struct PairArrays {
   const std::int32_t* pi = nullptr;   ///< i of pair q (i < j)
   const std::int32_t* pj = nullptr;   ///< j of pair q
   double* hist[3] = {nullptr, nullptr, nullptr};  ///< ξ of pair q, seen from i [m], in/out
+  float* hist32[3] = {nullptr, nullptr, nullptr}; ///< single-precision state: ξ as float (then
+                                      ///< hist is not used, and the results are rounded to float)
+  bool line32 = false;                ///< single-precision state only: res holds 32-byte lines
+                                      ///< of 8 floats (read as float*)
   double* res = nullptr;              ///< out: kPairResult doubles per pair (see above);
                                       ///< pair_evaluate writes pair q at res + kPairResult (q − res_q0),
                                       ///< pair_gather reads entry p at res + kPairResult slot[p]

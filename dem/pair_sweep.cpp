@@ -69,7 +69,8 @@ void Engine::prepare_ring(int nth) {
     ring_len_[t] = R;
     ring_seg_[t + 1] = ring_seg_[t] + R + (U(s.re) - U(s.ea));
   }
-  ring_.resize(kPairResult * static_cast<std::size_t>(ring_seg_[nt]));
+  // (single_pair_state: 32-byte lines, half of it)
+  ring_.resize((spec_.single_pair_state ? kPairResult / 2 : kPairResult) * static_cast<std::size_t>(ring_seg_[nt]));
   rslot_.resize(slot_.size());
   for (std::size_t p = 0; p < slot_.size(); ++p) {
     const std::int64_t q = slot_[p];  // a pair of the last thread t with U(rb_t) <= q
@@ -94,6 +95,10 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
   a.row = row_.data(); a.nbr = nbr_.data(); a.slot = slot_.data();
   a.pi = pi_.data(); a.pj = pj_.data();
   for (int k = 0; k < 3; ++k) a.hist[k] = hist_.data() + k * nu;
+  const bool f32 = spec_.single_pair_state;
+  DB_CHECK(!f32 || hist32_.size() == 3 * static_cast<std::size_t>(nu), "compute_pairs: float history not sized");
+  if (f32)
+    for (int k = 0; k < 3; ++k) a.hist32[k] = hist32_.data() + k * nu;
   a.res = res_.data();
   a.roll = roll_.empty() ? nullptr : roll_.data();
   a.F = p_.f.data(); a.T = p_.t.data();
@@ -129,9 +134,12 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
     ring_team_ = nth;
     ring_used_ = ring;
   }
+  // single_pair_state: the rings hold 32-byte lines of floats (ring_ as floats)
+  const std::int64_t lw = f32 ? kPairResult / 2 : kPairResult;  // doubles per ring line
   if (ring) {
     a.res = ring_.data();
     a.slot = rslot_.data();
+    a.line32 = f32;
   }
   const std::int64_t seg = ring ? ring_seg_[static_cast<std::size_t>(th)] : 0;
   const std::int64_t rlen = ring ? ring_len_[static_cast<std::size_t>(th)] : 0;
@@ -142,14 +150,14 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
     }
     PairArrays ar = a;
     if (qb >= U(ea)) {  // export pairs
-      ar.res = ring_.data() + kPairResult * (seg + rlen);
+      ar.res = ring_.data() + lw * (seg + rlen);
       ar.res_q0 = U(ea);
       pair_evaluate(kernel, P, dt, ar, qb, qe);
       return;
     }
     while (qb < qe) {  // ring pairs, in runs that do not wrap
       const std::int64_t off = (qb - U(rb)) % rlen, len = std::min(qe - qb, rlen - off);
-      ar.res = ring_.data() + kPairResult * (seg + off);
+      ar.res = ring_.data() + lw * (seg + off);
       ar.res_q0 = qb;
       pair_evaluate(kernel, P, dt, ar, qb, qb + len);
       qb += len;

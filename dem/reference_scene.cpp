@@ -76,7 +76,7 @@ ContactSpec reference_contact() {
   return c;
 }
 
-EngineSpec reference_engine(int threads, bool vector_kernel) {
+EngineSpec reference_engine(int threads, bool vector_kernel, bool single_pair_state) {
   EngineSpec e;
   e.dt = 1.0e-5;
   e.skin = 1.0e-3;
@@ -84,12 +84,14 @@ EngineSpec reference_engine(int threads, bool vector_kernel) {
   e.local_damping = 0.0;
   e.threads = threads;
   e.vector_kernel = vector_kernel;
+  e.single_pair_state = single_pair_state;
   return e;
 }
 
 std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int threads,
-                                             bool vector_kernel) {
-  auto eng = std::make_unique<Engine>(reference_contact(), reference_engine(threads, vector_kernel));
+                                             bool vector_kernel, bool single_pair_state) {
+  auto eng = std::make_unique<Engine>(reference_contact(),
+                                      reference_engine(threads, vector_kernel, single_pair_state));
   eng->particles().add(pack.x, pack.r, 2600.0);
   for (std::size_t k = 0; k < pack.id.size(); ++k) eng->particles().id[k] = pack.id[k];
   eng->add_box_walls(pack.box, 0.0);  // fix wall/gran ... 0.0 (frictionless)

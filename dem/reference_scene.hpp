@@ -30,11 +30,13 @@ std::filesystem::path reference_packing_file(const std::filesystem::path& peers_
 
 /// The reference law and numerics of the scene (README "The reference scene").
 ContactSpec reference_contact();
-/// dt 1e-5 s, skin 1e-3 m, gravity −9.81 z, no local damping.
-EngineSpec reference_engine(int threads, bool vector_kernel = true);
+/// dt 1e-5 s, skin 1e-3 m, gravity −9.81 z, no local damping (`single_pair_state`:
+/// EngineSpec::single_pair_state).
+EngineSpec reference_engine(int threads, bool vector_kernel = true, bool single_pair_state = false);
 /// An engine holding the scene, initialized (first build done).
 std::unique_ptr<Engine> make_reference_scene(const PackingFile& pack, int threads,
-                                             bool vector_kernel = true);
+                                             bool vector_kernel = true,
+                                             bool single_pair_state = false);
 
 /// Measured result of one run of the scene.
 struct SceneRun {

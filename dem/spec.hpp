@@ -126,6 +126,12 @@ struct EngineSpec {
                                   ///< more than this fraction of the smaller radius [-]
   bool vector_kernel = true;      ///< AVX-512 pair kernel when the CPU has it (same bits as
                                   ///< the scalar kernel; false forces scalar, for tests)
+  bool single_pair_state = false; ///< tangential history and pair results stored as float (the
+                                  ///< law and the sums in double; dem/pair_kernel.hpp): fewer
+                                  ///< bytes per pair, another trajectory than the default's;
+                                  ///< measured slower (dem/README.md "Performance"). Not in
+                                  ///< the checkpoint: restore() keeps the restoring engine's
+                                  ///< choice (and rounds a double history to float)
 
   std::vector<Problem> validate(const std::string& prefix = "engine") const;
 };

@@ -728,3 +728,135 @@ TEST_CASE("ParaView output: particles and contact lines with normal force", "[de
   CHECK(std::filesystem::exists(dir / "cell_contacts_00000010.vtu"));
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+
+/// A loaded packing for the single-precision pair state: 1000 frictional, damped grains with
+/// initial overlaps under gravity and a servo top wall at 5 kPa, after 3000 steps in double.
+std::string loaded_packing_blob() {
+  ContactSpec c = frictional(0.3);
+  c.gamma_n = 50;
+  EngineSpec e = base(2e-5);
+  e.gravity[2] = -9.81;
+  e.local_damping = 0.7;
+  e.threads = 1;
+  auto eng = small_box(c, e, 1000, 7, 0.12, 0.2, 0.06);
+  PlaneWall& top = eng->planes()[5];
+  top.motion = WallMotion::kServo;
+  top.target_stress = 5e3;
+  top.area = 0.12 * 0.12;
+  top.servo_max_velocity = 0.05;
+  REQUIRE(eng->initialize().ok());
+  REQUIRE(eng->advance(3000).ok());
+  return eng->checkpoint();
+}
+
+struct LoadedState {
+  double mean_stress = 0, max_overlap = 0, mean_overlap = 0;
+  Eigen::Matrix3Xd x;
+};
+
+LoadedState loaded_state(const Engine& e) {
+  LoadedState s;
+  s.mean_stress = e.monitors().mean_stress_pair;
+  std::vector<std::int32_t> ci, cj;
+  std::vector<double> fn;
+  e.contacts(&ci, &cj, &fn);
+  const ParticleStore& p = e.particles();
+  for (std::size_t k = 0; k < ci.size(); ++k) {
+    const double d = p.r[ci[k]] + p.r[cj[k]] - (p.x.col(ci[k]) - p.x.col(cj[k])).norm();
+    s.max_overlap = std::max(s.max_overlap, d);
+    s.mean_overlap += d / static_cast<double>(ci.size());
+  }
+  s.x = p.x;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("single-precision pair state: costs less accuracy than halving the time step", "[dem][numerics]") {
+  // From one loaded packing (1000 frictional grains at about 120 kPa, after 3000 steps), 1000
+  // more steps four ways: the double state (the reference), the single-precision state, the
+  // double state with every coordinate one ulp up, and the double state at dt/2 (2000 steps).
+  // The single state's difference from the reference must stay below the integrator's own
+  // (dt/2), on the mean pair stress, the largest and the mean overlap and the positions. The
+  // one-ulp run shows how far the packing's own chaos carries the smallest perturbation
+  // (measured: 4e-7 of the stress, 2e-7 m of a position; single 4e-6, 5e-5 m; dt/2 5e-4,
+  // 6e-5 m).
+  const std::string blob = loaded_packing_blob();
+  const int n = 1000;
+  auto cont = [&](bool single, int mode) {  // mode 0 plain, 1 every coordinate one ulp up, 2 dt/2
+    EngineSpec s = base(2e-5);
+    s.single_pair_state = single;
+    Engine eng(ContactSpec{}, s);
+    eng.restore(blob);
+    if (mode == 1)
+      for (Eigen::Index k = 0; k < eng.particles().x.size(); ++k)
+        eng.particles().x.data()[k] = std::nextafter(eng.particles().x.data()[k], 1.0);
+    if (mode == 2) REQUIRE(eng.set_dt(0.5 * eng.dt()).ok());
+    REQUIRE(eng.advance(mode == 2 ? 2 * n : n).ok());
+    return loaded_state(eng);
+  };
+  const LoadedState ref = cont(false, 0), ulp = cont(false, 1), half = cont(false, 2), sp = cont(true, 0);
+  REQUIRE(ref.mean_stress > 5e4);  // loaded: far above the 5 kPa of the top wall
+  auto diff = [&](const LoadedState& s) {
+    return std::vector<double>{std::fabs(s.mean_stress / ref.mean_stress - 1), std::fabs(s.max_overlap / ref.max_overlap - 1),
+                               std::fabs(s.mean_overlap / ref.mean_overlap - 1), (s.x - ref.x).cwiseAbs().maxCoeff()};
+  };
+  const std::vector<double> du = diff(ulp), dh = diff(half), ds = diff(sp);
+  const char* what[] = {"mean pair stress", "max overlap", "mean overlap", "max |dx| [m]"};
+  for (int k = 0; k < 4; ++k) {
+    INFO(what[k] << ": single " << ds[k] << ", one ulp " << du[k] << ", dt/2 " << dh[k]);
+    CHECK(ds[k] > 0.0);      // the option is on: another trajectory
+    CHECK(ds[k] < dh[k]);
+  }
+}
+
+TEST_CASE("single-precision pair state: bits independent of threads, kernel, advance() and restart", "[dem][determinism]") {
+  // The float history and the rounded results (32-byte lines in the rings, double lines in
+  // res_) keep every invariance of the double state: 1 and 2 threads, scalar and AVX-512,
+  // advance(n) and n step() calls, and a checkpoint restored half-way. Rebuilds carry the
+  // float history over.
+  ContactSpec c = frictional(0.3);
+  c.gamma_n = 50;
+  EngineSpec e = base(2e-5);
+  e.gravity[2] = -9.81;
+  e.local_damping = 0.3;
+  e.parallel_min = 0;
+  e.single_pair_state = true;
+  auto make = [&](int threads, bool vec) {
+    EngineSpec es = e;
+    es.threads = threads;
+    es.vector_kernel = vec;
+    auto eng = small_box(c, es, 512, 11, 0.096, 0.5, 0.04);
+    eng->set_ahead_min_rows(0);
+    REQUIRE(eng->initialize().ok());
+    return eng;
+  };
+  auto a = make(1, true), b = make(2, true), s = make(1, false), k = make(1, true);
+  REQUIRE(a->advance(400).ok());
+  const std::string blob = a->checkpoint();
+  REQUIRE(a->advance(400).ok());
+  REQUIRE(b->advance(800).ok());
+  REQUIRE(s->advance(800).ok());
+  for (int q = 0; q < 800; ++q) REQUIRE(k->step().ok());
+  Engine r(ContactSpec{}, e);
+  r.restore(blob);
+  r.set_threads(2);
+  REQUIRE(r.advance(400).ok());
+  INFO(a->counters().rebuilds << " builds, " << a->counters().ahead_steps << " steps ahead");
+  CHECK(a->counters().rebuilds > 2);
+  CHECK(a->counters().ahead_steps > 200);
+  CHECK(same_state(*a, *b));
+  CHECK(same_state(*a, *s));
+  CHECK(same_state(*a, *k));
+  CHECK(same_state(*a, r));
+  // and it is another trajectory than the double state's
+  EngineSpec ed = e;
+  ed.single_pair_state = false;
+  ed.threads = 1;
+  auto d = small_box(c, ed, 512, 11, 0.096, 0.5, 0.04);
+  REQUIRE(d->initialize().ok());
+  REQUIRE(d->advance(800).ok());
+  CHECK_FALSE(same_state(*a, *d));
+}

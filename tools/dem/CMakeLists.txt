@@ -23,6 +23,11 @@ add_executable(dem_speedup speedup.cpp)
 target_link_libraries(dem_speedup PRIVATE dembeam_dem dembeam_options)
 target_compile_definitions(dem_speedup PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/bench/peers")
 
+# In-process A/B of the single-precision pair state against the double one, all sizes in turn.
+add_executable(dem_pair_state_ab pair_state_ab.cpp)
+target_link_libraries(dem_pair_state_ab PRIVATE dembeam_dem dembeam_options)
+target_compile_definitions(dem_pair_state_ab PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/bench/peers")
+
 # Cost per grain-step of the full 3-D soil body at its default extents, on 1 and 2 threads.
 if(TARGET dembeam_dem_full3d)
   add_executable(full3d_body_cost full3d_body_cost.cpp)
