@@ -9,18 +9,22 @@
 // leaves out the time the process waited for a core; on two it counts the barrier waits). A
 // measurement, not a test:
 //   build/tools/dem/dem_pair_state_ab 10      # ROUNDS
+//   build/tools/dem/dem_pair_state_ab 10 aa   # the same with both engines double (A/A: the
+//                                             # tool's own spread)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/cpu_clock.hpp"
 #include "scene_sizes.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 2 || std::atoi(argv[1]) < 1) {
-    std::fprintf(stderr, "usage: dem_pair_state_ab ROUNDS\n");
+  const bool aa = argc == 3 && std::string(argv[2]) == "aa";
+  if ((argc != 2 && !aa) || std::atoi(argv[1]) < 1) {
+    std::fprintf(stderr, "usage: dem_pair_state_ab ROUNDS [aa]\n");
     return 2;
   }
   using namespace dembeam::dem;
@@ -31,7 +35,7 @@ int main(int argc, char** argv) {
   for (int n : sizes) {
     const PackingFile pack = read_packing(reference_packing_file(DEMBEAM_PEERS_DIR, n));
     for (int v = 0; v < 2; ++v) {
-      eng[v].push_back(make_reference_scene(pack, 1, true, v == 1));
+      eng[v].push_back(make_reference_scene(pack, 1, true, v == 1 && !aa));
       if (const StepReport r = eng[v].back()->advance(100); !r.ok()) {
         std::fprintf(stderr, "N=%d: %s\n", n, r.cause.c_str());
         return 1;
@@ -65,7 +69,8 @@ int main(int argc, char** argv) {
         ratio[t][k].push_back(c[1] / c[0]);
         cpu_ratio[t][k].push_back(u[1] / u[0]);
       }
-  std::printf("rounds=%d (medians; ratio single/double per turn: median [lowest, highest])\n", rounds);
+  std::printf("rounds=%d%s (medians; ratio single/double per turn: median [lowest, highest])\n", rounds,
+              aa ? ", A/A: both double" : "");
   for (int t = 0; t < 2; ++t)
     for (std::size_t k = 0; k < ns; ++k) {
       const std::vector<double>& q = ratio[t][k];
