@@ -16,7 +16,7 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   limit_D=0.8 seed=1 threads=2 elements=50 L_m=5 y_head_D=0 stiffness_stress_Pa=0
   block_depth_m=0 block_front_D=8 block_behind_D=4 block_side_D=4 block_below_toe_D=2 block_x=search
   block_packing_stress_Pa=0 fidelity=fixed fidelity_s=4,3,2.5,2 fidelity_tol=0.05 fidelity_order=1
-  fidelity_height=scaled wall_zone_m=0 size_correction=none
+  fidelity_height=scaled wall_zone_m=0 size_correction=none porosity=0.43 block_porosity=cells
 y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
 stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
 depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
@@ -26,6 +26,8 @@ give `depths` below the block's used depths.
 fidelity = adaptive|uniform: each cell's grain multiplier from the ladder fidelity_s ([hybrid] fidelity_*,
 coupling/schemes/fidelity_refinement.hpp); the cells.toml multiplier stays `mult` (the segment height's
 reference when fidelity_height = scaled).
+porosity: the cells' porosity target ([cell] porosity); the block's too unless block_porosity is a
+number ([hybrid] surface_block_porosity).
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
@@ -46,7 +48,8 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "stiffness_stress_Pa": "0", "block_depth_m": "0", "block_front_D": "8", "block_behind_D": "4",
          "block_side_D": "4", "block_below_toe_D": "2", "block_x": "search", "block_packing_stress_Pa": "0",
          "fidelity": "fixed", "fidelity_s": "4,3,2.5,2", "fidelity_tol": "0.05", "fidelity_order": "1",
-         "fidelity_height": "scaled", "wall_zone_m": "0", "size_correction": "none"}
+         "fidelity_height": "scaled", "wall_zone_m": "0", "size_correction": "none",
+         "porosity": "0.43", "block_porosity": "cells"}
 
 
 def resolve(knobs):
@@ -107,6 +110,8 @@ def case_texts(knobs):
                    "surface_block_packing_stress_Pa = %s" % f("block_packing_stress_Pa")]
         if k["block_x"] != "search":
             hybrid.append("surface_block_porosity_parameter = %s" % f("block_x"))
+        if k["block_porosity"] != "cells":
+            hybrid.append("surface_block_porosity = %s" % f("block_porosity"))
     if float(k["y_head_D"]) > 0:
         loading = ['control = "displacement"', "max_head_deflection_m = %r" % (float(k["y_head_D"]) * D),
                    "steps = %d" % int(k["steps"])]
@@ -131,7 +136,7 @@ def case_texts(knobs):
         "[cell]", "pile_diameter_m = %r" % D,
         "front_m = %r" % (float(k["front_D"]) * D), "side_m = %r" % (float(k["side_D"]) * D),
         "behind_m = %r" % (float(k["behind_D"]) * D), "height_m = %r" % height_m(k),
-        "half_symmetry = %s" % b("half"), "porosity = 0.43", "depths_m = [1.0]"] +
+        "half_symmetry = %s" % b("half"), "porosity = %r" % float(k["porosity"]), "depths_m = [1.0]"] +
         (["wall_zone_m = %s" % f("wall_zone_m")] if float(k["wall_zone_m"]) > 0 else []) +
         (["stiffness_stress_Pa = %s" % f("stiffness_stress_Pa")] if float(k["stiffness_stress_Pa"]) > 0 else []) + ["",
         "[push]", "inertial_number_max = %s" % f("I"), "relax = %s" % b("relax"),

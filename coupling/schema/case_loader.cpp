@@ -414,15 +414,15 @@ void read_partitioned(TomlSection& h, SchemeBSpec& b) {
 }
 
 /// The near-surface block of a hybrid ([hybrid] surface_block_*; coupling/cells/surface_block.hpp):
-/// its grains, porosity target, coarse graining, pile diameter, stiffness stress, radius
-/// expansion and porosity control, seed and push bound are the cell case's; its extents, the
-/// control's parameter and the compaction stress are its own keys.
+/// its grains, coarse graining, pile diameter, stiffness stress, radius expansion and porosity
+/// control, seed and push bound are the cell case's, its porosity target too unless given; its
+/// extents, the control's parameter and the compaction stress are its own keys.
 void read_surface_block(TomlSection& h, HybridSpec& y, bool cells_loaded, double toe) {
   SurfaceBlockSpec& sb = y.surface_block;
   static const char* const kKeys[] = {"surface_block_segments",      "surface_block_front_D",
                                       "surface_block_behind_D",      "surface_block_side_D",
                                       "surface_block_below_toe_D",   "surface_block_porosity_parameter",
-                                      "surface_block_packing_stress_Pa"};
+                                      "surface_block_packing_stress_Pa", "surface_block_porosity"};
   sb.depth_m = h.number_or("surface_block_depth_m", 0.0, non_negative());
   if (!(sb.depth_m > 0.0)) {
     sb.depth_m = 0.0;
@@ -459,6 +459,9 @@ void read_surface_block(TomlSection& h, HybridSpec& y, bool cells_loaded, double
   if (h.has("surface_block_porosity_parameter"))
     b.porosity_parameter = h.number_or("surface_block_porosity_parameter", 0.0, in_closed(-1.0, 1.0));
   b.packing_stress_Pa = h.number_or("surface_block_packing_stress_Pa", 0.0, non_negative());
+  // the block's own porosity target: the slice cells' may then differ (the body's rule, "in
+  // (0.2, 0.7)" as the cells', is reported on this key below)
+  b.porosity = h.number_or("surface_block_porosity", c.porosity);
   if (!cells_loaded) return;  // the cell case's problem is reported on cell_case
   for (const Problem& q : b.validate("body")) {
     const std::string k = q.key.rfind("body.", 0) == 0 ? q.key.substr(5) : q.key;
@@ -1041,6 +1044,7 @@ std::string resolved_case_toml(const CaseSpec& spec) {
       h.insert_or_assign("surface_block_below_toe_D", b.below_toe_D);
       if (std::isfinite(b.porosity_parameter)) h.insert_or_assign("surface_block_porosity_parameter", b.porosity_parameter);
       h.insert_or_assign("surface_block_packing_stress_Pa", b.packing_stress_Pa);
+      if (b.porosity != y.dem_cell.porosity) h.insert_or_assign("surface_block_porosity", b.porosity);
     }
     root.insert_or_assign("hybrid", std::move(h));
   }

@@ -536,6 +536,29 @@ TEST_CASE("hybrid cases: the surface block's keys, its grains from the cell case
             "must exceed"));
   CHECK(one(load_variant("surface_block_depth_m = 0.3", "surface_block_depth_m = 0.3\nsurface_block_segments = 1"),
             "hybrid.surface_block_segments", ""));
+  CHECK(one(load_variant("surface_block_depth_m = 0.3", "surface_block_depth_m = 0.3\nsurface_block_porosity = 0.75"),
+            "hybrid.surface_block_porosity", "(0.2, 0.7)"));
+  {  // the block's own porosity target: the slice cells keep the cell case's; resolved, a fixed point
+    std::string t = text;
+    const std::string from = "surface_block_depth_m = 0.3";
+    t.replace(t.find(from), from.size(), from + "\nsurface_block_porosity = 0.39");
+    const fs::path tmp = dir / "own_porosity.toml";
+    { std::ofstream(tmp) << t; }
+    CaseLoad own = load_case_file(tmp);
+    INFO(own.report.str());
+    REQUIRE(own.report.ok());
+    CHECK(own.spec->hybrid.surface_block.body.porosity == 0.39);
+    CHECK(own.spec->hybrid.dem_cell.porosity == c.porosity);
+    CHECK(c.porosity != 0.39);
+    const std::string r1 = resolved_case_toml(*own.spec);
+    CHECK(r1.find("surface_block_porosity = 0.39") != std::string::npos);
+    CaseLoad own2 = load_case_string(r1, "resolved.toml");
+    REQUIRE(own2.report.ok());
+    CHECK(own2.spec->hybrid.surface_block.body.porosity == 0.39);
+    CHECK(resolved_case_toml(*own2.spec) == r1);
+    CHECK(once.find("surface_block_porosity =") == std::string::npos);  // not given: the cell case's, not written
+    fs::remove(tmp);
+  }
   // without the block, each of its keys given is one problem of its own
   {
     const ValidationReport rep = load_variant("surface_block_depth_m = 0.3", "surface_block_depth_m = 0.0");

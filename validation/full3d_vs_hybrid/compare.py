@@ -3,7 +3,9 @@
 (driven by run.sh; standard library, matplotlib for the chart when present).
 
     compare.py DEMBEAM OUT [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
-                         [--full-threads 1] [--porosity-parameter X] [--own-stiffness] [--surface-block DEPTH] [--report-only]
+                         [--full-threads 1] [--porosity-parameter X] [--own-stiffness] [--surface-block DEPTH] [--reuse]
+                         [--cell-porosity N] [--only RUN,RUN]
+                         [--report-only]
 
 Per packing seed: one `kind = "full_dem_pile"` run (the pile in one DEM body) and one hybrid
 run per cell count (cases by validation/hybrid_case.py), all displacement-controlled to a head
@@ -22,12 +24,21 @@ against the pile's ground level.
 --porosity-parameter X: the full body and the block one trial of the porosity control at x = X
 (no search; e.g. the x a search kept on one seed, reused: the body is then the searched one bit
 for bit).
+--cell-porosity N: the slice cells' porosity target N instead of 0.43 (the block keeps 0.43: its
+own surface_block_porosity); the hybrid runs are named hybridN[_block]_nN_sS.
+--reuse: the runs OUT already holds finished (in OUT/cost.json, summary.json written) are not run
+again (e.g. the block hybrids added to an earlier run of the same seeds); a full model is reused
+under --porosity-parameter X only if its porosity control kept X.
+--only RUN,RUN: run only these of the runs (names as in results.csv, e.g. hybrid3_block_s2); the
+report covers the runs of the options that OUT holds. One invocation on an OUT at a time (each
+writes its cases).
 --full-threads N: the full model's engine threads (results do not depend on it; the hybrids
 run on one thread each).
 Every run's wall time and the CPU time of its process (user + system, os.wait4) are reported:
 on a shared machine the CPU time is the figure that does not depend on the other users.
 """
 import csv
+import hashlib
 import json
 import math
 import os
@@ -107,8 +118,10 @@ def start(dembeam, case, out, log):
 
 
 def run_all(dembeam, jobs, parallel):
-    """jobs: list of (name, case, out, log). At most `parallel` at once. name -> (rc, wall, cpu)."""
+    """jobs: list of (name, case, out, log). At most `parallel` at once. name -> (rc, wall, cpu,
+    digest of the case texts)."""
     pending, running, done = list(jobs), {}, {}
+    cases = {j[0]: j[1] for j in jobs}
     while pending or running:
         while pending and len(running) < parallel:
             name, case, out, log = pending.pop(0)
@@ -121,9 +134,38 @@ def run_all(dembeam, jobs, parallel):
         name, p, fh, t0 = running.pop(pid)
         fh.close()
         rc = os.waitstatus_to_exitcode(status)
-        done[name] = (rc, time.time() - t0, ru.ru_utime + ru.ru_stime)
-        print("  %s: exit %d, wall %.0f s, CPU %.0f s" % ((name,) + done[name]), flush=True)
+        done[name] = (rc, time.time() - t0, ru.ru_utime + ru.ru_stime, case_digest(cases[name]))
+        print("  %s: exit %d, wall %.0f s, CPU %.0f s" % ((name,) + done[name][:3]), flush=True)
     return done
+
+
+def case_digest(case):
+    """The case texts of a run (case.toml and, for a hybrid, cells.toml) as one digest; a full
+    model's without its porosity_parameter line (checked on the run's kept x instead)."""
+    h = hashlib.sha256()
+    folder = os.path.dirname(case)
+    for f in ("case.toml", "cells.toml"):
+        path = os.path.join(folder, f)
+        if os.path.exists(path):
+            text = open(path, encoding="utf-8").read()
+            h.update("".join(l for l in text.splitlines(True) if not l.startswith("porosity_parameter")).encode())
+    return h.hexdigest()
+
+
+def reusable(name, cost, case, out, m):
+    """--reuse: a finished run (exit 0 or 4, summary.json written) of the same case texts; a full
+    model under a given porosity parameter only if its control kept that x (one trial at the kept
+    x is the searched body bit for bit)."""
+    try:
+        s = json.load(open(os.path.join(out, "summary.json"), encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    if cost[0] not in (0, 4) or len(cost) < 4 or cost[3] != case_digest(case):
+        return False
+    if name.startswith("full") and m["porosity_parameter"] is not None:
+        kept = s.get("body", {}).get("porosity_control", {}).get("compaction_parameter")
+        return kept is not None and float(kept) == float(m["porosity_parameter"])
+    return True
 
 
 def read_csv(path):
@@ -191,6 +233,14 @@ def main(argv):
             opts["mode"] = "medium"
         elif a == "--report-only":
             opts["report_only"] = "1"
+        elif a == "--reuse":
+            opts["reuse"] = "1"
+        elif a == "--cell-porosity":
+            opts["cell_porosity"] = argv[i + 1]
+            i += 1
+        elif a == "--only":
+            opts["only"] = argv[i + 1]
+            i += 1
         elif a == "--own-stiffness":
             opts["own"] = "1"
         elif a in ("--seeds", "--mult", "--cells", "--jobs"):
@@ -218,6 +268,8 @@ def main(argv):
     parallel = int(opts["jobs"])
     os.makedirs(out, exist_ok=True)
     pr = p_ref(m["L"])
+    cell_n = float(opts["cell_porosity"]) if "cell_porosity" in opts else None
+    tag = "_n%g" % cell_n if cell_n is not None else ""
     jobs = []
     for sd in seeds:
         c = full_case(os.path.join(out, "cases", "full_s%d" % sd), m, mult, sd, threads=int(opts["full_threads"]))
@@ -227,7 +279,9 @@ def main(argv):
                          depths=",".join(str(z) for z in m["depths"][n]), limit_D=0.3, threads=1)
             if opts["own"] != "1":
                 knobs["stiffness_stress_Pa"] = pr
-            name = "hybrid%d_s%d" % (n, sd)
+            if cell_n is not None:
+                knobs["porosity"] = cell_n
+            name = "hybrid%d%s_s%d" % (n, tag, sd)
             c = write_case(os.path.join(out, "cases", name), knobs)
             jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
         block = float(opts["block"])
@@ -245,7 +299,9 @@ def main(argv):
                 knobs["block_x"] = m["porosity_parameter"]
             if opts["own"] != "1":
                 knobs["stiffness_stress_Pa"] = pr
-            name = "hybrid%d_block_s%d" % (n, sd)
+            if cell_n is not None:
+                knobs["porosity"], knobs["block_porosity"] = cell_n, N_TARGET
+            name = "hybrid%d_block%s_s%d" % (n, tag, sd)
             c = write_case(os.path.join(out, "cases", name), knobs)
             jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
     print("full3d_vs_hybrid (%s): %d runs, at most %d at once -> %s" % (opts["mode"], len(jobs), parallel, out),
@@ -253,15 +309,33 @@ def main(argv):
     cost_file = os.path.join(out, "cost.json")
     if opts.get("report_only") == "1":  # the runs are there: tables and chart again
         cost = {k: tuple(v) for k, v in json.load(open(cost_file, encoding="utf-8")).items()}
+        jobs = [j for j in jobs if j[0] in cost]
     else:
-        cost = run_all(dembeam, jobs, parallel)
+        cost = {}
+        if opts.get("reuse") == "1" and os.path.exists(cost_file):
+            old = {k: tuple(v) for k, v in json.load(open(cost_file, encoding="utf-8")).items()}
+            cases = {j[0]: j[1] for j in jobs}
+            # the runs of other options stay in cost.json (a later --reuse with them finds them)
+            cost = {k: v for k, v in old.items() if k not in cases or reusable(k, v, cases[k], os.path.join(out, k), m)}
+            for k in sorted(set(cost) & set(cases)):
+                print("  reused %s" % k, flush=True)
+        only = set(opts["only"].split(",")) if opts.get("only") else None
+        cost.update(run_all(dembeam, [j for j in jobs if j[0] not in cost and (only is None or j[0] in only)],
+                            parallel))
+        current = set(cost)  # run now or reused: the report's runs
+        # merged with the runs of other options OUT holds (--reuse keeps them in cost.json)
+        if os.path.exists(cost_file):
+            merged = json.load(open(cost_file, encoding="utf-8"))
+            merged.update(cost)
+            cost = {k: tuple(v) for k, v in merged.items()}
         with open(cost_file, "w", encoding="utf-8") as fh:
             json.dump(cost, fh)
+        jobs = [j for j in jobs if j[0] in current]  # --only, --reuse: the runs there are of these options
     # results
     rows, curves = [], []
     y_eval = 0.1 * D
     for name, _, o, _ in jobs:
-        rc, wall, cpu = cost[name]
+        rc, wall, cpu = cost[name][:3]
         row = dict(run=name, exit=rc, wall_s=round(wall, 1), cpu_s=round(cpu, 1))
         try:
             hc = head_curve(o)

@@ -5,7 +5,8 @@
 #
 #   validation/full3d_vs_hybrid/run.sh [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
 #                                      [--jobs 2] [--full-threads 1] [--porosity-parameter X] [--own-stiffness]
-#                                      [--surface-block DEPTH] [-o OUT]
+#                                      [--surface-block DEPTH] [--cell-porosity N] [--reuse] [--only RUN,RUN]
+#                                      [-o OUT]
 #
 #   (default)        the seed's 0.25 m x 5 m pile, gravel 126 x 4, the reference's extents
 #                    (8D front, 4D behind, 4D side, 2D below the toe), 10 steps to 0.1 D, the
@@ -20,6 +21,13 @@
 #   --surface-block DEPTH  also the hybrids with a near-surface block DEPTH m deep (segments of D,
 #                    the body's extents, porosity control and compaction stress) on top of the
 #                    slice cells below it (README: the remedy)
+#   --cell-porosity N  the slice cells' porosity target N instead of 0.43, the block's kept at 0.43
+#                    (runs hybridN[_block]_nN_sS)
+#   --reuse          keep OUT and do not run again the runs it holds finished (in OUT/cost.json):
+#                    e.g. the block hybrids added to an earlier run of the same seeds. A full
+#                    model run with --porosity-parameter X is reused only if its search kept X
+#                    (the same body bit for bit); otherwise it is run again
+#   --only RUN,RUN   run only these runs (e.g. hybrid3_block_s2); the report: the runs OUT holds
 #   OUT              default results/validation/full3d_vs_hybrid[_quick]
 #
 # Binary: $DEMBEAM (dembeam), else build/; built into build/ (-j2) when missing. Runs with
@@ -32,15 +40,17 @@ args=()
 quick=0
 seeds_given=0
 out=""
+reuse=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1; args+=(--quick) ;;
     --medium) quick=2; args+=(--medium) ;;
     --own-stiffness) args+=(--own-stiffness) ;;
+    --reuse) reuse=1; args+=(--reuse) ;;
     --seeds) seeds_given=1; args+=(--seeds "$2"); shift ;;
-    --mult|--cells|--jobs|--full-threads|--porosity-parameter|--surface-block) args+=("$1" "$2"); shift ;;
+    --mult|--cells|--jobs|--full-threads|--porosity-parameter|--surface-block|--only|--cell-porosity) args+=("$1" "$2"); shift ;;
     -o) out="$2"; shift ;;
-    -h|--help) sed -n 2,27p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,35p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -58,5 +68,6 @@ fi
 if [ -d "$out" ] && [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.dembeam_validation" ]; then
   echo "run.sh: $out exists, is not empty and is not an earlier validation run; choose another -o" >&2; exit 2
 fi
-rm -rf "$out"; mkdir -p "$out"; touch "$out/.dembeam_validation"
+if [ $reuse -eq 0 ]; then rm -rf "$out"; fi
+mkdir -p "$out"; touch "$out/.dembeam_validation"
 exec python3 "$here/compare.py" "$DB" "$out" "${args[@]}"
