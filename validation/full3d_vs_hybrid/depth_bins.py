@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Where the hybrid's head shear differs from the full 3-D model's: the reaction per depth bin.
 
-    depth_bins.py OUT RUN [RUN ...] [-o CSV]
+    depth_bins.py OUT RUN [RUN ...] [-o CSV] [--ranges Z0,Z1,...] [--ranges-csv CSV]
 
 OUT is a run.sh output folder (full_sN and RUN_sN for the seeds it holds; RUN e.g.
 hybrid3_block). Per seed, load step and depth bin (the full model's pile segments, z_k to
@@ -15,6 +15,10 @@ z_k + h) it writes:
   depths, the nearest cell's above the first and below the last, σv ∝ z); so
   F_hyb − F_full = (F_hyb − F_hyb_at_y_full) [the deflected shape] + (F_hyb_at_y_full − F_full)
   [the curves at the same offset].
+
+--ranges sums the bins into depth ranges (a bin by its centre), per seed and step: printed, and
+with --ranges-csv written (run, seed, step, z_top_m, z_bottom_m, F_full_N, F_hyb_N,
+F_hyb_at_y_full_N).
 
 The sums over the bins are the head shear of each model (free head; a check: the columns
 sum_F_full and head_shear_full, sum_F_hyb and head_shear_hyb). Prints per run the bins' mean over
@@ -125,11 +129,16 @@ def main(argv):
     if len(argv) < 3:
         print(__doc__)
         return 2
-    out, runs, csv_out = argv[1], [], None
+    out, runs, csv_out, ranges, ranges_csv = argv[1], [], None, None, None
     i = 2
     while i < len(argv):
-        if argv[i] == "-o":
-            csv_out = argv[i + 1]
+        if argv[i] in ("-o", "--ranges", "--ranges-csv"):
+            if argv[i] == "-o":
+                csv_out = argv[i + 1]
+            elif argv[i] == "--ranges":
+                ranges = [float(z) for z in argv[i + 1].split(",")]
+            else:
+                ranges_csv = argv[i + 1]
             i += 2
             continue
         runs.append(argv[i])
@@ -149,6 +158,38 @@ def main(argv):
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(rows)
+    if ranges:
+        agg = []
+        for run in runs:
+            rr = [r for r in rows if r["run"] == run]
+            for sd in sorted({r["seed"] for r in rr}):
+                for step in sorted({r["step"] for r in rr if r["seed"] == sd}):
+                    sr = [r for r in rr if r["seed"] == sd and r["step"] == step]
+                    for a, b in zip(ranges, ranges[1:]):
+                        br = [r for r in sr if a <= r["z_m"] < b]
+                        agg.append(dict(run=run, seed=sd, step=step, z_top_m=a, z_bottom_m=b,
+                                        **{k: round(sum(r[k] for r in br), 1)
+                                           for k in ("F_full_N", "F_hyb_N", "F_hyb_at_y_full_N")}))
+        for run in runs:
+            print("\n%s: per depth range F_hyb - F_full (of it the curves at the full model's offset) [kN], "
+                  "mean over the seeds" % run)
+            ar = [a for a in agg if a["run"] == run]
+            n = len({a["seed"] for a in ar})
+            for step in sorted({a["step"] for a in ar}):
+                cells = []
+                for a, b in zip(ranges, ranges[1:]):
+                    g = [x for x in ar if x["step"] == step and x["z_top_m"] == a]
+                    d = sum(x["F_hyb_N"] - x["F_full_N"] for x in g) / n
+                    c = sum(x["F_hyb_at_y_full_N"] - x["F_full_N"] for x in g) / n
+                    f = sum(x["F_full_N"] for x in g) / n
+                    cells.append("%g-%g m %+.2f (%+.2f) of %.2f" % (a, b, d * 1e-3, c * 1e-3, f * 1e-3))
+                print(" step %d: %s" % (step, " | ".join(cells)))
+        if ranges_csv:
+            with open(ranges_csv, "w", newline="", encoding="utf-8") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(agg[0]))
+                w.writeheader()
+                w.writerows(agg)
+        return 0
     for run in runs:
         rr = [r for r in rows if r["run"] == run]
         sds = sorted({r["seed"] for r in rr})
