@@ -16,13 +16,12 @@ checked against it (REPORT.md, "eq3 runs").
     report.py --wall-zone OUT           # the cells with a wall zone (cg_s<s>_<law>[_h<H>]_wz<G>_seed<n>):
                                         # OUT/wall_zone_convergence.csv, _table.csv, .png, WALL_ZONE_REPORT.md
     report.py --wall-zone --table TABLE.csv OUT   # redraws OUT/wall_zone_convergence.png
-    report.py --wall-zone --stem STEM --reference consolidated:0.395 [--reference-csv RUNS.csv] OUT
+    report.py --wall-zone --stem STEM [--reference STATE:TARGET] [--reference-csv RUNS.csv] OUT
 
 --stem names the files (STEM.csv, STEM_table.csv, STEM.png, STEM.md). --reference STATE:TARGET
-is the s = 1 point the ratios are against (default packed:0.40); --reference-csv adds the runs
-of a committed per-run CSV (wall_zone_convergence.csv) as that point's runs, read as cells of
-that state and target (say, the s = 1 cells packed to 0.40, whose consolidated porosity is
-0.395 within the control's tolerance). Cells made with make_cases.py --porosity-target-state
+is the s = 1 point the ratios are against (default packed:0.40); --reference-csv takes that
+point's runs (packed to TARGET) from a committed per-run CSV (wall_zone_convergence.csv) instead
+of OUT/runs. Cells made with make_cases.py --porosity-target-state
 consolidated (_nc<target> in the names) are points of state "consolidated"; each run's CPU time
 is read from OUT/cpu/<run>.txt ("user U sys S wall W", /usr/bin/time -f) when it is there, and
 the consolidated control's packings and outcome from its summary.json.
@@ -359,8 +358,10 @@ def main():
     out = args[0]
     rows, eq3_runs = collect(out, WZ_NAME if wall_zone else NAME)
     if reference_csv:
-        for r in reference_rows(reference_csv, TARGET if reference[0] == "consolidated" else reference[1]):
-            r["porosity_target"], r["target_state"] = reference[1], reference[0]
+        if reference[0] != "packed":
+            sys.exit("report.py: --reference-csv reads cells packed to the reference target (--reference packed:T)")
+        for r in reference_rows(reference_csv, reference[1]):
+            r["target_state"] = "packed"
             rows.append(r)
     if not rows:
         sys.exit("report.py: no runs under " + out)
