@@ -219,6 +219,10 @@ void read_numerics(TomlSection n, Numerics& v, bool triaxial) {
       crit == "energy" ? dem::ConsolidationCriterion::kEnergy : dem::ConsolidationCriterion::kEquilibrium;
   v.consolidation.kinetic_energy_ratio = n.number_or(
       "consolidation_kinetic_energy_ratio", v.consolidation.kinetic_energy_ratio, in_open(0.0, 1.0));
+  if (!triaxial) {  // the pile-segment cell's consolidation at depth (a triaxial case: unknown key)
+    const std::string servo = n.choice_or("consolidation_servo", {"pfc", "adaptive"}, "pfc");
+    v.consolidation.servo = servo == "adaptive" ? dem::ConsolidationServo::kAdaptive : dem::ConsolidationServo::kPfc;
+  }
   n.finish();
 }
 
@@ -533,6 +537,8 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
                    cc.criterion == dem::ConsolidationCriterion::kEnergy ? "energy" : "equilibrium"},
                   {"consolidation_kinetic_energy_ratio", cc.kinetic_energy_ratio}};
   write_packing_keys(num, pk);
+  // written only when set, so that a case without it resolves (and caches) as before
+  if (cc.servo != dem::ConsolidationServo::kPfc) num.insert_or_assign("consolidation_servo", "adaptive");
   root.insert_or_assign("numerics", std::move(num));
   if (tri) {
     const auto& t = spec.triaxial;

@@ -27,9 +27,30 @@ enum class ConsolidationCriterion {
   kEquilibrium,
 };
 
+/// How a servo consolidation drives its servo walls and the floating pile.
+enum class ConsolidationServo {
+  /// The engine's PFC servo at every step at the walls' own gains (PlaneWall::servo_alpha,
+  /// CylinderWall::servo_alpha: v = α A e / (k_n N_c Δt), the stiffness of the wall's own
+  /// contacts as the bound of the assembly's).
+  kPfc,
+  /// The same servo with a gain per wall (one for the pile) set at each check: × gain_up while
+  /// the wall's stress error keeps its sign (the pile: while its lateral force keeps pointing
+  /// the same way, a positive dot product with the last check's), ÷ gain_down when it turns,
+  /// between 1 and gain_max times the wall's servo_alpha. The walls' own servo_alpha are back
+  /// when consolidate() returns. An assembly that creeps under the servo (the lateral walls and
+  /// the pile keep an error of one sign while the grains flow) is followed up to gain_max times
+  /// faster; gain_max is bounded by the servo's stability (each wall moves by α e A / (k_n N_c)
+  /// a step, which overshoots its own contacts for α of order 1).
+  kAdaptive,
+};
+
 /// Criteria of a servo consolidation.
 struct ConsolidationControl {
   ConsolidationCriterion criterion = ConsolidationCriterion::kEquilibrium;  ///< see the enum
+  ConsolidationServo servo = ConsolidationServo::kPfc;  ///< see the enum
+  double gain_up = 1.5;            ///< kAdaptive: gain factor per check of unchanged sign [-]
+  double gain_down = 2.0;          ///< kAdaptive: gain divisor when the error turns [-]
+  double gain_max = 3.0;           ///< kAdaptive: largest gain, × servo_alpha [-]
   double stress_tolerance = 0.02;  ///< max |σ_wall − σ_target|/σ_target over servo walls [-]
   double kinetic_energy_ratio = 1e-4;  ///< kEnergy: kinetic / elastic energy below this [-]
   double ufr_tolerance = 5e-3;     ///< kEquilibrium: unbalanced-force ratio below this [-]

@@ -319,7 +319,11 @@ CellPacking PileSegmentCell::make_packed(const PileCellSpec& spec, std::uint64_t
       w.target_stress = spec.packing_stress_Pa;
       w.servo_max_velocity = rate * dstep_max / e.dt();
     }
-    c.consolidation_ = consolidate(e, spec.consolidation, &update_areas_cb, &c);
+    // the compaction of the packing always under the PFC servo (its porosity depends on the
+    // speed of the compression; the servo choice is the consolidation's at depth)
+    ConsolidationControl packing_servo = spec.consolidation;
+    packing_servo.servo = ConsolidationServo::kPfc;
+    c.consolidation_ = consolidate(e, packing_servo, &update_areas_cb, &c);
     if (!c.consolidation_.step.ok())
       throw UserError("packing consolidation failed: " + c.consolidation_.step.cause,
                       exit_code::kNumericalFault);

@@ -89,6 +89,24 @@ table_kn_N_m = [3e5, 7e5]
   CHECK(b.spec->triaxial.gravel.name == "mine");
 }
 
+TEST_CASE("cell loader: consolidation_servo selects the servo; a case without it resolves as before",
+          "[cells][loader]") {
+  CellCaseLoad d = load_cell_case_string(kPy, "p.toml");
+  REQUIRE(d.report.ok());
+  CHECK(d.spec->cell.consolidation.servo == dem::ConsolidationServo::kPfc);
+  const std::string r = resolved_cell_case_toml(*d.spec);
+  CHECK(r.find("consolidation_servo") == std::string::npos);  // the cache key of before
+  CellCaseLoad a = load_cell_case_string(std::string(kPy) + "[numerics]\nconsolidation_servo = \"adaptive\"\n", "a.toml");
+  INFO(all_problems(a));
+  REQUIRE(a.report.ok());
+  CHECK(a.spec->cell.consolidation.servo == dem::ConsolidationServo::kAdaptive);
+  const std::string ra = resolved_cell_case_toml(*a.spec);
+  CellCaseLoad b = load_cell_case_string(ra, "resolved.toml");
+  REQUIRE(b.report.ok());
+  CHECK(b.spec->cell.consolidation.servo == dem::ConsolidationServo::kAdaptive);
+  CHECK(ra != r);
+}
+
 TEST_CASE("cell loader: size_correction is named in the resolved case", "[cells][loader]") {
   CellCaseLoad a = load_cell_case_string(kPy, "a.toml");
   REQUIRE(a.report.ok());
@@ -198,6 +216,8 @@ TEST_CASE("cell loader: every bad-input rule has its message", "[cells][loader]"
       {P, "[numerics]\nthreads = -1\n", "numerics.threads", ""},
       {P, "[numerics]\npacking_friction = -0.5\n", "numerics.packing_friction", "must be -1"},
       {P, "[numerics]\ndt_factor = 2\n", "numerics.dt_factor", ""},
+      {P, "[numerics]\nconsolidation_servo = \"newton\"\n", "numerics.consolidation_servo", ""},
+      {T, "[numerics]\nconsolidation_servo = \"adaptive\"\n", "numerics.consolidation_servo", "unknown"},
       {P, "[output]\nvtk_every = -1\n", "output.vtk_every", ""},
       {P, "[outptu]\nplots = false\n", "outptu", "unknown"},
   };

@@ -184,6 +184,74 @@ TEST_CASE("small cell: the energy consolidation stops at the first check that me
   CHECK(std::fabs(ra.p_N_m - rb.p_N_m) <= allowed);
 }
 
+TEST_CASE("small cell: the adaptive servo meets the equilibrium criterion, deterministic, and is the PFC "
+          "servo bit for bit at gain_max 1",
+          "[cells][pile]") {
+  PileCellSpec s = small_spec_depth(2.0);
+  s.consolidation.criterion = ConsolidationCriterion::kEquilibrium;
+  REQUIRE(s.consolidation.servo == ConsolidationServo::kPfc);  // the default
+  PileCellSpec ad = s;
+  ad.consolidation.servo = ConsolidationServo::kAdaptive;
+  const ConsolidationControl& cc = ad.consolidation;
+  PileSegmentCell a = PileSegmentCell::from_packing(ad, small_packing());
+  const ConsolidationReport& c = a.consolidation();
+  REQUIRE(c.converged);
+  INFO("adaptive: " << c.steps << " steps, stress error " << c.stress_error << ", ufr " << c.ufr << ", pile "
+                    << c.pile_force_error);
+  // the stop state meets the criterion, recomputed here from the walls and the engine
+  const CellMonitors m = a.monitors();
+  const double sv = s.vertical_stress_Pa();
+  CHECK(std::fabs(m.sigma_top_Pa - sv) < cc.stress_tolerance * sv);
+  CHECK(std::fabs(m.sigma_front_Pa - s.k0 * sv) < cc.stress_tolerance * s.k0 * sv);
+  CHECK(std::fabs(m.sigma_back_Pa - s.k0 * sv) < cc.stress_tolerance * s.k0 * sv);
+  CHECK(a.engine().monitors().unbalanced_force_ratio == c.ufr);
+  CHECK(c.ufr < cc.ufr_tolerance);
+  CHECK(c.pile_force_error < cc.pile_force_tolerance);
+  // the walls' own gains are back
+  for (const PlaneWall& w : a.engine().planes()) CHECK(w.servo_alpha == PlaneWall{}.servo_alpha);
+  CHECK(a.engine().pile().servo_alpha == CylinderWall{}.servo_alpha);
+  // not met one check earlier: the equilibrium held hold_checks checks ending at the stop
+  PileCellSpec early = ad;
+  early.consolidation.max_steps = c.steps - cc.check_every;
+  CHECK_FALSE(PileSegmentCell::from_packing(early, small_packing()).consolidation().converged);
+  // deterministic: again, and on 2 threads, the same bits
+  PileCellSpec ad2 = ad;
+  ad2.threads = 2;
+  const PileSegmentCell b = PileSegmentCell::from_packing(ad2, small_packing());
+  CHECK(b.consolidation().steps == c.steps);
+  CHECK(b.engine().particles().x == a.engine().particles().x);
+  CHECK(b.p0_N_m() == a.p0_N_m());
+  // at gain_max = 1 the gain never leaves the walls' own: the PFC servo's state bit for bit
+  PileCellSpec one = ad;
+  one.consolidation.gain_max = 1.0;
+  const PileSegmentCell o = PileSegmentCell::from_packing(one, small_packing());
+  const PileSegmentCell p = PileSegmentCell::from_packing(s, small_packing());
+  CHECK(o.consolidation().steps == p.consolidation().steps);
+  CHECK(o.engine().particles().x == p.engine().particles().x);
+  CHECK(o.p0_N_m() == p.p0_N_m());
+  // against the PFC servo's stop: both walls within δ of one target (wall stresses within
+  // 2δ), the push from either within the stress level's 2δ of p and the two residuals p0,
+  // each within its pile tolerance of K0 σ_v D h / h
+  INFO("PFC servo: " << p.consolidation().steps << " steps");
+  REQUIRE(p.consolidation().converged);
+  CHECK(c.steps <= p.consolidation().steps);
+  const CellMonitors mp = p.monitors();
+  const double d = cc.stress_tolerance;
+  CHECK(std::fabs(m.sigma_top_Pa - mp.sigma_top_Pa) <= 2 * d * sv);
+  CHECK(std::fabs(m.sigma_side_Pa - mp.sigma_side_Pa) <= 2 * d * s.k0 * sv);
+  PileSegmentCell pc = PileSegmentCell::from_packing(s, small_packing());
+  PushControl ctrl;
+  ctrl.relax = false;
+  const double y = 0.04 * s.pile_diameter_m;
+  const PushReport ra = a.push_to(y, ctrl), rp = pc.push_to(y, ctrl);
+  REQUIRE(ra.ok());
+  REQUIRE(rp.ok());
+  const double p0_scale = s.k0 * sv * s.pile_diameter_m * s.height_m / m.height_m;
+  const double allowed = 2 * d * rp.p_N_m + 2 * cc.pile_force_tolerance * p0_scale;
+  INFO("p(0.04 D): adaptive " << ra.p_N_m << ", PFC " << rp.p_N_m << " N/m, allowed difference " << allowed);
+  CHECK(std::fabs(ra.p_N_m - rp.p_N_m) <= allowed);
+}
+
 TEST_CASE("small cells over three packing seeds: mean p0 below 2 % of p(0.04 D)", "[cells][pile]") {
   // The issue's criterion for no locked-in force: over packing seeds the residual p0 averages
   // to (nearly) zero, far below the resistance at a small displacement y = 0.04 D.

@@ -1,16 +1,21 @@
 // Measurement (not a test): where the DEM steps and the CPU seconds of a py-cell case's first
 // depth go, phase by phase, with every check of the stop criteria.
-//   cell_phases CASE [HISTORY.csv] [--push]
+//   cell_phases CASE [HISTORY.csv] [--push] [--packing FILE]
 // CASE is a `kind = "py_cell"` case file. The packing (growth, relaxation, porosity trials), the
 // consolidation at the first depth and (--push) the push to `y_max_m` in steps of
 // `sample_every_m` run as `dembeam py-cell` runs them (no cache; K and p_u as it fits them). HISTORY.csv (optional) gets one
 // row per check: stage (packing, consolidation), phase (relaxation, consolidation), the phase's
 // steps, the stress error, the unbalanced-force ratio, the pile's force error, kinetic / elastic
 // energy, elastic energy, the grains' mean stress (relaxation), and the process CPU seconds at the check. On stdout: the steps and
-// the CPU seconds (user + system, all threads) of each stage.
+// the CPU seconds (user + system, all threads) of each stage. --packing FILE: the packing is read
+// from FILE (packing_to_blob) when it exists, else made and written there, so that variants of
+// the consolidation can start from the same grains.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -41,14 +46,15 @@ void observe(const dem::PhaseCheck& c) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: cell_phases CASE [HISTORY.csv] [--push]\n");
+    std::fprintf(stderr, "usage: cell_phases CASE [HISTORY.csv] [--push] [--packing FILE]\n");
     return 2;
   }
   bool push = false;
-  std::string history;
+  std::string history, packing_file;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--push") push = true;
+    else if (a == "--packing" && i + 1 < argc) packing_file = argv[++i];
     else history = a;
   }
   try {
@@ -67,7 +73,18 @@ int main(int argc, char** argv) {
     }
     dem::set_phase_check_observer(&observe);
     double c0 = cpu_s();
-    const dem::CellPacking pk = dem::PileSegmentCell::make_packing(cs, spec.seed);
+    dem::CellPacking pk;
+    if (!packing_file.empty() && std::filesystem::exists(packing_file)) {
+      std::ifstream in(packing_file, std::ios::binary);
+      pk = dem::packing_from_blob(std::string(std::istreambuf_iterator<char>(in), {}));
+      std::printf("packing read from %s\n", packing_file.c_str());
+    } else {
+      pk = dem::PileSegmentCell::make_packing(cs, spec.seed);
+      if (!packing_file.empty()) {
+        std::ofstream out(packing_file, std::ios::binary);
+        out << dem::packing_to_blob(pk);
+      }
+    }
     const double c_pack = cpu_s() - c0;
     std::printf("grains %lld, threads %d\n", static_cast<long long>(pk.r.size()), cs.threads);
     std::printf("packing: %lld steps (of which relaxation %lld in %lld growths), %.1f CPU-s, porosity %.5f, %zu full-size + %zu coarse trials\n",
