@@ -89,7 +89,7 @@ table_kn_N_m = [3e5, 7e5]
   CHECK(b.spec->triaxial.gravel.name == "mine");
 }
 
-TEST_CASE("cell loader: consolidation_servo selects the servo; a case without it resolves as before",
+TEST_CASE("cell loader: consolidation_servo selects the servo, and a case without it resolves as before",
           "[cells][loader]") {
   CellCaseLoad d = load_cell_case_string(kPy, "p.toml");
   REQUIRE(d.report.ok());
