@@ -39,7 +39,13 @@ def main(argv):
     yf = [0.0] + [float(r["y_head_fitted_m"]) * 1e3 for r in comp]
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     ax.plot(yh, H, "o-", label="hybrid (DEM cells)")
-    ax.plot(yf, H, "s--", label="fitted equations (seed Eq 5-8)")
+    n_fit = None
+    try:  # the porosity the fitted reference was evaluated at (the cells' consolidated one, or the case's)
+        import json
+        n_fit = json.load(open(os.path.join(run, "hybrid_summary.json"))).get("fitted_porosity")
+    except (OSError, ValueError):
+        pass
+    ax.plot(yf, H, "s--", label="fitted equations (seed Eq 5-8)" + (" at n = %.3f" % n_fit if n_fit else ""))
     ax.set_xlabel("head deflection y [mm]")
     ax.set_ylabel("head shear H [kN]")
     ax.set_title(f"{title}: head load-deflection")
