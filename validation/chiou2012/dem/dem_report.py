@@ -71,12 +71,8 @@ def interp(x, xs, ys):
     return float("nan")
 
 
-def mean_sd(xs):
-    xs = [x for x in xs if x == x]
-    if not xs:
-        return float("nan"), float("nan")
-    m = sum(xs) / len(xs)
-    return m, (math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1)) if len(xs) > 1 else float("nan"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))  # validation/
+from stats import mean_sd  # noqa: E402
 
 
 _fit_cache = {}
