@@ -224,39 +224,23 @@ def main(argv):
         return 2
     dembeam, out = argv[1], argv[2]
     opts = dict(mode="full", seeds="1,2,3", mult="4", cells="3,5,7", jobs="2", own="0", block="0", full_threads="1")
+    # flags (option -> (key, value)) and options with a value (option -> key)
+    flags = {"--quick": ("mode", "quick"), "--medium": ("mode", "medium"), "--report-only": ("report_only", "1"),
+             "--reuse": ("reuse", "1"), "--own-stiffness": ("own", "1")}
+    valued = {"--cell-porosity": "cell_porosity", "--only": "only", "--seeds": "seeds", "--mult": "mult",
+              "--cells": "cells", "--jobs": "jobs", "--surface-block": "block", "--porosity-parameter": "x",
+              "--full-threads": "full_threads"}
     i = 3
     while i < len(argv):
         a = argv[i]
-        if a == "--quick":
-            opts["mode"] = "quick"
-        elif a == "--medium":
-            opts["mode"] = "medium"
-        elif a == "--report-only":
-            opts["report_only"] = "1"
-        elif a == "--reuse":
-            opts["reuse"] = "1"
-        elif a == "--cell-porosity":
-            opts["cell_porosity"] = argv[i + 1]
-            i += 1
-        elif a == "--only":
-            opts["only"] = argv[i + 1]
-            i += 1
-        elif a == "--own-stiffness":
-            opts["own"] = "1"
-        elif a in ("--seeds", "--mult", "--cells", "--jobs"):
-            opts[a[2:]] = argv[i + 1]
-            i += 1
-        elif a == "--surface-block":
-            opts["block"] = argv[i + 1]
-            i += 1
-        elif a == "--porosity-parameter":
-            opts["x"] = argv[i + 1]
-            i += 1
-        elif a == "--full-threads":
-            opts["full_threads"] = argv[i + 1]
+        if a in flags:
+            k, v = flags[a]
+            opts[k] = v
+        elif a in valued and i + 1 < len(argv):
+            opts[valued[a]] = argv[i + 1]
             i += 1
         else:
-            print("compare.py: unknown argument %s" % a, file=sys.stderr)
+            print("compare.py: %s %s" % ("no value after" if a in valued else "unknown argument", a), file=sys.stderr)
             return 2
         i += 1
     m = dict(MODES[opts["mode"]])
