@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,7 +21,7 @@ struct Run {
 };
 
 /// Run the dembeam executable with `args` (shell syntax), capturing output and exit code.
-Run dembeam(const std::string& args) {
+Run run_dembeam(const std::string& args) {
   std::string cmd = std::string("'") + DEMBEAM_EXE + "' " + args + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   REQUIRE(p);
@@ -39,7 +40,7 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::path d = dembeam::test::scratch_path("cli_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -51,7 +52,7 @@ const fs::path kGood = kSrc / "cases" / "seed_pile_126" / "case.toml";
 }  // namespace
 
 TEST_CASE("the version text names the git revision and the libraries", "[cli]") {
-  Run r = dembeam("--version");
+  Run r = run_dembeam("--version");
   CHECK(r.code == 0);
   CHECK(r.out.find("dembeam ") != std::string::npos);
   CHECK(r.out.find("git ") != std::string::npos);
@@ -60,11 +61,11 @@ TEST_CASE("the version text names the git revision and the libraries", "[cli]") 
 }
 
 TEST_CASE("usage errors exit with code 2", "[cli]") {
-  CHECK(dembeam("").code == 2);
-  CHECK(dembeam("frobnicate").code == 2);
-  CHECK(dembeam("run").code == 2);
-  CHECK(dembeam("run --help").code == 0);
-  CHECK(dembeam("check --help").code == 0);
+  CHECK(run_dembeam("").code == 2);
+  CHECK(run_dembeam("frobnicate").code == 2);
+  CHECK(run_dembeam("run").code == 2);
+  CHECK(run_dembeam("run --help").code == 0);
+  CHECK(run_dembeam("check --help").code == 0);
 }
 
 TEST_CASE("check refuses a cell case's pile_friction = 1.5 with the cell spec's rule: file, line, key, value", "[cli]") {
@@ -78,7 +79,7 @@ TEST_CASE("check refuses a cell case's pile_friction = 1.5 with the cell spec's 
   int line = 1;
   for (std::size_t i = 0; i < at + 7; ++i) line += text[i] == '\n';
   { std::ofstream(d / "bad.toml") << text; }
-  Run r = dembeam("check '" + (d / "bad.toml").string() + "'");
+  Run r = run_dembeam("check '" + (d / "bad.toml").string() + "'");
   INFO(r.out);
   CHECK(r.code == 2);
   CHECK(r.out.find((d / "bad.toml").string() + ":" + std::to_string(line) +
@@ -88,10 +89,10 @@ TEST_CASE("check refuses a cell case's pile_friction = 1.5 with the cell spec's 
 
 TEST_CASE("check prints a resolved case that checks again to itself", "[cli]") {
   fs::path d = scratch("check");
-  Run r = dembeam("check '" + kGood.string() + "'");
+  Run r = run_dembeam("check '" + kGood.string() + "'");
   REQUIRE(r.code == 0);
   { std::ofstream(d / "resolved.toml") << r.out; }
-  Run again = dembeam("check '" + (d / "resolved.toml").string() + "'");
+  Run again = run_dembeam("check '" + (d / "resolved.toml").string() + "'");
   CHECK(again.code == 0);
   CHECK(again.out == r.out);
   fs::remove_all(d);
@@ -107,14 +108,14 @@ TEST_CASE("bad input: one clear message per problem, exit 2, no output folder", 
   text.replace(text.find("diameter_m = 0.25"), 17, "diameter_m = -0.25");
   { std::ofstream(d / "bad.toml") << text; }
   fs::path out = d / "out";
-  Run r = dembeam("run '" + (d / "bad.toml").string() + "' -o '" + out.string() + "' -q");
+  Run r = run_dembeam("run '" + (d / "bad.toml").string() + "' -o '" + out.string() + "' -q");
   CHECK(r.code == 2);
   CHECK(r.out.find("2 problems") != std::string::npos);
   CHECK(r.out.find("key 'pile.sections[0].diameter_m' = -0.25: must be > 0") != std::string::npos);
   CHECK(r.out.find("key 'extra'") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
   for (const char* what : {"missing.toml", "."}) {
-    Run m = dembeam(std::string("run '") + (d / what).string() + "' -o '" + out.string() + "'");
+    Run m = run_dembeam(std::string("run '") + (d / what).string() + "' -o '" + out.string() + "'");
     CHECK(m.code == 2);
     CHECK_FALSE(fs::exists(out));
   }
@@ -124,7 +125,7 @@ TEST_CASE("bad input: one clear message per problem, exit 2, no output folder", 
 TEST_CASE("run writes the resolved case, summary, tables and log", "[cli]") {
   fs::path d = scratch("run");
   fs::path out = d / "out";
-  Run r = dembeam("run '" + kGood.string() + "' -o '" + out.string() + "' -q --no-plots");
+  Run r = run_dembeam("run '" + kGood.string() + "' -o '" + out.string() + "' -q --no-plots");
   INFO(r.out);
   REQUIRE(r.code == 0);
   for (const char* f : {"resolved_case.toml", "summary.json", "run.log", "profiles.csv", "head.csv"})
@@ -133,14 +134,14 @@ TEST_CASE("run writes the resolved case, summary, tables and log", "[cli]") {
   CHECK(summary.find("\"status\": \"complete\"") != std::string::npos);
   CHECK(slurp(out / "head.csv").find("_N") != std::string::npos);  // units in column names
   // The same case again into the same folder is fine; a different case is refused (exit 3).
-  CHECK(dembeam("run '" + kGood.string() + "' -o '" + out.string() + "' -q --no-plots").code == 0);
+  CHECK(run_dembeam("run '" + kGood.string() + "' -o '" + out.string() + "' -q --no-plots").code == 0);
   fs::path other = kSrc / "cases" / "seed_pile_532" / "case.toml";
-  Run clash = dembeam("run '" + other.string() + "' -o '" + out.string() + "' -q --no-plots");
+  Run clash = run_dembeam("run '" + other.string() + "' -o '" + out.string() + "' -q --no-plots");
   CHECK(clash.code == 3);
   CHECK(clash.out.find("holds another run") != std::string::npos);
   // An output path below a regular file cannot be created: exit 3 with the path named.
   { std::ofstream(d / "afile") << "x"; }
-  Run bad_dir = dembeam("run '" + kGood.string() + "' -o '" + (d / "afile" / "sub").string() + "' -q");
+  Run bad_dir = run_dembeam("run '" + kGood.string() + "' -o '" + (d / "afile" / "sub").string() + "' -q");
   CHECK(bad_dir.code == 3);
   CHECK(bad_dir.out.find("afile") != std::string::npos);
   fs::remove_all(d);

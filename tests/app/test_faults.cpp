@@ -26,6 +26,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -37,8 +38,8 @@ struct Run {
 };
 
 /// Runs dembeam with `args`; `in_child` runs in the child before exec (limits, user).
-Run dembeam(const std::vector<std::string>& args, const std::function<void()>& in_child = {}) {
-  const fs::path log = fs::temp_directory_path() / ("dembeam_test_faults_" + std::to_string(::getpid()) + ".log");
+Run run_dembeam(const std::vector<std::string>& args, const std::function<void()>& in_child = {}) {
+  const fs::path log = dembeam::test::scratch_path("faults.log");
   std::fflush(nullptr);  // or the child would write our buffered output a second time
   pid_t pid = ::fork();
   REQUIRE(pid >= 0);
@@ -77,7 +78,7 @@ void spit(const fs::path& p, const std::string& s) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_faults_" + name + "_" + std::to_string(::getpid()));
+  fs::path d = dembeam::test::scratch_path("faults_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -153,7 +154,7 @@ TEST_CASE("non-finite input numbers are refused with file, line, key and value -
   std::string t = replaced(kPile, "youngs_modulus_Pa = 2.1e11", "youngs_modulus_Pa = nan");
   t = replaced(t, "max_head_shear_N = 10.0e3", "max_head_shear_N = inf");
   spit(d / "case.toml", t);
-  Run r = dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run r = run_dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
   CHECK(r.code == 2);
   CHECK(contains(r.out, "2 problems"));
   CHECK(contains(r.out, "case.toml:15: key 'pile.sections[0].youngs_modulus_Pa' = nan: must be a number, not NaN"));
@@ -165,7 +166,7 @@ TEST_CASE("non-finite input numbers are refused with file, line, key and value -
 TEST_CASE("zero or negative stiffness is refused with key, value and rule - exit 2", "[cli][faults]") {
   fs::path d = scratch("stiffness");
   spit(d / "zero.toml", replaced(kPile, "youngs_modulus_Pa = 2.1e11", "youngs_modulus_Pa = 0.0"));
-  Run z = dembeam({"run", (d / "zero.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run z = run_dembeam({"run", (d / "zero.toml").string(), "-o", (d / "out").string(), "-q"});
   CHECK(z.code == 2);
   CHECK(contains(z.out, "key 'pile.sections[0].youngs_modulus_Pa' = 0.0: must be > 0"));
   // negative bending stiffness of the pile, negative soil modulus
@@ -175,7 +176,7 @@ TEST_CASE("zero or negative stiffness is refused with key, value and rule - exit
   t = replaced(t, "gravel = \"126\"", "");
   t = replaced(t, "K_anchor_kN_m3 = 2.5", "");
   spit(d / "neg.toml", t);
-  Run n = dembeam({"run", (d / "neg.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run n = run_dembeam({"run", (d / "neg.toml").string(), "-o", (d / "out").string(), "-q"});
   CHECK(n.code == 2);
   CHECK(contains(n.out, "key 'pile.sections[0].bending_stiffness_Nm2' = -10000000.0: must be > 0"));
   CHECK(contains(n.out, "key 'soil.layers[0].modulus_N_m2' = -1000000.0: must be >= 0"));
@@ -189,7 +190,7 @@ TEST_CASE("a DEM time step above critical is refused at load - exit 2", "[cli][f
   // tests/hybrid: "a time step above the stable one is refused with a message".)
   fs::path d = scratch("dt");
   spit(d / "cell.toml", replaced(kCell, "[numerics]", "[numerics]\ndt_factor = 1.5"));
-  Run r = dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "out").string(), "-q", "--no-plots"});
+  Run r = run_dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "out").string(), "-q", "--no-plots"});
   CHECK(r.code == 2);
   CHECK(contains(r.out, "key 'numerics.dt_factor' = 1.5"));
   CHECK_FALSE(fs::exists(d / "out"));
@@ -205,7 +206,7 @@ TEST_CASE("overlapping initial particles beyond the tolerance: particles, overla
   // such a cell ran to "complete" with exit 0.
   fs::path d = scratch("overlap");
   spit(d / "cell.toml", tiny_cell());
-  Run first = dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "good").string(), "-q"});
+  Run first = run_dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "good").string(), "-q"});
   INFO(first.out);
   REQUIRE(first.code == 0);
   std::string pk = slurp(d / "good" / "packing.bin");
@@ -222,7 +223,7 @@ TEST_CASE("overlapping initial particles beyond the tolerance: particles, overla
   fs::create_directories(out);
   fs::copy_file(d / "good" / "resolved_case.toml", out / "resolved_case.toml");
   spit(out / "packing.bin", pk);  // the run reads the packing it finds in its folder
-  Run r = dembeam({"py-cell", (d / "cell.toml").string(), "-o", out.string(), "-q"});
+  Run r = run_dembeam({"py-cell", (d / "cell.toml").string(), "-o", out.string(), "-q"});
   INFO(r.out);
   CHECK(r.code == 5);
   CHECK(contains(r.out, "initial overlap"));
@@ -241,7 +242,7 @@ TEST_CASE("a py-cell pushed far above its inertial-number bound: the samples and
   // (v = I D sqrt(p/rho_s)/d_mean ~ 4 mm/s): each push ends far above 10x the bound
   fs::path d = scratch("fast_push");
   spit(d / "cell.toml", replaced(tiny_cell(), "checkpoint_every = 1", "checkpoint_every = 1\nvelocity_m_s = 1.0"));
-  Run r = dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run r = run_dembeam({"py-cell", (d / "cell.toml").string(), "-o", (d / "out").string(), "-q"});
   INFO(r.out);
   CHECK(r.code == 0);  // the curve is complete; flagged, not refused
   const std::string s = slurp(d / "out" / "summary.json");
@@ -251,7 +252,7 @@ TEST_CASE("a py-cell pushed far above its inertial-number bound: the samples and
   CHECK(contains(slurp(d / "out" / "run.log"), "pushed too fast"));
   // the same cell at the bound's own speed: nothing flagged
   spit(d / "slow.toml", tiny_cell());
-  Run slow = dembeam({"py-cell", (d / "slow.toml").string(), "-o", (d / "slow").string(), "-q"});
+  Run slow = run_dembeam({"py-cell", (d / "slow.toml").string(), "-o", (d / "slow").string(), "-q"});
   REQUIRE(slow.code == 0);
   CHECK(json_value(slurp(d / "slow" / "summary.json"), "inertial_bound_exceeded") == "false");
   fs::remove_all(d);
@@ -266,7 +267,7 @@ TEST_CASE("beam Newton divergence: step and residual named, converged steps writ
   std::string t = replaced(kPile, "max_head_shear_N = 10.0e3", "max_head_shear_N = 3.0e4");
   t = replaced(t, "steps = 20", "steps = 10") + "\n[solver]\nmax_cutbacks = 3\n" + kQuiet;
   spit(d / "case.toml", t);
-  Run r = dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run r = run_dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
   INFO(r.out);
   CHECK(r.code == 4);
   const std::string s = slurp(d / "out" / "summary.json");
@@ -304,7 +305,7 @@ TEST_CASE("coupling divergence (Scheme B without relaxation): step named, residu
        "stand_in_path = \"elastic\"\nacceleration = \"none\"\ninterface_stiffness_factor = 0.3\n"
        "max_iterations = 40\nmax_cutbacks = 0\ntol_displacement = 1e-9\n" + kQuiet;
   spit(d / "case.toml", t);
-  Run r = dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run r = run_dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
   INFO(r.out);
   CHECK(r.code == 4);
   const std::string s = slurp(d / "out" / "summary.json");
@@ -348,7 +349,7 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
   fs::path d = scratch("checkpoint");
   spit(d / "cell.toml", tiny_cell());
   const fs::path out = d / "out";
-  Run first = dembeam({"py-cell", (d / "cell.toml").string(), "-o", out.string(), "-q"});
+  Run first = run_dembeam({"py-cell", (d / "cell.toml").string(), "-o", out.string(), "-q"});
   INFO(first.out);
   REQUIRE(first.code == 0);
   const fs::path ck = out / "depth_1m" / "checkpoint.bin";
@@ -359,7 +360,7 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
   REQUIRE(good.find(std::string("DEMBEAM\x1a", 8), 8) == std::string::npos);
   REQUIRE(good.size() > 1000);
   // a resume of the intact checkpoint is fine (the run was complete: nothing is redone)
-  Run again = dembeam({"py-cell", (d / "cell.toml").string(), "--resume", out.string(), "-q"});
+  Run again = run_dembeam({"py-cell", (d / "cell.toml").string(), "--resume", out.string(), "-q"});
   CHECK(again.code == 0);
 
   std::uint32_t version = 0;
@@ -395,7 +396,7 @@ TEST_CASE("a truncated, corrupted or wrong-version DEM checkpoint is refused on 
   for (const Damage& dm : cases) {
     INFO(dm.what);
     spit(ck, dm.blob);
-    Run r = dembeam({"py-cell", (d / "cell.toml").string(), "--resume", out.string(), "-q"});
+    Run r = run_dembeam({"py-cell", (d / "cell.toml").string(), "--resume", out.string(), "-q"});
     INFO(r.out);
     CHECK(r.code == 3);
     CHECK(contains(r.out, dm.message));
@@ -411,12 +412,12 @@ TEST_CASE("an output folder holding another run is refused (py-cell, run) - exit
   fs::create_directories(d / "out");
   spit(d / "out" / "resolved_case.toml", "# another case\n[case]\nname = \"x\"\n");
   spit(d / "out" / "summary.json", "{\"status\": \"complete\"}");
-  Run c = dembeam({"py-cell", (kSrc / "cases" / "py_cell_small" / "case.toml").string(), "-o",
+  Run c = run_dembeam({"py-cell", (kSrc / "cases" / "py_cell_small" / "case.toml").string(), "-o",
                    (d / "out").string(), "-q"});
   CHECK(c.code == 3);
   CHECK(contains(c.out, "holds another run"));
   spit(d / "case.toml", kPile + kQuiet);
-  Run p = dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
+  Run p = run_dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"});
   CHECK(p.code == 3);
   CHECK(contains(p.out, "holds another run"));
   // the other run's files are untouched
@@ -432,7 +433,7 @@ TEST_CASE("a full disk (file-size limit) ends with the file named, exit 3, summa
   fs::path d = scratch("disk_full");
   spit(d / "case.toml", kPile + kQuiet);
   const rlim_t limit = 16 * 1024;
-  Run r = dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"}, [limit] {
+  Run r = run_dembeam({"run", (d / "case.toml").string(), "-o", (d / "out").string(), "-q"}, [limit] {
     rlimit rl{limit, limit};
     ::setrlimit(RLIMIT_FSIZE, &rl);
   });
@@ -474,7 +475,7 @@ TEST_CASE("an unwritable output folder is refused with the folder named - exit 3
   };
   for (const fs::path& o : {d / "ro", d / "ro" / "sub"}) {
     INFO(o);
-    Run r = dembeam({"run", (d / "case.toml").string(), "-o", o.string(), "-q"}, as_user);
+    Run r = run_dembeam({"run", (d / "case.toml").string(), "-o", o.string(), "-q"}, as_user);
     INFO(r.out);
     REQUIRE(r.code != 125);
     CHECK(r.code == 3);
@@ -491,26 +492,26 @@ TEST_CASE("run-folder guards: a case name leaving results/, -o with --resume, a 
   fs::path d = scratch("folders");
   // ".." made the default folder results/.. = the current directory (files overwritten there)
   spit(d / "dots.toml", replaced(kPile, "name = \"seed_pile_126\"", "name = \"..\"") + kQuiet);
-  Run n = dembeam({"check", (d / "dots.toml").string()});
+  Run n = run_dembeam({"check", (d / "dots.toml").string()});
   CHECK(n.code == 2);
   CHECK(contains(n.out, "must not start with '.'"));
   // -o with --resume was silently ignored
   spit(d / "case.toml", kPile + kQuiet);
-  Run first = dembeam({"run", (d / "case.toml").string(), "-o", (d / "a").string(), "-q"});
+  Run first = run_dembeam({"run", (d / "case.toml").string(), "-o", (d / "a").string(), "-q"});
   REQUIRE(first.code == 0);
-  Run both = dembeam({"run", (d / "case.toml").string(), "--resume", (d / "a").string(), "-o", (d / "b").string(), "-q"});
+  Run both = run_dembeam({"run", (d / "case.toml").string(), "--resume", (d / "a").string(), "-o", (d / "b").string(), "-q"});
   CHECK(both.code == 2);
   CHECK(contains(both.out, "give only --resume"));
   CHECK_FALSE(fs::exists(d / "b"));
   // a hybrid resumed after its cell case changed (friction 0.25 -> 0.6 kept the old numbers)
   const fs::path hy = kSrc / "cases" / "hybrid_small" / "monotonic.toml";
-  Run chk = dembeam({"check", hy.string()});
+  Run chk = run_dembeam({"check", hy.string()});
   REQUIRE(chk.code == 0);
   const fs::path h = d / "hybrid";
   fs::create_directories(h);
   spit(h / "resolved_case.toml", chk.out);
   spit(h / "resolved_cell_case.toml", "# the cell case as it was\n");
-  Run res = dembeam({"run", hy.string(), "--resume", h.string(), "-q"});
+  Run res = run_dembeam({"run", hy.string(), "--resume", h.string(), "-q"});
   INFO(res.out);
   CHECK(res.code == 2);
   CHECK(contains(res.out, "changed since the run started"));

@@ -23,6 +23,7 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -61,7 +62,7 @@ std::string without_timings(const fs::path& csv) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_interrupt_" + name + "_" + std::to_string(::getpid()));
+  fs::path d = dembeam::test::scratch_path("interrupt_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

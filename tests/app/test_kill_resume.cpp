@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,7 +36,7 @@ std::string without_timing(const fs::path& csv) { return dembeam::test::csv_with
 }  // namespace
 
 TEST_CASE("a py-cell run killed with SIGKILL resumes to the uninterrupted result", "[cli][resume]") {
-  fs::path root = fs::temp_directory_path() / ("dembeam_test_kill_resume_" + std::to_string(::getpid()));
+  fs::path root = dembeam::test::scratch_path("kill_resume");
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path full = root / "full", killed = root / "killed";

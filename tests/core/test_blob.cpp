@@ -15,6 +15,7 @@
 #include "core/blob.hpp"
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 namespace fs = std::filesystem;
@@ -40,7 +41,7 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("dembeam_test_blob_" + std::to_string(::getpid()));
+  const fs::path d = dembeam::test::scratch_path("blob");
   fs::create_directories(d);
   return d / name;
 }

@@ -22,6 +22,7 @@
 #include "core/cache_store.hpp"
 #include "core/check.hpp"
 #include "core/log.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 namespace fs = std::filesystem;
@@ -29,7 +30,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("dembeam_test_cache_" + tag + "_" + std::to_string(::getpid()));
+  const fs::path d = dembeam::test::scratch_path("cache_" + tag);
   fs::remove_all(d);
   return d;
 }

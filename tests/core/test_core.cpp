@@ -19,6 +19,7 @@
 #include "core/interrupt.hpp"
 #include "core/output_dir.hpp"
 #include "core/table_writer.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 namespace fs = std::filesystem;
@@ -63,7 +64,7 @@ TEST_CASE("JSON writer escapes strings and writes NaN as null", "[core]") {
 }
 
 TEST_CASE("atomic writes leave no partial file, even at a file-size limit", "[core][io]") {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_core_atomic_" + std::to_string(::getpid()));
+  fs::path d = dembeam::test::scratch_path("core_atomic");
   fs::remove_all(d);
   OutputDir out(d);
   out.write("a.txt", "hello");

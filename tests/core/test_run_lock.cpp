@@ -15,13 +15,14 @@
 #include "core/check.hpp"
 #include "core/exit_codes.hpp"
 #include "core/output_dir.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 namespace fs = std::filesystem;
 
 namespace {
 fs::path fresh_dir(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("dembeam_test_lock_" + tag + "_" + std::to_string(::getpid()));
+  const fs::path d = dembeam::test::scratch_path("lock_" + tag);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -22,6 +22,7 @@
 #include "core/toml_reader.hpp"
 #include "coupling/schema/case_loader.hpp"
 #include "coupling/schema/cell_case_loader.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -321,7 +322,7 @@ TEST_CASE("cases/README.md documents exactly the loaders' keys", "[coupling][doc
 
 TEST_CASE("the README check itself: an undocumented key and a stray documented key fail", "[coupling][docs]") {
   // The parser on a README with one key too few and one too many, against a real load.
-  const fs::path dir = fs::temp_directory_path() / ("dembeam-docs-check-" + std::to_string(::getpid()));
+  const fs::path dir = dembeam::test::scratch_path("docs_check");
   fs::create_directories(dir);
   const fs::path md = dir / "README.md";
   {

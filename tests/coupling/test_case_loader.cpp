@@ -11,6 +11,7 @@
 
 #include "coupling/schema/case_loader.hpp"
 #include "coupling/jobs/hybrid_job.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -275,7 +276,7 @@ TEST_CASE("each bad-input rule gives its own message", "[io][case][validation]")
 }
 
 TEST_CASE("unreadable inputs get a clear message, never a crash", "[io][case][validation]") {
-  fs::path dir = fs::temp_directory_path() / ("dembeam_test_case_loader_" + std::to_string(::getpid()));
+  fs::path dir = dembeam::test::scratch_path("case_loader");
   fs::create_directories(dir);
   auto rule_of = [](const fs::path& f) {
     CaseLoad r = load_case_file(f);
@@ -317,7 +318,7 @@ TEST_CASE("hybrid cases: [hybrid] rules and the cell case they point to", "[io][
   // The loader resolves cell_case relative to the case file: the variants go to a folder of
   // this process's own with a copy of the cell case (never into cases/, which other tests walk
   // and which a second build of the same tree may be testing at the same time).
-  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_hybrid_rules_" + std::to_string(::getpid()));
+  const fs::path dir = dembeam::test::scratch_path("hybrid_rules");
   fs::create_directories(dir);
   fs::copy_file(f.parent_path() / "cells.toml", dir / "cells.toml", fs::copy_options::overwrite_existing);
   auto load_variant = [&](const std::string& from, const std::string& to) {
@@ -383,7 +384,7 @@ TEST_CASE("hybrid cases: the fidelity keys and where refinement works", "[io][ca
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_fidelity_rules_" + std::to_string(::getpid()));
+  const fs::path dir = dembeam::test::scratch_path("fidelity_rules");
   fs::create_directories(dir);
   fs::copy_file(src / "fidelity_cells.toml", dir / "fidelity_cells.toml", fs::copy_options::overwrite_existing);
   auto problem = [&](const std::string& from, const std::string& to, const std::string& key, const std::string& part) {
@@ -500,7 +501,7 @@ TEST_CASE("hybrid cases: the surface block's keys, its grains from the cell case
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  const fs::path dir = fs::temp_directory_path() / ("dembeam_test_surface_block_keys_" + std::to_string(::getpid()));
+  const fs::path dir = dembeam::test::scratch_path("surface_block_keys");
   fs::create_directories(dir);
   fs::copy_file(src / "cells.toml", dir / "cells.toml", fs::copy_options::overwrite_existing);
   auto load_variant = [&](const std::string& from, const std::string& to) {

@@ -19,6 +19,7 @@
 #include "dem/engine.hpp"
 #include "dem/pair_kernel.hpp"
 #include "dem/reference_scene.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 using namespace dembeam::dem;
@@ -459,7 +460,7 @@ TEST_CASE("restart invariance: checkpoint half-way, restore, continue bit-identi
   CHECK(same_state(*ref, restored2));
 
   // also through a file
-  const auto file = std::filesystem::temp_directory_path() / ("dembeam_test_ckpt_" + std::to_string(::getpid()) + ".bin");
+  const auto file = dembeam::test::scratch_path("ckpt.bin");
   ref->save_checkpoint(file);
   Engine from_file(ContactSpec{}, EngineSpec{});
   from_file.load_checkpoint(file);
@@ -529,7 +530,7 @@ TEST_CASE("a saved engine state is one core/blob frame: damage, another version 
   REQUIRE(eng->initialize().ok());
   REQUIRE(eng->advance(10).ok());
   const std::string payload = eng->checkpoint();
-  const fs::path file = fs::temp_directory_path() / ("dembeam_engine_frame_" + std::to_string(::getpid()) + ".bin");
+  const fs::path file = dembeam::test::scratch_path("engine_frame.bin");
   eng->save_checkpoint(file);
   std::string good;
   {
@@ -714,7 +715,7 @@ TEST_CASE("ParaView output: particles and contact lines with normal force", "[de
   const int nc = eng->monitors().contacts;
   CHECK_THAT(c, Catch::Contains("NumberOfCells=\"" + std::to_string(nc) + "\"") &&
                     Catch::Contains("normal_force"));
-  const auto dir = std::filesystem::temp_directory_path() / ("dembeam_vtk_test_" + std::to_string(::getpid()));
+  const auto dir = dembeam::test::scratch_path("vtk_test");
   {
     OutputDir out(dir);
     VtkSeries series(out, "cell", 5);

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,7 +61,7 @@ std::vector<std::vector<std::string>> rows_of_step(const fs::path& csv, const st
 TEST_CASE("full_dem_pile run: zero load is exactly zero, 1 and 2 threads agree, kill and --resume equal the "
           "uninterrupted run",
           "[cli][full3d][resume]") {
-  const fs::path root = fs::temp_directory_path() / ("dembeam_test_full_dem_" + std::to_string(::getpid()));
+  const fs::path root = dembeam::test::scratch_path("full_dem");
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path one = root / "one", two = root / "two", killed = root / "killed";

@@ -16,6 +16,7 @@
 #include "coupling/cells/surface_block.hpp"
 #include "coupling/jobs/hybrid_job.hpp"
 #include "coupling/schema/case_loader.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -153,7 +154,7 @@ TEST_CASE("hybrid with a surface block: the shallow curves are the block's, the 
           "[coupling][full3d][surface_block][hybrid]") {
   const CaseSpec& cs = the_case();
   const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("dembeam_test_surface_block_" + std::to_string(::getpid()));
+      dembeam::test::scratch_path("surface_block");
   std::filesystem::remove_all(dir);
   RunOptions ro;
   ro.quiet = true, ro.plots = false, ro.critical_length = false;

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -63,7 +64,7 @@ TEST_CASE("cell cache: concurrent fills, a damaged entry rebuilt, another load p
           "the outputs of fresh runs",
           "[cli][cache][hybrid]") {
   const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_small";
-  const fs::path root = fs::temp_directory_path() / ("dembeam_test_cell_cache_" + std::to_string(::getpid()));
+  const fs::path root = dembeam::test::scratch_path("cell_cache");
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path cache = root / "cache", kase = src / "monotonic.toml";
@@ -147,7 +148,7 @@ TEST_CASE("cell cache: py-cell runs served from it, a longer push continued, a s
           "of fresh runs",
           "[cli][cache][py_cell]") {
   const fs::path src = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "py_cell_small" / "case.toml";
-  const fs::path root = fs::temp_directory_path() / ("dembeam_test_py_cell_cache_" + std::to_string(::getpid()));
+  const fs::path root = dembeam::test::scratch_path("py_cell_cache");
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path cache = root / "cache";

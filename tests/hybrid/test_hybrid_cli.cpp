@@ -21,6 +21,7 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -46,7 +47,7 @@ std::string text_of(const fs::path& p) {
 
 void kill_and_resume(const std::string& case_name) {
   const fs::path kase = fs::path(DEMBEAM_SOURCE_DIR) / "cases" / "hybrid_small" / (case_name + ".toml");
-  const fs::path root = fs::temp_directory_path() / ("dembeam_test_hybrid_resume_" + case_name + "_" + std::to_string(::getpid()));
+  const fs::path root = dembeam::test::scratch_path("hybrid_resume_" + case_name);
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path full = root / "full", killed = root / "killed";

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -64,7 +65,7 @@ void same_outputs(const fs::path& a, const fs::path& b, bool work_counts = true)
 }
 
 fs::path fresh_root(const std::string& name) {
-  const fs::path root = fs::temp_directory_path() / ("dembeam_test_mpi_cli_" + name + "_" + std::to_string(::getpid()));
+  const fs::path root = dembeam::test::scratch_path("mpi_cli_" + name);
   fs::remove_all(root);
   fs::create_directories(root);
   return root;

@@ -20,6 +20,7 @@
 #include "coupling/schemes/scheme_b.hpp"
 #include "dem/cells/cell_common.hpp"
 #include "hybrid_fixtures.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -303,7 +304,7 @@ TEST_CASE("work counters in a re-sealed hybrid state are range-checked and check
 TEST_CASE("a hybrid checkpoint of the format before the work counters is refused naming the file",
           "[hybrid][resume]") {
   const std::filesystem::path f =
-      std::filesystem::temp_directory_path() / ("dembeam_test_old_ckpt_" + std::to_string(::getpid()) + ".bin");
+      dembeam::test::scratch_path("old_ckpt.bin");
   for (auto [kind, now] : {std::pair{blob::Kind::kCurveSet, kCurveSetFormat},
                            std::pair{blob::Kind::kSchemeBState, kSchemeBStateFormat}}) {
     REQUIRE(now == 3);  // 2: the work counters; 3: the DEM engine states without a frame of their own

@@ -11,6 +11,7 @@
 #include "coupling/jobs/hybrid_job.hpp"
 #include "coupling/schemes/scheme_a.hpp"
 #include "hybrid_fixtures.hpp"
+#include "tests/support/scratch.hpp"
 
 using namespace dembeam;
 using namespace dembeam::coupling;
@@ -48,7 +49,7 @@ TEST_CASE("run_hybrid_job with stand-in cells writes the pile outputs plus the c
   h.placement = HybridSpec::Placement::kEveryStation;
   h.cell_kind = HybridSpec::CellKind::kStandIn;
   h.stand_in_path = StandInCell::Path::kElastic;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("dembeam_test_hybrid_job_" + std::to_string(::getpid()));
+  const std::filesystem::path dir = dembeam::test::scratch_path("hybrid_job");
   std::filesystem::remove_all(dir);
   RunOptions ro;
   ro.quiet = true, ro.plots = false, ro.critical_length = false;

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "tests/support/scratch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -54,7 +55,7 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& f) {
 }
 
 fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("dembeam_test_validation_" + name + "_" + std::to_string(::getpid()));
+  fs::path d = dembeam::test::scratch_path("validation_" + name);
   fs::remove_all(d);
   return d;
 }
