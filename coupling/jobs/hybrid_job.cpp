@@ -225,7 +225,7 @@ void report_missed_targets(const CellCache& cache, Json& S, std::size_t* warned)
     all.push_back(j);
     if (i < *warned) continue;
     const std::string w = "the DEM cell at " + format_double(m.depth_m) + " m (grains x" +
-                          format_double(m.grain_multiplier) + "): porosity target NOT reached: " + m.message;
+                          format_double(m.grain_multiplier) + "): " + m.message;
     DB_WARN(w);
     S["warnings"].push_back(w);
   }

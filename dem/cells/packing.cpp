@@ -20,6 +20,15 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 
 }  // namespace
 
+std::string porosity_target_missed(bool consolidated, double target, double kept, const std::string& rule) {
+  std::ostringstream m;
+  m.precision(4);
+  m << "porosity target " << target << " of " << (consolidated ? "the consolidated cell" : "the packing")
+    << " (porosity_target_state = \"" << (consolidated ? "consolidated" : "packed") << "\") NOT reached: " << kept
+    << " is kept, the closest; " << rule;
+  return m.str();
+}
+
 std::vector<double> sample_diameters(const Gradation& g, double solid_volume_m3,
                                      std::uint64_t seed) {
   DB_CHECK(g.d_min_m > 0 && g.d_max_m >= g.d_min_m && g.multiplier > 0, "bad gradation");
@@ -282,8 +291,7 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
     }
     if (!bracket && !done() && xp == bound) {
       const PorosityTrial& t = rep.trials.back();
-      msg << "target porosity " << target << " is "
-          << (denser ? "below the densest" : "above the loosest")
+      msg << "the target is " << (denser ? "below the densest" : "above the loosest")
           << " this procedure reaches (" << np << " with compaction friction " << t.friction
           << ", growth porosity " << t.generation_porosity << ")";
     }
@@ -313,13 +321,15 @@ PorosityControlReport search_compaction(double target, const PorosityControl& c,
          << ") with compaction friction " << rep.friction << ", growth porosity " << rep.generation_porosity
          << " after " << rep.trials.size() << " trials";
   } else {
-    head << "porosity target " << target << " NOT reached: ";
+    std::ostringstream rule;
+    rule.precision(4);
     if (msg.str().empty())
-      head << "no trial within ± " << c.tolerance << " after " << rep.trials.size() << " trials";
+      rule << "no trial within ± " << c.tolerance << " after " << rep.trials.size() << " trials";
     else
-      head << msg.str();
-    head << "; the closest packing is kept: porosity " << rep.porosity << " (compaction friction "
-         << rep.friction << ", growth porosity " << rep.generation_porosity << ")";
+      rule << msg.str();
+    rule << " (the packing kept: compaction friction " << rep.friction << ", growth porosity "
+         << rep.generation_porosity << ")";
+    head << porosity_target_missed(false, target, rep.porosity, rule.str());
   }
   rep.message = head.str();
   return rep;

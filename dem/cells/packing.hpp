@@ -141,6 +141,13 @@ struct PorosityControlReport {
   std::string message;             ///< one line for logs and summaries
 };
 
+/// The one sentence of a porosity target not reached, for logs and summaries (the porosity
+/// control's and the consolidated control's message; a hybrid prefixes the cell and its depth):
+/// `porosity target T of <whose> NOT reached: N is kept, the closest; <rule>`, `whose` "the
+/// packing" (porosity_target_state = "packed") or "the consolidated cell" ("consolidated"),
+/// `rule` what was missed and why.
+std::string porosity_target_missed(bool consolidated, double target, double kept, const std::string& rule);
+
 /// Observer of the porosity search (a long packing's progress): called after each trial with
 /// the trial and its index (0-based, among the trials of its cell: PorosityTrial::coarse).
 /// Null (default) = none. Set by a command to log.

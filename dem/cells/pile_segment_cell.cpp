@@ -260,19 +260,23 @@ CellPacking PileSegmentCell::make_consolidated_target(const PileCellSpec& spec, 
   rep.reached = kept_error <= cc.tolerance;
   std::ostringstream m;
   m.precision(4);
-  if (rep.reached)
-    m << "consolidated porosity " << rep.porosity << " at " << spec.depth_m << " m (target " << target << " ± "
-      << cc.tolerance << ") after " << rep.trials.size() << " packings";
-  else
-    m << "consolidated porosity target " << target << " at " << spec.depth_m << " m NOT reached: no packing within ± "
-      << cc.tolerance << " after " << rep.trials.size() << " packings; the closest is kept: consolidated porosity "
-      << rep.porosity;
-  m << " (packing target, packed, consolidated:";
+  std::ostringstream tr;  // the trials
+  tr.precision(4);
+  tr << " (packing target, packed, consolidated:";
   for (std::size_t k = 0; k < rep.trials.size(); ++k) {
     const ConsolidatedPorosityTrial& t = rep.trials[k];
-    m << (k ? "; " : " ") << t.packing_target << ", " << t.packed_porosity << ", " << t.consolidated_porosity;
+    tr << (k ? "; " : " ") << t.packing_target << ", " << t.packed_porosity << ", " << t.consolidated_porosity;
   }
-  m << ")";
+  tr << ")";
+  if (!rep.reached) {
+    std::ostringstream rule;
+    rule.precision(4);
+    rule << "no packing within ± " << cc.tolerance << " after " << rep.trials.size() << " packings" << tr.str();
+    m << porosity_target_missed(true, target, rep.porosity, rule.str());
+  } else {
+    m << "consolidated porosity " << rep.porosity << " at " << spec.depth_m << " m (target " << target << " ± "
+      << cc.tolerance << ") after " << rep.trials.size() << " packings" << tr.str();
+  }
   rep.message = m.str();
   CellPacking out = std::move(*kept);
   out.consolidated_control = std::move(rep);

@@ -19,6 +19,13 @@ using namespace dembeam::dem;
 
 namespace {
 
+/// How often `what` occurs in `text`.
+int occurrences(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
 /// One shared small packing (the expensive part), built once per test process.
 const CellPacking& small_packing() {
   static const CellPacking p = [] {
@@ -349,6 +356,10 @@ TEST_CASE("porosity control: the search brackets and meets a monotone n(x)", "[c
   CHECK(d.parameter == -1.0);
   CHECK(d.message.find("NOT reached") != std::string::npos);
   CHECK(d.message.find("below the densest") != std::string::npos);
+  // one sentence: the target, whose porosity it is, the porosity kept, the rule, each once
+  CHECK(d.message == porosity_target_missed(false, 0.30, d.porosity, d.message.substr(d.message.find("the target is"))));
+  CHECK(occurrences(d.message, "NOT reached") == 1);
+  CHECK(occurrences(d.message, "0.3 ") == 1);
   const PorosityControlReport l = search_compaction(0.50, c, trial);
   INFO(l.message);
   CHECK_FALSE(l.reached);
@@ -699,6 +710,8 @@ TEST_CASE("consolidated porosity control: the small cell consolidated at depth m
   INFO(f.message);
   CHECK_FALSE(f.reached);
   CHECK(f.message.find("NOT reached") != std::string::npos);
+  CHECK(occurrences(f.message, "NOT reached") == 1);
+  CHECK(f.message.find("of the consolidated cell (porosity_target_state = \"consolidated\")") != std::string::npos);
   CHECK(f.trials.size() == 2);
   CHECK(f.porosity > 0.40 + 0.01);
   for (const ConsolidatedPorosityTrial& t : f.trials) CHECK(t.consolidated_porosity >= f.porosity);
