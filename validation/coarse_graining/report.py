@@ -234,6 +234,10 @@ def plot(tab, png, title=TITLE, reference=("packed", TARGET)):
     is_ref = lambda t: (t.get("target_state", "packed") or "packed", t.get("porosity_target", TARGET)) == reference
     matched = [t for t in tab if not is_ref(t)]
     tab = [t for t in tab if is_ref(t)]
+    if matched and all(t["s"] == 1.0 for t in tab):  # only the reference is at its target: the ratios alone
+        return plot_ratios(matched, png, "Cell at 1.5 m, soil 126, %.1f grains high, wall zone of one grain"
+                           % matched[0].get("grains_high", float("nan")),
+                           tab[0]["porosity_mean"] if tab else float("nan"))
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, k, lab, scale in ((axes[0], "K_slope_N_m2", "K (initial slope) [kN/m²]", 1e-3),
                               (axes[1], "p_u_N_m", "p_u = p(0.1 m) [kN/m]", 1e-3)):
@@ -285,6 +289,34 @@ def plot(tab, png, title=TITLE, reference=("packed", TARGET)):
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
+
+
+def plot_ratios(tab, png, title, ref_porosity):
+    """K / K(1) and p_u / p_u(1) against s (± the ratio's standard error), each law, the ±10 % band:
+    the chart of a table whose points are all at another porosity target than the s = 1 reference."""
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, k, lab in ((axes[0], "K_slope_N_m2", "K / K(s = 1)"), (axes[1], "p_u_N_m", "p_u / p_u(s = 1)")):
+        for law, mk, col, dx, name in (("scaled", "o", "C0", -0.02, "as measured (kn ∝ s)"),
+                                       ("scaled_eq3", "^", "C2", 0.02, "size_correction = \"eq3\"")):
+            g = sorted([t for t in tab if t["law"] == law and t["s"] != 1.0 and t.get(k + "_ratio") == t.get(k + "_ratio")],
+                       key=lambda t: t["s"])
+            if g:
+                ax.errorbar([t["s"] + dx for t in g], [t[k + "_ratio"] for t in g], yerr=[t[k + "_ratio_se"] for t in g],
+                            fmt=mk + "-", color=col, capsize=3,
+                            label="%s (seeds %s)" % (name, "/".join("%d" % t["seeds"] for t in g)))
+        ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="±10 %")
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_xlabel("grain multiplier s")
+        ax.set_ylabel(lab + " (± standard error)")
+        ax.set_title(lab, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    g = [t for t in tab if t["s"] != 1.0]
+    fig.suptitle("%s:\neach cell consolidated to %g in the window, against s = 1 packed to %.2f (consolidated %.4f)"
+                 % (title, g[0]["porosity_target"], TARGET, ref_porosity), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
 
 
 def write_report(path, tab, rows, eq3_runs, wall_zone):
