@@ -16,7 +16,8 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   limit_D=0.8 seed=1 threads=2 elements=50 L_m=5 y_head_D=0 stiffness_stress_Pa=0
   block_depth_m=0 block_front_D=8 block_behind_D=4 block_side_D=4 block_below_toe_D=2 block_x=search
   block_packing_stress_Pa=0 fidelity=fixed fidelity_s=4,3,2.5,2 fidelity_tol=0.05 fidelity_order=1
-  fidelity_height=scaled wall_zone_m=0 size_correction=none porosity=0.43 block_porosity=cells
+  fidelity_height=scaled wall_zone_m=0 size_correction=none porosity=0.43 porosity_state=packed
+  porosity_tol=0.001 porosity_trials=4 block_porosity=cells
 y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
 stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
 depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
@@ -28,6 +29,8 @@ coupling/schemes/fidelity_refinement.hpp); the cells.toml multiplier stays `mult
 reference when fidelity_height = scaled).
 porosity: the cells' porosity target ([cell] porosity); the block's too unless block_porosity is a
 number ([hybrid] surface_block_porosity).
+porosity_state = consolidated: the target is the consolidated cell's ([cell] porosity_target_state;
+porosity_tol and porosity_trials its consolidated_porosity_tolerance and _trials).
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
@@ -49,7 +52,8 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "block_side_D": "4", "block_below_toe_D": "2", "block_x": "search", "block_packing_stress_Pa": "0",
          "fidelity": "fixed", "fidelity_s": "4,3,2.5,2", "fidelity_tol": "0.05", "fidelity_order": "1",
          "fidelity_height": "scaled", "wall_zone_m": "0", "size_correction": "none",
-         "porosity": "0.43", "block_porosity": "cells"}
+         "porosity": "0.43", "porosity_state": "packed", "porosity_tol": "0.001", "porosity_trials": "4",
+         "block_porosity": "cells"}
 
 
 def resolve(knobs):
@@ -65,6 +69,8 @@ def resolve(knobs):
         raise ValueError("placement must be explicit or adaptive, not %r" % k["placement"])
     if k["size_correction"] not in ("none", "eq3"):
         raise ValueError("size_correction must be none or eq3, not %r" % k["size_correction"])
+    if k["porosity_state"] not in ("packed", "consolidated"):
+        raise ValueError("porosity_state must be packed or consolidated, not %r" % k["porosity_state"])
     if k["fidelity"] not in ("fixed", "adaptive", "uniform"):
         raise ValueError("fidelity must be fixed, adaptive or uniform, not %r" % k["fidelity"])
     return k
@@ -138,6 +144,9 @@ def case_texts(knobs):
         "behind_m = %r" % (float(k["behind_D"]) * D), "height_m = %r" % height_m(k),
         "half_symmetry = %s" % b("half"), "porosity = %r" % float(k["porosity"]), "depths_m = [1.0]"] +
         (["wall_zone_m = %s" % f("wall_zone_m")] if float(k["wall_zone_m"]) > 0 else []) +
+        (['porosity_target_state = "consolidated"', "consolidated_porosity_tolerance = %s" % f("porosity_tol"),
+          "consolidated_porosity_trials = %d" % int(k["porosity_trials"])]
+         if k["porosity_state"] == "consolidated" else []) +
         (["stiffness_stress_Pa = %s" % f("stiffness_stress_Pa")] if float(k["stiffness_stress_Pa"]) > 0 else []) + ["",
         "[push]", "inertial_number_max = %s" % f("I"), "relax = %s" % b("relax"),
         "relax_max_steps = %d" % int(k["relax_steps"]), "",

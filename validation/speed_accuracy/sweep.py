@@ -25,6 +25,8 @@ the candidates keep the segment height in grains (h proportional to s), each rea
 cache (OUT/cell_cache): an eq3 point has the cells of its `none` twin (the correction maps the
 pushed curve and is not in the cache key), so its runs take the twin's cells from the cache and
 push them only where the beam asks for more; its cost is the twin's fresh run plus its own.
+The points wz_m3_h4.4_nc(_eq3) are the default hybrid's cells (grains x3, 4.4 grains high) made at
+the reference's consolidated porosity (`porosity_target_state = "consolidated"`, NC_REF).
 Standard library only.
 """
 import csv
@@ -44,6 +46,9 @@ W_FRAC, L_FRAC = 0.5, 1.0   # working load = half the largest load; large load =
 
 
 D_MEAN_126 = 0.01425  # mean grain diameter of gravel 126 [m]
+# the consolidated porosity of the wall-zone reference's cells (grains x1, 8.8 grains high): the mean
+# over its 3 seeds and 3 cells, speed_accuracy_wall_zone.csv `reference` fitted_porosity 0.393505
+NC_REF = 0.3935
 
 
 def wall_zone_variants(ref_mult=1.0):
@@ -65,6 +70,14 @@ def wall_zone_variants(ref_mult=1.0):
             v.append((name, "grain multiplier (wall zone)", desc, cell(s, h1)))
         v.append((name + "_eq3", "grain multiplier (wall zone, eq3)", desc + ", eq3",
                   dict(cell(s, h1), size_correction="eq3", _cells_of="reference" if is_ref else name)))
+    if ref_mult == 1.0:
+        # the default hybrid's cells (cases/hybrid_seed_126) at the reference's consolidated porosity:
+        # packed until each cell's consolidated porosity is within 0.001 of it
+        name, desc = "wz_m3_h4.4_nc", "grains x3, segment 0.1875 m (4.4 grains), wall zone 1 grain, consolidated n %g" % NC_REF
+        nc = dict(cell(3.0, 0.0625), porosity=repr(NC_REF), porosity_state="consolidated")
+        v.append((name, "grain multiplier (wall zone, consolidated n)", desc, nc))
+        v.append((name + "_eq3", "grain multiplier (wall zone, consolidated n, eq3)", desc + ", eq3",
+                  dict(nc, size_correction="eq3", _cells_of=name)))
     return v
 
 
