@@ -116,7 +116,7 @@ std::string Engine::checkpoint() const {
   w.put<std::uint8_t>(rebuild_pending_);
   w.put<double>(r_min_);
   w.mat(p_.x); w.mat(p_.v); w.mat(p_.w); w.mat(p_.f); w.mat(p_.t);
-  w.mat(p_.r); w.mat(p_.m); w.mat(p_.inv_m); w.mat(p_.inv_i);
+  w.mat(p_.r); w.mat(p_.m); w.mat(p_.inv_m); w.mat(p_.inv_i); w.mat(p_.kf);
   w.vec(p_.id);
   w.mat(x_build_);
   w.vec(row_); w.vec(nbr_); w.vec(urow_); w.vec(hist_); w.vec(res_); w.vec(roll_);
@@ -159,7 +159,7 @@ void Engine::restore(const std::string& blob) {
   rebuild_pending_ = r.get<std::uint8_t>();
   r_min_ = r.get<double>();
   r.mat(p_.x); r.mat(p_.v); r.mat(p_.w); r.mat(p_.f); r.mat(p_.t);
-  r.mat(p_.r); r.mat(p_.m); r.mat(p_.inv_m); r.mat(p_.inv_i);
+  r.mat(p_.r); r.mat(p_.m); r.mat(p_.inv_m); r.mat(p_.inv_i); r.mat(p_.kf);
   r.vec(p_.id);
   r.mat(x_build_);
   r.vec(row_); r.vec(nbr_); r.vec(urow_); r.vec(hist_); r.vec(res_); r.vec(roll_);
@@ -247,7 +247,8 @@ void Engine::check_consistent() const {
   const std::size_t n = static_cast<std::size_t>(p_.size());
   if (p_.x.cols() != p_.size() || p_.v.cols() != p_.size() || p_.w.cols() != p_.size() ||
       p_.f.cols() != p_.size() || p_.t.cols() != p_.size() || p_.m.size() != p_.size() ||
-      p_.inv_m.size() != p_.size() || p_.inv_i.size() != p_.size() || p_.id.size() != n)
+      p_.inv_m.size() != p_.size() || p_.inv_i.size() != p_.size() || p_.kf.size() != p_.size() ||
+      p_.id.size() != n)
     bad("particle arrays of different lengths");
   if (row_.empty() && nbr_.empty() && hist_.empty() && urow_.empty() && res_.empty() && roll_.empty())
     return;  // never built

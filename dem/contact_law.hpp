@@ -25,7 +25,18 @@ struct LawParams {
   double mu_roll = 0;      ///< rolling resistance [-]
   bool roll_spring = true; ///< RollingModel::kElasticPlastic (else kConstantTorque)
   double roll_eta = 0;     ///< η_r, critical ratio of the rolling dashpot [-]
+  bool per_grain = false;  ///< grains with their own stiffness factors c_i (ParticleStore::kf,
+                           ///< not all 1): k_c = kn · pair_stiffness_factor(c_i, c_j)
 };
+
+/// The factor of a grain pair whose balls carry c_i and c_j times the law's ball stiffness k:
+/// the two balls in series give k c_i c_j / (c_i + c_j) = (k/2) · 2 c_i c_j / (c_i + c_j), the
+/// law's contact stiffness (k/2, LawParams::kn) times the harmonic mean of the factors; exactly
+/// c_i when c_i == c_j (a uniform body keeps its bits), symmetric in (i, j) bit for bit (2 c_i
+/// is exact).
+inline double pair_stiffness_factor(double ci, double cj) {
+  return ci == cj ? ci : 2.0 * ci * cj / (ci + cj);
+}
 
 /// Per-pair rolling doubles (engine roll_ stride): the moment mw applied this step [N m] and
 /// the rolling spring's moment M_k [N m] carried to the next step (elastic-plastic model).
@@ -46,7 +57,7 @@ template <bool kFull>
 [[gnu::always_inline]] inline NormalTerms normal_terms(const LawParams& P, const double* del,
                                                        double rsq, double radi, double radsum,
                                                        double rstiff_j, double meff,
-                                                       const double* vr) {
+                                                       const double* vr, double kfac = 1.0) {
   NormalTerms t;
   t.r = std::sqrt(rsq);
   t.rinv = 1.0 / t.r;
@@ -56,6 +67,10 @@ template <bool kFull>
   if (kFull && P.per_pair) {  // seed Eq 1: k_i = 4 Ē R_i, the two balls in series
     t.kn = P.e4 * (radi * rstiff_j) / (radi + rstiff_j);  // symmetric in (i, j), bit for bit
     t.kt = t.kn * P.kt_ratio;
+  }
+  if (kFull && P.per_grain) {  // the pair's factor (pair_stiffness_factor) on the law's stiffness
+    t.kn = P.kn * kfac;
+    t.kt = P.kt * kfac;
   }
   if (kFull && P.critical) {  // c = 2 ζ sqrt(m_eff k)
     t.cn = 2.0 * P.cn * std::sqrt(meff * t.kn);
@@ -79,7 +94,8 @@ template <bool kFull>
 /// Inputs: del = x_i − x_j (or particle − wall contact foot) [m], rsq = |del|² [m²], radii for
 /// the lever arms (radj = 0 for walls), radsum = R_i + R_j [m], rstiff_j the radius used for
 /// the per-pair stiffness (= radi for walls), meff [kg], vr = v_i − v_j [m/s], angular
-/// velocities [rad/s], dt [s]; hist = ξ [m] of this contact, updated in place.
+/// velocities [rad/s], dt [s]; hist = ξ [m] of this contact, updated in place; kfac the pair's
+/// stiffness factor (pair_stiffness_factor; read only when P.per_grain).
 /// Outputs: f = force on i [N], ti / tj = torques on i / j [N m] (tj unused for walls).
 /// kFull = false is the LAMMPS hooke/history fast path (contact stiffness, γ m_eff damping,
 /// plain projection, no clamp, no rolling) with the option branches folded at compile time;
@@ -105,8 +121,9 @@ template <bool kFull>
 [[gnu::always_inline]] inline void contact_pair_t(
     const LawParams& P, double dt, const double* del, double rsq, double radi, double radj,
     double radsum, double rstiff_j, double meff, const double* vr, const double* wi,
-    const double* wj, double* hist, double* f, double* tor, double* mw, double iroll = 0.0) {
-  const NormalTerms nt = normal_terms<kFull>(P, del, rsq, radi, radsum, rstiff_j, meff, vr);
+    const double* wj, double* hist, double* f, double* tor, double* mw, double iroll = 0.0,
+    double kfac = 1.0) {
+  const NormalTerms nt = normal_terms<kFull>(P, del, rsq, radi, radsum, rstiff_j, meff, vr, kfac);
   const double r = nt.r, rinv = nt.rinv, rsqinv = nt.rsqinv, kt = nt.kt, ct = nt.ct;
   const double vnnr = nt.vnnr, ccel = nt.ccel;
   const double vn0 = del[0] * vnnr * rsqinv, vn1 = del[1] * vnnr * rsqinv,
@@ -248,7 +265,7 @@ inline void contact_normal_t(const LawParams& P, const double* del, double rsq, 
 
 /// True when P needs the full kernel (any option beyond LAMMPS hooke/history).
 inline bool needs_full(const LawParams& P) {
-  return P.per_pair || P.critical || P.no_tension || P.rotate || P.mu_roll > 0.0;
+  return P.per_pair || P.per_grain || P.critical || P.no_tension || P.rotate || P.mu_roll > 0.0;
 }
 
 /// contact_force_t dispatched on the options of P (see contact_force_t).
@@ -264,8 +281,12 @@ inline void contact_force(const LawParams& P, double dt, const double* del, doub
 
 /// Elastic energy stored in one contact [J]: ½ k_n δ² + ½ k_t |ξ|² (for energy checks).
 inline double contact_energy(const LawParams& P, double delta, double radi, double rstiff_j,
-                             const double* hist) {
+                             const double* hist, double kfac = 1.0) {
   double kn = P.kn, kt = P.kt;
+  if (P.per_grain) {
+    kn = P.kn * kfac;
+    kt = P.kt * kfac;
+  }
   if (P.per_pair) {
     kn = P.e4 * (radi * rstiff_j) / (radi + rstiff_j);
     kt = kn * P.kt_ratio;

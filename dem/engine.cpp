@@ -38,6 +38,27 @@ Engine::Engine(const ContactSpec& contact, const EngineSpec& engine)
 void Engine::resolve() {
   law_ = resolve_law(contact_, false, 0.0);
   wall_law_ = resolve_law(contact_, true, 0.0);
+  law_.per_grain = !law_.per_pair && p_.kf.size() > 0 && (p_.kf.array() != 1.0).any();
+}
+
+void Engine::set_stiffness_factors(const Eigen::VectorXd& c) {
+  if (c.size() != p_.size())
+    throw UserError("stiffness factors: " + std::to_string(c.size()) + " values for " +
+                        std::to_string(p_.size()) + " grains",
+                    exit_code::kBadInput);
+  for (Eigen::Index i = 0; i < c.size(); ++i)
+    if (!(c[i] > 0) || !std::isfinite(c[i]))
+      throw UserError("stiffness factor of grain slot " + std::to_string(i) + " is " + fmt(c[i]) +
+                          ": must be finite and > 0",
+                      exit_code::kBadInput);
+  if (law_.per_pair && (c.array() != 1.0).any())
+    throw UserError("stiffness factors need a ball-series or contact stiffness law (the ball-modulus law "
+                    "sets each pair's stiffness from the radii)",
+                    exit_code::kBadInput);
+  p_.kf = c;
+  resolve();
+  if (use_aos_)
+    for (Eigen::Index i = 0; i < p_.size(); ++i) pack_aos(i);
 }
 
 void Engine::set_contact(const ContactSpec& contact) {
@@ -102,6 +123,7 @@ double Engine::critical_dt() const {
   } else {
     k_max = std::max(law_.kn, contact_.kt);
   }
+  if (law_.per_grain) k_max *= p_.kf.maxCoeff();  // the stiffest grain's ball
   return std::sqrt(m_min / k_max);
 }
 

@@ -192,6 +192,14 @@ class Engine {
   /// Replaces the contact law (e.g. stress-dependent stiffness of seed Eq 2 for this cell);
   /// histories are kept. Validated; throws UserError (kBadInput) on invalid input.
   void set_contact(const ContactSpec& contact);
+  /// Gives each grain (by slot) its ball's stiffness factor c_i (ParticleStore::kf): its ball
+  /// springs are c_i times the law's (kn, kt); a grain pair's contact stiffness is the law's
+  /// times pair_stiffness_factor(c_i, c_j) (the balls in series), a grain–wall contact's c_i
+  /// times the law's (the wall a ball of the grain's stiffness). All 1: the law's own, bit for
+  /// bit. Histories are kept; the critical time step follows the largest c_i. Ball-series and
+  /// contact stiffness modes only; throws UserError (kBadInput) on a count mismatch or a
+  /// factor that is not finite and > 0. Grains added later get c = 1.
+  void set_stiffness_factors(const Eigen::VectorXd& c);
   /// Current contact law.
   const ContactSpec& contact() const { return contact_; }
   /// Engine numerics.
@@ -332,7 +340,7 @@ class Engine {
   bool ring_used_ = false;                // the last compute_pairs wrote ring_, not res_
   bool observing_ = false;                // a StepObserver runs (pair results not readable)
   std::int64_t ring_lists_ = -1;
-  // per-particle records {x, y, z, r, v, m, ω, 0} (12 doubles) for the vector kernel, packed
+  // per-particle records {x, y, z, r, v, m, ω, c} (12 doubles) for the vector kernel, packed
   // in integrate_first (derived data, not part of the state)
   std::vector<double> aos_;
   bool use_aos_ = false;
@@ -375,9 +383,10 @@ class Engine {
 /// compact pair forces of the upper entries; 4 history and results per pair; 5 core/blob's
 /// FNV-1a-64; 6 any number of cylinder walls; 7 a cylinder's closed bottom; 8 each cylinder's
 /// lateral force servo; 9 the rolling model, its damping and springs; 10 no frame of its own
-/// (one core/blob payload, the same bytes as 9's payload). A change of the payload bumps it
-/// and the version of every saved object that holds an engine state.
-inline constexpr std::uint32_t kEngineStateVersion = 10;
+/// (one core/blob payload, the same bytes as 9's payload); 11 each grain's stiffness factor
+/// (ParticleStore::kf). A change of the payload bumps it and the version of every saved object
+/// that holds an engine state.
+inline constexpr std::uint32_t kEngineStateVersion = 11;
 
 /// Number of OpenMP threads the engine will use for `requested` (0 = default).
 int effective_threads(int requested);

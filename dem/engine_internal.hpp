@@ -18,12 +18,13 @@ inline std::string fmt(double v) {
   return os.str();
 }
 
-/// The per-particle record of the vector kernel (PairArrays::S): {x, y, z, r, v, m, ω, 0}.
+/// The per-particle record of the vector kernel (PairArrays::S): {x, y, z, r, v, m, ω, c}, c the
+/// stiffness factor (ParticleStore::kf).
 inline void write_record(double* s, const double* x, double r, const double* v, double m,
-                         const double* w) {
+                         const double* w, double c) {
   s[0] = x[0]; s[1] = x[1]; s[2] = x[2]; s[3] = r;
   s[4] = v[0]; s[5] = v[1]; s[6] = v[2]; s[7] = m;
-  s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = 0.0;
+  s[8] = w[0]; s[9] = w[1]; s[10] = w[2]; s[11] = c;
 }
 
 /// PFC local non-viscous damping (seed §2.2; PFC3D manual): F − α |F| sign(v).

@@ -42,6 +42,10 @@ void Engine::wall_contact(Eigen::Index i, std::int32_t wall, std::int32_t c, dou
   const Eigen::Vector3d* vw;
   WallContacts* wc;
   LawParams P = wall_law_;
+  if (law_.per_grain) {  // the grain's ball (c_i k) in series with a wall ball of the same stiffness
+    P.kn *= p_.kf[i];
+    P.kt *= p_.kf[i];
+  }
   if (wall < static_cast<std::int32_t>(planes_.size())) {
     const PlaneWall& w = planes_[static_cast<std::size_t>(wall)];
     wc = const_cast<WallContacts*>(&w.contacts);

@@ -34,6 +34,7 @@ void Engine::first_half(Eigen::Index b, Eigen::Index e, double& md2) {
   double* S = aos_.data();
   const double* R = p_.r.data();
   const double* M = p_.m.data();
+  const double* C = p_.kf.data();
   const bool damp = alpha > 0.0;
   for (Eigen::Index i = b; i < e; ++i) {
     const double mi = im[i], ji = ii[i];
@@ -51,7 +52,7 @@ void Engine::first_half(Eigen::Index b, Eigen::Index e, double& md2) {
       d2 += d * d;
     }
     md2 = std::max(md2, d2);
-    if (pack) write_record(S + 12 * i, x, R[i], v, M[i], w);  // pack_aos, from registers
+    if (pack) write_record(S + 12 * i, x, R[i], v, M[i], w, C[i]);  // pack_aos, from registers
   }
 }
 
@@ -67,7 +68,7 @@ void Engine::integrate_first() {
 
 void Engine::pack_aos(Eigen::Index i) {
   write_record(aos_.data() + 12 * i, p_.x.data() + 3 * i, p_.r[i], p_.v.data() + 3 * i, p_.m[i],
-               p_.w.data() + 3 * i);
+               p_.w.data() + 3 * i, p_.kf[i]);
 }
 
 bool Engine::prepare_aos() {

@@ -69,7 +69,8 @@ Monitors Engine::monitors(double volume) const {
     ++nfc;
     const std::size_t nu = hist_.size() / 3, q = static_cast<std::size_t>(slot_[static_cast<std::size_t>(p)]);
     const double h[3] = {hist_[q], hist_[nu + q], hist_[2 * nu + q]};
-    m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], h);
+    m.elastic_energy += contact_energy(law_, rs - del.norm(), p_.r[i], p_.r[j], h,
+                                       pair_stiffness_factor(p_.kf[i], p_.kf[j]));
   });
   m.stress_pair /= m.volume;
   Eigen::Matrix3d sw = Eigen::Matrix3d::Zero();
@@ -97,7 +98,10 @@ Monitors Engine::monitors(double volume) const {
       sum_fc += fw.norm();
       ++nfc;
       const double delta = p_.r[i] - branch.norm();
-      m.elastic_energy += contact_energy(wall_law_, delta, p_.r[i], p_.r[i], &wc.hist[3 * c]);
+      LawParams Pw = wall_law_;  // the grain's ball in series with a wall ball of its stiffness
+      Pw.kn *= p_.kf[i];
+      Pw.kt *= p_.kf[i];
+      m.elastic_energy += contact_energy(Pw, delta, p_.r[i], p_.r[i], &wc.hist[3 * c]);
       (void)mu;
     }
   };

@@ -43,6 +43,7 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
   const double* __restrict W = a.W;
   const double* __restrict R = a.R;
   const double* __restrict M = a.M;
+  const double* __restrict C = a.C;
   double* __restrict hx = a.hist[0];
   double* __restrict hy = a.hist[1];
   double* __restrict hz = a.hist[2];
@@ -63,6 +64,7 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
   };
   const double zero3[3] = {0.0, 0.0, 0.0};
   const bool rolling = kFull && P.mu_roll > 0.0;
+  const bool per_grain = kFull && P.per_grain;
   for (std::int64_t q = qb; q < qe; ++q) {
     const std::int32_t i = a.pi[q], j = a.pj[q];
     const double* xi = X + 3 * i;
@@ -90,8 +92,9 @@ void pairs_scalar(const LawParams& P, double dt, const PairArrays& a, std::int64
       for (int k = 3; k < kRollStride; ++k) mw[k] = a.roll[kRollStride * q + k];
       if (P.roll_eta > 0.0) iroll = rolling_inertia(mi, ri, mj, rj);
     }
+    const double kfac = per_grain ? pair_stiffness_factor(C[i], C[j]) : 1.0;
     contact_pair_t<kFull>(P, dt, del, rsq, ri, rj, radsum, rj, meff, vr, W + 3 * i, W + 3 * j,
-                          h, f, tor, mw, iroll);
+                          h, f, tor, mw, iroll, kfac);
     store_h(q, h);
     store_result(a, q, f, tor);
     if (rolling)
@@ -180,8 +183,9 @@ DB_AVX512 __attribute__((always_inline)) inline void law8(
     const LawParams& P, __m512d vdt, __m512d xi0, __m512d xi1, __m512d xi2, __m512d ri,
     __m512d vi0, __m512d vi1, __m512d vi2, __m512d mi, __m512d wi0, __m512d wi1, __m512d wi2,
     __m512d xj0, __m512d xj1, __m512d xj2, __m512d rj, __m512d vj0, __m512d vj1, __m512d vj2,
-    __m512d mj, __m512d wj0, __m512d wj1, __m512d wj2, __m512d& h0, __m512d& h1, __m512d& h2,
-    __m512d& f0, __m512d& f1, __m512d& f2, __m512d& t0, __m512d& t1, __m512d& t2) {
+    __m512d mj, __m512d wj0, __m512d wj1, __m512d wj2, __m512d ci, __m512d cj, __m512d& h0,
+    __m512d& h1, __m512d& h2, __m512d& f0, __m512d& f1, __m512d& f2, __m512d& t0, __m512d& t1,
+    __m512d& t2) {
   const __m512d zero = _mm512_setzero_pd();
   const __m512d one = _mm512_set1_pd(1.0);
   const bool per_pair = kFull && P.per_pair, critical = kFull && P.critical;
@@ -202,6 +206,12 @@ DB_AVX512 __attribute__((always_inline)) inline void law8(
   if (per_pair) {
     kn = _mm512_div_pd(_mm512_mul_pd(_mm512_set1_pd(P.e4), _mm512_mul_pd(ri, rj)), _mm512_add_pd(ri, rj));
     kt = _mm512_mul_pd(kn, _mm512_set1_pd(P.kt_ratio));
+  }
+  if (kFull && P.per_grain) {  // pair_stiffness_factor: c_i where c_i == c_j, else 2 c_i c_j / (c_i + c_j)
+    const __m512d harm = _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(2.0), ci), cj), _mm512_add_pd(ci, cj));
+    const __m512d c = _mm512_mask_mov_pd(harm, _mm512_cmp_pd_mask(ci, cj, _CMP_EQ_OQ), ci);
+    kn = _mm512_mul_pd(_mm512_set1_pd(P.kn), c);
+    kt = _mm512_mul_pd(_mm512_set1_pd(P.kt), c);
   }
   __m512d cn, ct;
   if (critical) {
@@ -371,12 +381,11 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
       }
       continue;
     }
-    __m512d vi0, vi1, vi2, mi, wi0, wi1, wi2, vj0, vj1, vj2, mj, wj0, wj1, wj2, pad;
+    __m512d vi0, vi1, vi2, mi, wi0, wi1, wi2, vj0, vj1, vj2, mj, wj0, wj1, wj2, ci, cj;
     load_block(a.S, ii, 1, vi0, vi1, vi2, mi);
-    load_block(a.S, ii, 2, wi0, wi1, wi2, pad);
+    load_block(a.S, ii, 2, wi0, wi1, wi2, ci);
     load_block(a.S, jj, 1, vj0, vj1, vj2, mj);
-    load_block(a.S, jj, 2, wj0, wj1, wj2, pad);
-    (void)pad;
+    load_block(a.S, jj, 2, wj0, wj1, wj2, cj);
     __m512d h0, h1, h2;
     if constexpr (kState == 0) {
       h0 = _mm512_maskz_loadu_pd(live, a.hist[0] + q);
@@ -389,7 +398,7 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
     }
     __m512d f0, f1, f2, t0, t1, t2;
     law8<kFull>(P, vdt, xi0, xi1, xi2, ri, vi0, vi1, vi2, mi, wi0, wi1, wi2, xj0, xj1, xj2, rj,
-                vj0, vj1, vj2, mj, wj0, wj1, wj2, h0, h1, h2, f0, f1, f2, t0, t1, t2);
+                vj0, vj1, vj2, mj, wj0, wj1, wj2, ci, cj, h0, h1, h2, f0, f1, f2, t0, t1, t2);
     // history (zero where not touching); results one line per pair (zero where not touching)
     if constexpr (kState == 0) {
       _mm512_mask_storeu_pd(a.hist[0] + q, live, _mm512_maskz_mov_pd(touch, h0));

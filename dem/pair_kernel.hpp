@@ -50,7 +50,9 @@ struct PairArrays {
   const double* W = nullptr;          ///< angular velocities [rad/s] (scalar)
   const double* R = nullptr;          ///< radii [m]
   const double* M = nullptr;          ///< masses [kg] (scalar)
-  const double* S = nullptr;          ///< per-particle records {x,y,z,r, v,m, ω,0} (12 doubles;
+  const double* C = nullptr;          ///< stiffness factors c_i [-] (scalar; read only when
+                                      ///< LawParams::per_grain)
+  const double* S = nullptr;          ///< per-particle records {x,y,z,r, v,m, ω,c} (12 doubles;
                                       ///< AVX-512 only: 3 loads + a transpose per 8 particles
                                       ///< instead of 11 gathers)
   const std::int64_t* row = nullptr;  ///< N+1 row starts of the full list

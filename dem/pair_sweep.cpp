@@ -91,6 +91,7 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
   const std::int64_t nu = static_cast<std::int64_t>(pi_.size());
   PairArrays a;
   a.X = p_.x.data(); a.V = p_.v.data(); a.W = p_.w.data(); a.R = p_.r.data(); a.M = p_.m.data();
+  a.C = p_.kf.data();
   a.S = aos_.data();
   a.row = row_.data(); a.nbr = nbr_.data(); a.slot = slot_.data();
   a.pi = pi_.data(); a.pj = pj_.data();

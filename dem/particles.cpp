@@ -6,7 +6,7 @@ namespace dembeam::dem {
 
 void ParticleStore::resize(Eigen::Index n) {
   x.resize(3, n); v.resize(3, n); w.resize(3, n); f.resize(3, n); t.resize(3, n);
-  r.resize(n); m.resize(n); inv_m.resize(n); inv_i.resize(n);
+  r.resize(n); m.resize(n); inv_m.resize(n); inv_i.resize(n); kf.resize(n);
   id.resize(static_cast<std::size_t>(n));
 }
 
@@ -25,12 +25,14 @@ void ParticleStore::add(const Eigen::Matrix3Xd& pos, const Eigen::VectorXd& rad,
     x.leftCols(n0) = old.x; v.leftCols(n0) = old.v; w.leftCols(n0) = old.w;
     f.leftCols(n0) = old.f; t.leftCols(n0) = old.t;
     r.head(n0) = old.r; m.head(n0) = old.m; inv_m.head(n0) = old.inv_m; inv_i.head(n0) = old.inv_i;
+    kf.head(n0) = old.kf;
   }
   for (Eigen::Index k = 0; k < n; ++k) {
     const Eigen::Index i = n0 + k;
     x.col(i) = pos.col(k);
     v.col(i).setZero(); w.col(i).setZero(); f.col(i).setZero(); t.col(i).setZero();
     set_sphere(i, rad[k], density);
+    kf[i] = 1.0;
     id[static_cast<std::size_t>(i)] = (n0 > 0 ? old.id.back() + 1 : 0) + k;
   }
 }
@@ -42,6 +44,7 @@ void ParticleStore::permute(const std::vector<std::int32_t>& perm) {
     x.col(i) = old.x.col(o); v.col(i) = old.v.col(o); w.col(i) = old.w.col(o);
     f.col(i) = old.f.col(o); t.col(i) = old.t.col(o);
     r[i] = old.r[o]; m[i] = old.m[o]; inv_m[i] = old.inv_m[o]; inv_i[i] = old.inv_i[o];
+    kf[i] = old.kf[o];
     id[k] = old.id[static_cast<std::size_t>(o)];
   }
 }

@@ -20,6 +20,9 @@ struct ParticleStore {
   Eigen::VectorXd m;       ///< mass [kg]
   Eigen::VectorXd inv_m;   ///< 1/mass [1/kg]
   Eigen::VectorXd inv_i;   ///< 1/(moment of inertia) [1/(kg m^2)], solid sphere I = 0.4 m r^2
+  Eigen::VectorXd kf;      ///< stiffness factor c_i [-] of the grain's ball springs: its ball has
+                           ///< c_i times the law's stiffness (1 for every grain: the law's own;
+                           ///< Engine::set_stiffness_factors)
   std::vector<std::int64_t> id;  ///< stable identity of each slot
 
   /// Number of particles.

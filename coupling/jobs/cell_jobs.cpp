@@ -302,8 +302,9 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   const fs::path dir = out.path();
   const auto& P = spec.push;
   const std::uint64_t hash = blob::case_hash({resolved_cell_case_toml(spec)});
-  // version 2: the DEM engine states inside are core/blob payloads (dem::kEngineStateVersion 10)
-  const blob::Expect pk_frame{blob::Kind::kPacking, 1, hash}, st_frame{blob::Kind::kPyCellCurve, 2, hash};
+  // version 2: the DEM engine states inside are core/blob payloads (dem::kEngineStateVersion 10);
+  // 3: with the grains' stiffness factors (dem::kEngineStateVersion 11)
+  const blob::Expect pk_frame{blob::Kind::kPacking, 1, hash}, st_frame{blob::Kind::kPyCellCurve, 3, hash};
   // The cell cache (coupling/cells/cell_cache.hpp): the packing, each depth's consolidated
   // cell and its pushed curve are taken from it when it holds them and added when made; the
   // outputs are those of a run without it, bit for bit.

@@ -161,6 +161,9 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   B["vertical_residual"] = br.vertical_residual;
   B["steps"] = static_cast<double>(br.steps);
   B["contact_stiffness_N_m"] = br.kn_N_m;
+  B["stiffness_rule"] = run.body.stiffness_per_grain ? "depth" : "mid_embedment";
+  B["stiffness_factor_min"] = br.stiffness_factor_min;
+  B["stiffness_factor_max"] = br.stiffness_factor_max;
   B["reference_stress_Pa"] = run.body.reference_stress_Pa();
   B["wall_s"] = br.wall_s;
   B["cpu_s"] = br.cpu_s;

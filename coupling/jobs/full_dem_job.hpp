@@ -47,8 +47,9 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
 
 /// Format version of the run's checkpoint (core/blob kind kFullDemCheckpoint): that of the
 /// Scheme B state inside it, kSchemeBStateFormat (coupling/schemes/scheme_b.hpp): 2 its work
-/// counters, 3 its DEM engine states as core/blob payloads (dem::kEngineStateVersion 10).
-inline constexpr std::uint32_t kFullDemCheckpointFormat = 3;
+/// counters, 3 its DEM engine states as core/blob payloads (dem::kEngineStateVersion 10), 4 the
+/// grains' stiffness factors in them (dem::kEngineStateVersion 11).
+inline constexpr std::uint32_t kFullDemCheckpointFormat = 4;
 
 /// The payload of the run's checkpoint (core/blob kind kFullDemCheckpoint): a tag, the grain
 /// surfaces (`bins` values each) of the converged steps and the Scheme B checkpoint, and back

@@ -648,6 +648,7 @@ void read_full_dem(TomlSection g, TomlSection f, TomlSection pile, CaseSpec& spe
   if (f.has("porosity_parameter"))
     b.porosity_parameter = f.number_or("porosity_parameter", 0.0, in_closed(-1.0, 1.0));
   b.packing_stress_Pa = f.number_or("packing_stress_Pa", 0.0, non_negative());
+  b.stiffness_per_grain = f.choice_or("stiffness_rule", {"mid_embedment", "depth"}, "mid_embedment") == "depth";
   r.move.inertial_number_max = f.number_or("inertial_number_max", r.move.inertial_number_max, in_open(0.0, 0.1));
   r.move.relax_ufr = f.number_or("relax_ufr", r.move.relax_ufr, in_open(0.0, 1.0));
   r.move.relax_max_steps = f.integer_or("relax_max_steps", r.move.relax_max_steps, 0, 1000000000000L);
@@ -1073,6 +1074,7 @@ std::string resolved_case_toml(const CaseSpec& spec) {
                   {"max_move_D", fd.run.move.max_move_D},
                   {"vtk", fd.vtk}};
     f.insert_or_assign("packing_stress_Pa", b.packing_stress_Pa);
+    f.insert_or_assign("stiffness_rule", b.stiffness_per_grain ? "depth" : "mid_embedment");
     if (std::isfinite(b.porosity_parameter)) f.insert_or_assign("porosity_parameter", b.porosity_parameter);
     put_partitioned(f, fd.run.coupling);
     write_packing_keys(f, pk);

@@ -60,10 +60,10 @@ double expected_grains(double d_min_m, double d_max_m, dem::SizeDistribution dis
 }
 
 double bytes_per_grain(bool rolling) {
-  // per grain: ParticleStore x v w f t (15 doubles), r m 1/m 1/I (4), id (8 B); the build's
+  // per grain: ParticleStore x v w f t (15 doubles), r m 1/m 1/I c (5), id (8 B); the build's
   // positions (3 doubles); row, urow, wall-row starts (3 × 8 B), reach, fwd, cell index and
   // list (4 × 4 B); the packed kernel copy (12 doubles)
-  const double grain = 19 * 8 + 8 + 3 * 8 + 3 * 8 + 4 * 4 + 12 * 8;
+  const double grain = 20 * 8 + 8 + 3 * 8 + 3 * 8 + 4 * 4 + 12 * 8;
   // per pair: its two entries (j and slot, 4 B each, in the list and the build's copy), history
   // (3 doubles) and result (8 doubles) double-buffered across a rebuild, its two particles
   // (2 × 4 B), the rolling state (6 doubles, double-buffered) when μ_r > 0

@@ -47,7 +47,7 @@ inline constexpr double kPairsPerGrain = 8.0;
 /// at least this) [s].
 double estimated_cell_dt(const dem::PileCellSpec& cell);
 
-/// Peak bytes per grain of a DEM assembly: the ParticleStore (15 + 4 doubles and an id), the
+/// Peak bytes per grain of a DEM assembly: the ParticleStore (15 + 5 doubles and an id), the
 /// positions of the last build, the per-grain rows of the neighbour list, the packed kernel
 /// copy and the wall candidates, plus the neighbour list's pairs (kPairsPerGrain each: the
 /// entries both ways, the history and pair results double-buffered across a rebuild, the

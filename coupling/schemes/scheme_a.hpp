@@ -38,9 +38,10 @@ namespace dembeam::coupling {
 /// Format version of the curve set's payload (core/blob kind kCurveSet, the hybrid checkpoint
 /// under scheme = "monotonic"): 2 carries the work counters (CellCounters per cell, the curve's
 /// own move count, SchemeAProgress); 3: the cells' DEM engine states inside are core/blob
-/// payloads with no frame of their own (dem::kEngineStateVersion 10). A file of another
-/// version is refused on --resume.
-inline constexpr std::uint32_t kCurveSetFormat = 3;
+/// payloads with no frame of their own (dem::kEngineStateVersion 10); 4: with the grains'
+/// stiffness factors (dem::kEngineStateVersion 11). A file of another version is refused on
+/// --resume.
+inline constexpr std::uint32_t kCurveSetFormat = 4;
 
 /// Where run_scheme_a stands and what it has counted, saved with the curve set: a resumed run
 /// continues its prefetch where the saved one was (no dry solve repeated) and reports the

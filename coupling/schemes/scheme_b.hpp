@@ -41,8 +41,9 @@ namespace dembeam::coupling {
 /// checkpoint under scheme = "partitioned"; inside the full 3-D DEM pile's checkpoint too): 2
 /// carries every cell's work counters (coupling/cells/cell_counters.hpp); 3: the cells' DEM
 /// engine states inside are core/blob payloads with no frame of their own
-/// (dem::kEngineStateVersion 10). A file of another version is refused on --resume.
-inline constexpr std::uint32_t kSchemeBStateFormat = 3;
+/// (dem::kEngineStateVersion 10); 4: with the grains' stiffness factors (dem::kEngineStateVersion
+/// 11). A file of another version is refused on --resume.
+inline constexpr std::uint32_t kSchemeBStateFormat = 4;
 
 struct SchemeBSpec {
   AccelerationSpec acceleration;

@@ -241,6 +241,20 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
     plane("side", box.hi, -ey);
     b.pile_ = SegmentedPile::attach(e, pile);
   };
+  // stiffness_per_grain: each grain's factor from Eq 2 at its depth below the pile's ground H
+  auto assign_stiffness = [&]() {
+    if (!spec.stiffness_per_grain) return;
+    Engine& e = *b.engine_;
+    const ParticleStore& p = e.particles();
+    const double k_ref = spec.gravel.stiffness_at(p_ref, spec.grain_multiplier);
+    const double c_p = (1.0 + 2.0 * spec.k0) / 3.0 * spec.unit_weight();
+    Eigen::VectorXd c(p.size());
+    for (Eigen::Index i = 0; i < p.size(); ++i)
+      c[i] = spec.gravel.stiffness_at(c_p * std::max(H - p.x(2, i), dmax), spec.grain_multiplier) / k_ref;
+    e.set_stiffness_factors(c);
+    b.report_.stiffness_factor_min = c.size() > 0 ? c.minCoeff() : 1.0;
+    b.report_.stiffness_factor_max = c.size() > 0 ? c.maxCoeff() : 1.0;
+  };
   // settled: the unbalanced-force ratio AND the global vertical residual |Σ F_z| / W below
   // settle_ufr at two checks in a row (just after gravity is switched on the ratio is already
   // small, the contact forces of the grown packing dwarfing the weights, while the body has
@@ -250,6 +264,7 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
     e.planes()[static_cast<std::size_t>(b.top_)].point[2] = H + 1e3 * D;  // a free surface
     e.force_rebuild();
     e.set_gravity({0.0, 0.0, -kGravity});
+    assign_stiffness();
     if (r.ok()) r = set_stable_dt(e, spec.dt_factor);
     const ParticleStore& p = e.particles();
     const double W = p.m.sum() * kGravity;

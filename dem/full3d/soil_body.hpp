@@ -50,9 +50,14 @@
 //   with the gravel's coarse-graining law (× s by default, as the cells),
 //   k = k_ref (p/p_ref)^a anchored at the gravel's Table 1, at the mean stress of the pile's
 //   mid-embedment depth p_ref = (1 + 2 K0)/3 · γ L/2 (γ = ρ_s g (1 − n)), one stiffness for
-//   every grain of the body. Per-grain stiffness set from each grain's depth is not built: the
-//   engine has one contact law per assembly (validation/full3d_vs_hybrid/README.md says what
-//   it takes).
+//   every grain of the body (the default). stiffness_per_grain: each grain's own, as the cells'
+//   rule per depth: the law keeps k_ref = stiffness_at(p_ref, s) and grain i gets the factor
+//   c_i = stiffness_at(p_i, s) / k_ref (Engine::set_stiffness_factors; a pair's stiffness is
+//   its two balls in series, k_ref/2 · 2 c_i c_j / (c_i + c_j), a wall contact's k_ref/2 · c_i)
+//   at p_i = (1 + 2 K0)/3 · γ max(H − z_i, d_max), its depth below the pile's ground (floored
+//   at one largest grain), set when the grains are deposited: before each preparation's
+//   settling under gravity and before the levelled body's settling, from the grains' positions
+//   then. The time step follows the stiffest grain (the deepest).
 #pragma once
 
 #include <cstdint>
@@ -99,6 +104,9 @@ struct SoilBodySpec {
   /// (1 + 2 K0)/3 · γ L/2. > 0: another body's stiffness (a near-surface block given the full
   /// body's one, coupling/cells/surface_block.hpp)
   double stiffness_stress_Pa = 0;
+  /// Each grain's contact stiffness from Eq 2 at its depth (header, "Contact stiffness");
+  /// false (default): one stiffness, Eq 2 at p_ref, for every grain
+  bool stiffness_per_grain = false;
   /// Fill to above the pile's ground and level the settled body at it (header, "Ground");
   /// false: the ground settles below the pile's
   bool level_ground = true;
@@ -155,7 +163,9 @@ struct SoilBodyReport {
   double fill_ground_z_m = 0;          ///< the fill's settled ground before levelling (the same
                                        ///< measure; 0 without the fill) [m]
   int fill_grains = 0;                 ///< grains of the fill before levelling (0 without) [-]
-  double kn_N_m = 0;               ///< contact stiffness of the rule [N/m]
+  double kn_N_m = 0;               ///< contact stiffness of the rule [N/m] (k_ref, of p_ref)
+  double stiffness_factor_min = 1; ///< stiffness_per_grain: the smallest c_i of the body [-]
+  double stiffness_factor_max = 1; ///< stiffness_per_grain: the largest c_i of the body [-]
   int grains = 0;                  ///< number of grains
   double wall_s = 0;               ///< wall time [s]
   double cpu_s = 0;                ///< CPU time of the process (all threads) [s]

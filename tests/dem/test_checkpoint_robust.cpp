@@ -61,6 +61,7 @@ std::unique_ptr<Engine> sample_engine() {
   e.pile().radius = 0.0005;
   e.pile().z_min = 0.0;
   e.pile().z_max = 0.01;
+  e.set_stiffness_factors((Eigen::VectorXd(2) << 1.0, 1.5).finished());
   REQUIRE(e.initialize().ok());
   REQUIRE(e.advance(10).ok());
   return owner;
@@ -154,8 +155,8 @@ TEST_CASE("checkpoint bytes are pinned: the layout of a small engine's checkpoin
   // engine's arithmetic is deterministic (no FMA contraction in dem/, the linear law, no libm
   // call), so a change of either number is a change of the format: bump kEngineStateVersion and
   // the version of every saved object holding an engine state with it, and pin the new bytes.
-  // (Layout 10 is layout 9's payload without its frame: 2199 − 28 bytes; the checksum is now of
-  // the payload alone.)
+  // (Layout 11 is layout 10 with the grains' stiffness factors after 1/I: 16 bytes of matrix
+  // header and 8 per grain more.)
   const auto eng = sample_engine();
   std::string b = eng->checkpoint();
   const EngineCounters& k = eng->counters();
@@ -167,15 +168,6 @@ TEST_CASE("checkpoint bytes are pinned: the layout of a small engine's checkpoin
   REQUIRE(at != std::string::npos);
   REQUIRE(b.find(counters, at + 1) == std::string::npos);  // found once: the counters
   std::memset(b.data() + at + 24, 0, sizeof k.phase_s);
-  CHECK(b.size() == 2171u);
-  CHECK(blob::fnv1a64(b) == 0x5d8799915511b8ecull);
-  // the same bytes as layout 9's payload: framed as layout 9 was, they give its pinned checksum
-  std::string v9 = "DBDEMCKP";
-  const std::uint32_t ver = 9;
-  const std::uint64_t len = b.size(), h = blob::fnv1a64(b);
-  v9.append(reinterpret_cast<const char*>(&ver), 4).append(reinterpret_cast<const char*>(&len), 8);
-  v9 += b;
-  v9.append(reinterpret_cast<const char*>(&h), 8);
-  CHECK(v9.size() == 2199u);
-  CHECK(blob::fnv1a64(v9) == 0xfc228b99a6c19d60ull);
+  CHECK(b.size() == 2171u + 16u + 2u * 8u);
+  CHECK(blob::fnv1a64(b) == 0x538e923c3a2731b3ull);
 }

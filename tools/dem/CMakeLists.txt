@@ -45,3 +45,8 @@ if(TARGET dembeam_coupling)
   add_executable(cell_phases cell_phases.cpp)
   target_link_libraries(cell_phases PRIVATE dembeam_coupling dembeam_options)
 endif()
+
+# In-process A/B of per-grain stiffness factors against one stiffness (the full kernel), all sizes in turn.
+add_executable(dem_stiffness_factor_ab stiffness_factor_ab.cpp)
+target_link_libraries(dem_stiffness_factor_ab PRIVATE dembeam_dem dembeam_options)
+target_compile_definitions(dem_stiffness_factor_ab PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/bench/peers")

@@ -9,6 +9,12 @@ The cell cache's effect: cache_effect.csv beside this script (a point, the CPU t
 and of a run of the same cells served from the cache, measured one after the other) draws that
 point again at its wall time × served / fresh, with an arrow (same answer, bit for bit).
 
+The full 3-D DEM pile: full3d_points.csv beside this script (validation/full3d_vs_hybrid: its
+head deflections at the two loads and its CPU time a run, per row a model) draws each model as
+a diamond against this chart's reference when the reference is the true grains (grains x1),
+with the caveat its row states (not like with like: the coarse grains read as measured and the
+stiffness rule; validation/full3d_vs_hybrid/README.md).
+
 Every point is the mean over its packing seeds; error = mean y_head / mean y_head(reference) − 1
 (signed: + = softer than the reference), its error bar the standard error of that ratio.
 """
@@ -100,6 +106,16 @@ def main(argv):
                              "against %.2f s, measured one after the other: %s); the answer is the same bit for bit."
                              % (c["point"], c["points_served"], c["points_pushed"], ratio, f(c["served_cpu_s"]),
                                 f(c["fresh_cpu_s"]), c["command"]))
+    full3d = []
+    full_csv = os.path.join(os.path.dirname(os.path.abspath(__file__)), "full3d_points.csv")
+    if os.path.exists(full_csv) and "grains x1," in ref["description"]:
+        for c in csv.DictReader(open(full_csv, newline="")):
+            yw, yl, cpu = f(c["y_W_m"]), f(c["y_L_m"]), f(c["cpu_s"])
+            full3d.append(dict(c, eW=yw / ref["y_W_m"] - 1, eL=yl / ref["y_L_m"] - 1, cpu=cpu))
+            lines.append("\n**Full 3-D model** (`full3d_points.csv`) `%s` — %s: %.0f s CPU a run, y(W) = %.2f mm, "
+                         "y(L) = %.2f mm, %+.1f / %+.1f %% against the reference. %s"
+                         % (c["name"], c["description"], cpu, 1e3 * yw, 1e3 * yl, 100 * full3d[-1]["eW"],
+                            100 * full3d[-1]["eL"], c["caveat"]))
     if "grains x1," in ref["description"]:
         lines.append("\nCaveat: the reference has the true grains but the hybrid's cells (%.0f grains a cell, a "
                      "segment 8.8 grains high); errors are relative to it, not to a paper-fidelity cell (≈ 1.8e5 "
@@ -145,6 +161,14 @@ def main(argv):
         ax.scatter([r[cost] * ratio], [y], marker="*", s=110, color=colors[r["knob"]], edgecolors="k", zorder=4)
         ax.annotate("%s, cells from the cache" % r["name"], (r[cost] * ratio, y), fontsize=6, xytext=(5, -9),
                     textcoords="offset points")
+    for k, c in enumerate(full3d):
+        col = "C%d" % ((len(knobs) + k) % 10)
+        for e, dx in ((c["eW"], 0.97), (c["eL"], 1.03)):
+            ax.scatter([c["cpu"] * dx], [max(abs(e), floor)], marker="D", s=46, zorder=4, edgecolors=col,
+                       linewidths=1.4, facecolors=col if e >= 0 else "white")
+        ax.annotate(c["name"], (c["cpu"], max(abs(c["eW"]), abs(c["eL"]))), fontsize=6, xytext=(5, 3),
+                    textcoords="offset points")
+        ax.scatter([], [], marker="D", color=col, label="%s (%s)" % (c["name"], c["legend"]))
     if cache_rows:
         ax.scatter([], [], marker="*", s=80, color="grey", edgecolors="k", label="served from the cell cache (same answer)")
     if front:
