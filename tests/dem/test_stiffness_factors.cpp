@@ -87,7 +87,7 @@ Eigen::VectorXd height_factors(const Engine& e, double L) {
 
 }  // namespace
 
-TEST_CASE("stiffness factors: all equal to c are the law of c times the stiffness, bit for bit; all 1 the law itself",
+TEST_CASE("stiffness factors: all equal to c are the law of c times the stiffness, bit for bit, and all 1 the law itself",
           "[dem][stiffness]") {
   const double L = 0.05;
   for (const bool vec : {false, true}) {
