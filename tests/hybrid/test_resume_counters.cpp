@@ -307,7 +307,8 @@ TEST_CASE("a hybrid checkpoint of the format before the work counters is refused
       dembeam::test::scratch_path("old_ckpt.bin");
   for (auto [kind, now] : {std::pair{blob::Kind::kCurveSet, kCurveSetFormat},
                            std::pair{blob::Kind::kSchemeBState, kSchemeBStateFormat}}) {
-    REQUIRE(now == 3);  // 2: the work counters; 3: the DEM engine states without a frame of their own
+    REQUIRE(now == 4);  // 2: the work counters; 3: the DEM engine states without a frame of their own;
+                        // 4: the grains' stiffness factors in them
     for (std::uint32_t old = 1; old < now; ++old) {
       blob::write_file(f, {kind, old, 7}, "payload of the old format");
       try {
@@ -318,7 +319,7 @@ TEST_CASE("a hybrid checkpoint of the format before the work counters is refused
         INFO(m);
         CHECK(e.exit_code() == exit_code::kIo);
         CHECK(m.find(f.string()) != std::string::npos);
-        CHECK(m.find("format version " + std::to_string(old) + " is older than this build reads (3)") !=
+        CHECK(m.find("format version " + std::to_string(old) + " is older than this build reads (4)") !=
               std::string::npos);
       }
     }
