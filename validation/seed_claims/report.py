@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Seed-claims report of the DEM cells (run.sh calls it).
 
-usage: report.py quick|full RESULTS_DIR      -> RESULTS_DIR/report.md
+usage: report.py quick|full|fine|paper RESULTS_DIR      -> RESULTS_DIR/report.md
 
 Claims are those of docs/gravel_py.md §4. K in the seed's unit is
 read as K = (dp/dy)/(alpha phi H) with beta = 1 (Eq 5a; alpha = 116 for 126, 122 for 532,
@@ -13,7 +13,28 @@ import math
 import os
 import sys
 
-mode, res = sys.argv[1], sys.argv[2]
+MODES = ("quick", "full", "fine", "paper")  # run.sh's modes
+
+
+def parse_args(argv):
+    """(mode, results folder) from the command line; usage and exit 2 on bad input, not a traceback."""
+    if len(argv) > 1 and argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        sys.exit(0)
+    usage = __doc__.strip().splitlines()[2]
+    if len(argv) != 3:
+        problem = f"expected 2 arguments, got {len(argv) - 1}"
+    elif argv[1] not in MODES:
+        problem = f"unknown mode '{argv[1]}' (one of {', '.join(MODES)})"
+    elif not os.path.isdir(argv[2]):
+        problem = f"RESULTS_DIR '{argv[2]}' is not a folder"
+    else:
+        return argv[1], argv[2]
+    print(f"report.py: {problem}\n{usage}", file=sys.stderr)
+    sys.exit(2)
+
+
+mode, res = parse_args(sys.argv)
 ALPHA = {"126": 116.0, "532": 122.0}
 
 

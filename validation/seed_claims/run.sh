@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Seed-claims validation of the DEM cells (docs/gravel_py.md §4–5).
 #
-#   validation/seed_claims/run.sh [--quick | --full | --fine | --paper] [--no-wall-zone] [--seeds 1,2,3]
+#   validation/seed_claims/run.sh [--quick | --full | --fine | --paper] [--no-wall-zone] [--seeds 1,2,3] [-o OUT]
 #
 #   --quick (default)  reduced-fidelity cells (grains x4, half symmetry for the sweeps, faster
 #                      push): every claim checked for its trend, < 15 min on one free core.
@@ -15,16 +15,18 @@
 #                      (the earlier reading; results/<mode>_no_wall_zone/). Default: on the window
 #                      clear of the flat walls' loose layers (make_cases.py says how).
 #   --seeds            packing seeds of the depth cells (default 1,2,3; quick and full mode)
+#   -o OUT             the run's folder (default validation/seed_claims/results/<mode>[_no_wall_zone])
 #
-# Needs a built `dembeam` (DEMBEAM=path, else build*/app/dembeam). Writes
-# validation/seed_claims/results/<mode>/ (not committed): the case files, one dembeam output
-# folder per case, and report.md (claims table + fidelity/cost table).
+# Needs a built `dembeam` (DEMBEAM=path, else build*/app/dembeam). Writes OUT (not committed):
+# the case files, one dembeam output folder per case, and report.md (claims table +
+# fidelity/cost table).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 mode=quick
 extra=()
 suffix=""
+out=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) mode=quick ;;
@@ -33,7 +35,8 @@ while [ $# -gt 0 ]; do
     --paper) mode=paper ;;
     --no-wall-zone) extra+=(--no-wall-zone); suffix=_no_wall_zone ;;
     --seeds) extra+=(--seeds "$2"); shift ;;
-    -h|--help) sed -n 2,22p "$0"; exit 0 ;;
+    -o) [ $# -ge 2 ] || { echo "-o needs a folder" >&2; exit 2; }; out="$2"; shift ;;
+    -h|--help) sed -n 2,24p "$0"; exit 0 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -44,7 +47,7 @@ if [[ -z "${DEMBEAM:-}" ]]; then
   done
 fi
 [[ -x "${DEMBEAM:-}" ]] || { echo "no dembeam binary: build it or set DEMBEAM" >&2; exit 2; }
-out="$here/results/$mode$suffix"
+[[ -n "$out" ]] || out="$here/results/$mode$suffix"
 mkdir -p "$out/cases"
 python3 "$here/make_cases.py" "$mode" "$out/cases" "${extra[@]}"
 start=$(date +%s)
