@@ -3,6 +3,8 @@
 
 usage: report.py quick|full|fine|paper RESULTS_DIR      -> RESULTS_DIR/report.md
 
+fine and paper mode also write their fidelity/cost table as RESULTS_DIR/fidelity_<mode>.csv.
+
 Claims are those of docs/gravel_py.md §4. K in the seed's unit is
 read as K = (dp/dy)/(alpha phi H) with beta = 1 (Eq 5a; alpha = 116 for 126, 122 for 532,
 phi(0.25 m) = 1), in kN/m3; p_u = p at y = 0.1 m (seed §3.2.2), in kN/m.
@@ -360,8 +362,16 @@ for nm in ["full_126_H1", "fid_ref", "fid_half", "fid_mult_x1.5", "fid_mult_x2",
     lines.append(f"| {nm} | {int(r['particles'])} | {geo} | {npk} | {cpu_s(nm):.0f} | {wall:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
 lines += ["", "Reference of the errors: fid_ref" + (" (grains ×4 in quick mode: the approximations are measured relative to it,"
           " not to the paper-fidelity cell)" if mode == "quick" else " (paper fidelity)") + "."]
+FIDELITY_CSV = ["variant", "grains", "segment_m", "wall_zone_m", "packing_porosity", "porosity_1m", "cpu_s",
+                "packing_wall_s", "cell_wall_s", "consolidation_steps", "push_steps", "K_N_m2", "p_u_N_m",
+                "ns_per_particle_step", "error_K_pct", "error_p_u_pct"]
+fidelity_rows = {}  # ref_name -> the rows of its table, FIDELITY_CSV's columns
+
+
 def fidelity_table(title, names, ref_name, ref_text):
-    """The fidelity/cost table of one set of cases (errors relative to ref_name)."""
+    """The fidelity/cost table of one set of cases (errors relative to ref_name); its rows also go
+    to fidelity_rows[ref_name]."""
+    fidelity_rows[ref_name] = []
     out = ["", title, "",
            "| variant | grains | segment / wall zone (m) | packing porosity | CPU (s) | wall time packing + cell (s) | particle-steps (cell) | ns per particle-step | K = dp/dy (kN/m²) | p_u (kN/m) | error K | error p_u |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -380,6 +390,12 @@ def fidelity_table(title, names, ref_name, ref_text):
         ep = "%+.1f %%" % (100 * (r["p_u_N_m"] / fref["p_u_N_m"] - 1)) if fref else "–"
         h, g = cell_geometry(nm)
         out.append(f"| {nm} | {int(r['particles'])} | {h:.4g} / {g:.4g} | {pk.get('porosity', float('nan')):.3f} | {cpu_s(nm):.0f} | {wall:.0f} | {ps:.3g} | {ns:.0f} | {r['K_slope_N_m2'] / 1e3:.1f} | {r['p_u_N_m'] / 1e3:.2f} | {eK} | {ep} |")
+        rel = (lambda k: round(100 * (r[k] / fref[k] - 1), 1)) if fref else (lambda k: float("nan"))
+        fidelity_rows[ref_name].append(dict(zip(FIDELITY_CSV, [
+            nm, int(r["particles"]), h, g, round(pk.get("porosity", float("nan")), 4), round(r["porosity"], 4),
+            round(cpu_s(nm), 1), round(pk.get("wall_s", 0), 1), round(r["wall_s"], 1), int(r["consolidation_steps"]),
+            int(r["push_steps"]), round(r["K_slope_N_m2"], 1), round(r["p_u_N_m"], 1), round(ns), rel("K_slope_N_m2"),
+            rel("p_u_N_m")])))
     return out + ["", ref_text]
 
 
@@ -398,6 +414,13 @@ if mode == "paper":
         "Reference of these errors: full_126_H1 (true grain sizes, full cell, 0.2 m segment, I = 2.5e-3).")
 elif mode == "fine":
     lines = lines[:3] + lines[fine_start:]
+# fine and paper mode: the fidelity table also as RESULTS_DIR/fidelity_<mode>.csv
+ref_of_mode = {"fine": "fine_ref", "paper": "full_126_H1"}.get(mode)
+if fidelity_rows.get(ref_of_mode):
+    with open(os.path.join(res, f"fidelity_{mode}.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIDELITY_CSV)
+        w.writeheader()
+        w.writerows(fidelity_rows[ref_of_mode])
 with open(os.path.join(res, "report.md"), "w") as f:
     f.write("\n".join(lines) + "\n")
 print("\n".join(lines))
