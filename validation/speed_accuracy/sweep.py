@@ -26,7 +26,8 @@ cache (OUT/cell_cache): an eq3 point has the cells of its `none` twin (the corre
 pushed curve and is not in the cache key), so its runs take the twin's cells from the cache and
 push them only where the beam asks for more; its cost is the twin's fresh run plus its own.
 The points wz_m3_h4.4_nc(_eq3) are the default hybrid's cells (grains x3, 4.4 grains high) made at
-the reference's consolidated porosity (`porosity_target_state = "consolidated"`, NC_REF).
+the reference's consolidated porosity (`porosity_target_state = "consolidated"`, NC_REF);
+wz_m3_h8.8_nc(_eq3) and wz_m2_h8.8_nc(_eq3) the same at 8.8 grains high.
 Standard library only.
 """
 import csv
@@ -78,6 +79,15 @@ def wall_zone_variants(ref_mult=1.0):
         v.append((name, "grain multiplier (wall zone, consolidated n)", desc, nc))
         v.append((name + "_eq3", "grain multiplier (wall zone, consolidated n, eq3)", desc + ", eq3",
                   dict(nc, size_correction="eq3", _cells_of=name)))
+        # the same at 8.8 grains high, grains x3 and x2
+        for s8 in (3.0, 2.0):
+            name = "wz_m%g_h8.8_nc" % s8
+            desc = ("grains x%g, segment %.4g m (8.8 grains), wall zone 1 grain, consolidated n %g"
+                    % (s8, 0.125 * s8, NC_REF))
+            nc = dict(cell(s8, 0.125), porosity=repr(NC_REF), porosity_state="consolidated")
+            v.append((name, "grain multiplier (wall zone, consolidated n)", desc, nc))
+            v.append((name + "_eq3", "grain multiplier (wall zone, consolidated n, eq3)", desc + ", eq3",
+                      dict(nc, size_correction="eq3", _cells_of=name)))
     return v
 
 
