@@ -218,6 +218,9 @@ class Engine {
   /// Rows per thread from which advance() runs a step's first halves inside the sweep
   /// (dem/README.md; a tuning knob, not part of the state: results do not depend on it).
   void set_ahead_min_rows(Eigen::Index rows) { ahead_min_rows_ = rows; }
+  /// Pair-kernel variant bits for in-process A/B comparisons (PairArrays::variant; a knob
+  /// for measurements, not part of the state: every variant gives the same bits).
+  void set_kernel_variant(int bits) { kernel_variant_ = bits; }
   /// Forces a neighbour rebuild at the next step (histories are carried over).
   void force_rebuild() { rebuild_pending_ = true; }
 
@@ -374,6 +377,7 @@ class Engine {
   double next_md2_ = 0;          // a bound of the next step's md2_ (step_once)
   bool next_known_ = false;      // next_md2_ is valid (between the steps of one advance())
   Eigen::Index ahead_min_rows_ = 32768;  // see set_ahead_min_rows()
+  int kernel_variant_ = 0;               // see set_kernel_variant()
   double best_v2_ = -1;     // max v² and its slot
   std::int32_t best_slot_ = -1;
 };

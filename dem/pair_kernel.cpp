@@ -178,7 +178,7 @@ DB_AVX512 inline void load_block(const double* S, const int* jj, int blk, __m512
 /// FMA): inputs per lane (i and j records, history h updated in place), outputs the force on
 /// i (f) and the torque vector (t = tor). Lanes that do not touch are computed too and are
 /// meaningless (the caller masks them).
-template <bool kFull>
+template <bool kFull, bool kSlideBranch>
 DB_AVX512 __attribute__((always_inline)) inline void law8(
     const LawParams& P, __m512d vdt, __m512d xi0, __m512d xi1, __m512d xi2, __m512d ri,
     __m512d vi0, __m512d vi1, __m512d vi2, __m512d mi, __m512d wi0, __m512d wi1, __m512d wi2,
@@ -265,12 +265,14 @@ DB_AVX512 __attribute__((always_inline)) inline void law8(
   __m512d fs0 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h0), _mm512_mul_pd(ct, vtr0)));
   __m512d fs1 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h1), _mm512_mul_pd(ct, vtr1)));
   __m512d fs2 = neg(_mm512_add_pd(_mm512_mul_pd(kt, h2), _mm512_mul_pd(ct, vtr2)));
-  // Coulomb limit |F_t| <= f |F_n|: rescale the spring (LAMMPS); branch-free
+  // Coulomb limit |F_t| <= f |F_n|: rescale the spring (LAMMPS); branch-free inside the
+  // block, skipped (kSlideBranch) when no pair of the block slides: every write below is
+  // masked by `slide`, so skipping it changes no bit
   const __m512d fn = _mm512_mul_pd(_mm512_set1_pd(P.mu), _mm512_abs_pd(_mm512_mul_pd(ccel, r)));
   const __m512d fs2sq = _mm512_add_pd(
       _mm512_add_pd(_mm512_mul_pd(fs0, fs0), _mm512_mul_pd(fs1, fs1)), _mm512_mul_pd(fs2, fs2));
   const __mmask8 slide = _mm512_cmp_pd_mask(fs2sq, _mm512_mul_pd(fn, fn), _CMP_GT_OQ);
-  {
+  if (!kSlideBranch || slide != 0) {
     const __mmask8 nz = _mm512_mask_cmp_pd_mask(slide, shr2, zero, _CMP_NEQ_UQ);
     const __m512d s = _mm512_div_pd(fn, _mm512_sqrt_pd(fs2sq));
     const __m512d c = _mm512_div_pd(ct, kt);
@@ -317,7 +319,8 @@ DB_AVX512 inline void transpose8x8(const __m512d* v, __m512d* c) {
 
 /// kState: 0 double history and lines; 1 float history, double lines rounded to float; 2 float
 /// history and 32-byte float lines (pair_kernel.hpp, single-precision pair state).
-template <bool kFull, int kState>
+/// kSlideBranch: see law8 (false: kVariantNoSlideBranch).
+template <bool kFull, int kState, bool kSlideBranch>
 DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
                             std::int64_t qe) {
   constexpr std::int64_t kRecAhead = 32;  // pairs (records of j prefetched)
@@ -397,8 +400,9 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
       h2 = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(live, a.hist32[2] + q));
     }
     __m512d f0, f1, f2, t0, t1, t2;
-    law8<kFull>(P, vdt, xi0, xi1, xi2, ri, vi0, vi1, vi2, mi, wi0, wi1, wi2, xj0, xj1, xj2, rj,
-                vj0, vj1, vj2, mj, wj0, wj1, wj2, ci, cj, h0, h1, h2, f0, f1, f2, t0, t1, t2);
+    law8<kFull, kSlideBranch>(P, vdt, xi0, xi1, xi2, ri, vi0, vi1, vi2, mi, wi0, wi1, wi2, xj0, xj1,
+                              xj2, rj, vj0, vj1, vj2, mj, wj0, wj1, wj2, ci, cj, h0, h1, h2, f0,
+                              f1, f2, t0, t1, t2);
     // history (zero where not touching); results one line per pair (zero where not touching)
     if constexpr (kState == 0) {
       _mm512_mask_storeu_pd(a.hist[0] + q, live, _mm512_maskz_mov_pd(touch, h0));
@@ -432,8 +436,8 @@ DB_AVX512 void pairs_avx512(const LawParams& P, double dt, const PairArrays& a, 
 }
 
 /// kLine32: the lines are 32-byte float lines (pair_kernel.hpp, single-precision pair state),
-/// widened to double before the same operations.
-template <bool kLine32>
+/// widened to double before the same operations. kTable: kVariantTableGather.
+template <bool kLine32, bool kTable>
 DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e) {
   // Entry k of a row goes to lane k mod 8, as in the scalar kernel; here a lane is a whole
   // result line {f, tor, 0, 0} times a scale line {±1, ±1, ±1, −r_i, −r_i, −r_i, 0, 0} (−1 for
@@ -446,17 +450,36 @@ DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e
   const __m512d zero = _mm512_setzero_pd();
   const __m512i res_base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(a.res)));
   const __m512i zero_line = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(kZeroLine)));
-  alignas(64) double scale[2][kPairResult];
+  constexpr int kLineShift = kLine32 ? 5 : 6;  // 32 (64) B per line
+  alignas(64) double scale[2][kPairResult] = {};
   for (int k = 0; k < 3; ++k) { scale[0][k] = 1.0; scale[1][k] = -1.0; }
-  for (int k = 6; k < 8; ++k) scale[0][k] = scale[1][k] = 0.0;
+  const __m512d up3 = _mm512_load_pd(scale[0]), lo3 = _mm512_load_pd(scale[1]);
   for (Eigen::Index i = b; i < e; ++i) {
     const std::int64_t start = a.row[i], end = a.row[i + 1];
-    if (i + kRowAhead < e)
-      for (std::int64_t p = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1]; p < pe; ++p)
+    if constexpr (kTable) {
+      if (i + kRowAhead < e)
+        for (std::int64_t p = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1]; p < pe; ++p)
+          prefetch(a.res, (kLine32 ? kPairResult / 2 : kPairResult) * static_cast<std::int64_t>(a.slot[p]));
+    } else if (i + kRowAhead < e && a.row[i + kRowAhead + 1] > a.row[i + kRowAhead]) {
+      // the lines of the first 8 entries of row i + kRowAhead without a loop (a dead lane
+      // prefetches the row's first line again); a longer row's further entries in a loop
+      const std::int64_t ps = a.row[i + kRowAhead], pe = a.row[i + kRowAhead + 1];
+      const std::int64_t cnt = pe - ps;
+      const __mmask8 lv = cnt >= 8 ? __mmask8(0xFF) : __mmask8((1u << cnt) - 1u);
+      const __m512i qp = _mm512_cvtepi32_epi64(_mm256_mask_loadu_epi32(_mm256_set1_epi32(a.slot[ps]), lv, a.slot + ps));
+      alignas(64) std::uintptr_t pa[8];
+      _mm512_store_si512(pa, _mm512_add_epi64(res_base, _mm512_slli_epi64(qp, kLineShift)));
+      for (int l = 0; l < 8; ++l) __builtin_prefetch(reinterpret_cast<const void*>(pa[l]), 0, 3);
+      for (std::int64_t p = ps + 8; p < pe; ++p)
         prefetch(a.res, (kLine32 ? kPairResult / 2 : kPairResult) * static_cast<std::int64_t>(a.slot[p]));
+    }
     prefetch(a.row, i + 64);
     const double nr = -a.R[i];
-    scale[0][3] = scale[0][4] = scale[0][5] = scale[1][3] = scale[1][4] = scale[1][5] = nr;
+    // the scale lines of an upper and of a lower entry, in registers (kTable: in a table
+    // rewritten per row)
+    if constexpr (kTable) scale[0][3] = scale[0][4] = scale[0][5] = scale[1][3] = scale[1][4] = scale[1][5] = nr;
+    const __m512d nrv = _mm512_set1_pd(nr);
+    const __m512d s_up = _mm512_mask_mov_pd(up3, 0x38, nrv), s_lo = _mm512_mask_mov_pd(lo3, 0x38, nrv);
     const __m256i vi_idx = _mm256_set1_epi32(static_cast<int>(i));
     __m512d acc[8] = {zero, zero, zero, zero, zero, zero, zero, zero};
     for (std::int64_t p = start; p < end; p += 8) {
@@ -470,14 +493,16 @@ DB_AVX512 void gather_avx512(const PairArrays& a, Eigen::Index b, Eigen::Index e
       alignas(64) std::uintptr_t src[8];
       alignas(64) std::int64_t sel[8];
       _mm512_store_si512(src, _mm512_mask_mov_epi64(
-                                  zero_line, live,
-                                  _mm512_add_epi64(res_base, _mm512_slli_epi64(qv, kLine32 ? 5 : 6))));  // 64 (32) B per line
-      _mm512_store_si512(sel, _mm512_maskz_mov_epi64(lower, _mm512_set1_epi64(kPairResult)));
+                                  zero_line, live, _mm512_add_epi64(res_base, _mm512_slli_epi64(qv, kLineShift))));
+      if constexpr (kTable) _mm512_store_si512(sel, _mm512_maskz_mov_epi64(lower, _mm512_set1_epi64(kPairResult)));
       for (int l = 0; l < 8; ++l) {
         __m512d line;
         if constexpr (kLine32) line = _mm512_cvtps_pd(_mm256_load_ps(reinterpret_cast<const float*>(src[l])));
         else line = _mm512_load_pd(reinterpret_cast<const double*>(src[l]));
-        acc[l] = _mm512_add_pd(acc[l], _mm512_mul_pd(_mm512_load_pd(scale[0] + sel[l]), line));
+        __m512d sc;
+        if constexpr (kTable) sc = _mm512_load_pd(scale[0] + sel[l]);
+        else sc = _mm512_mask_blend_pd(static_cast<__mmask8>(0u - ((lower >> l) & 1u)), s_up, s_lo);
+        acc[l] = _mm512_add_pd(acc[l], _mm512_mul_pd(sc, line));
       }
     }
     const __m512d sum = _mm512_add_pd(
@@ -503,19 +528,29 @@ PairKernel choose_pair_kernel(const LawParams& P, bool allow_vector) {
                                                                   : PairKernel::kScalar;
 }
 
+namespace {
+
+template <bool kFull, bool kSlideBranch>
+void pairs_avx512_state(const LawParams& P, double dt, const PairArrays& a, std::int64_t qb,
+                        std::int64_t qe) {
+  if (a.hist32[0] == nullptr) pairs_avx512<kFull, 0, kSlideBranch>(P, dt, a, qb, qe);
+  else if (!a.line32) pairs_avx512<kFull, 1, kSlideBranch>(P, dt, a, qb, qe);
+  else pairs_avx512<kFull, 2, kSlideBranch>(P, dt, a, qb, qe);
+}
+
+}  // namespace
+
 void pair_evaluate(PairKernel kernel, const LawParams& P, double dt, const PairArrays& a,
                    std::int64_t qb, std::int64_t qe) {
   const bool full = needs_full(P);
   if (kernel == PairKernel::kAvx512) {
-    const int state = a.hist32[0] == nullptr ? 0 : (a.line32 ? 2 : 1);
+    const bool branch = (a.variant & kVariantNoSlideBranch) == 0;
     if (full) {
-      if (state == 0) pairs_avx512<true, 0>(P, dt, a, qb, qe);
-      else if (state == 1) pairs_avx512<true, 1>(P, dt, a, qb, qe);
-      else pairs_avx512<true, 2>(P, dt, a, qb, qe);
+      if (branch) pairs_avx512_state<true, true>(P, dt, a, qb, qe);
+      else pairs_avx512_state<true, false>(P, dt, a, qb, qe);
     } else {
-      if (state == 0) pairs_avx512<false, 0>(P, dt, a, qb, qe);
-      else if (state == 1) pairs_avx512<false, 1>(P, dt, a, qb, qe);
-      else pairs_avx512<false, 2>(P, dt, a, qb, qe);
+      if (branch) pairs_avx512_state<false, true>(P, dt, a, qb, qe);
+      else pairs_avx512_state<false, false>(P, dt, a, qb, qe);
     }
   } else {
     if (full) pairs_scalar<true>(P, dt, a, qb, qe);
@@ -526,10 +561,17 @@ void pair_evaluate(PairKernel kernel, const LawParams& P, double dt, const PairA
 void pair_gather(PairKernel kernel, const LawParams& P, const PairArrays& a, Eigen::Index b,
                  Eigen::Index e) {
   if (kernel == PairKernel::kAvx512) {
-    if (a.line32) gather_avx512<true>(a, b, e);
-    else gather_avx512<false>(a, b, e);
+    const bool table = (a.variant & kVariantTableGather) != 0;
+    if (a.line32) {
+      if (table) gather_avx512<true, true>(a, b, e);
+      else gather_avx512<true, false>(a, b, e);
+    } else {
+      if (table) gather_avx512<false, true>(a, b, e);
+      else gather_avx512<false, false>(a, b, e);
+    }
+  } else {
+    gather_scalar(P, a, b, e);
   }
-  else gather_scalar(P, a, b, e);
 }
 
 }  // namespace dembeam::dem

@@ -72,9 +72,21 @@ struct PairArrays {
   double* roll = nullptr;             ///< in/out: rolling doubles of pair q, kRollStride per
                                       ///< pair (applied moment, then the rolling spring;
                                       ///< scalar kernel with rolling resistance only)
+  int variant = 0;                    ///< AVX-512 kernels: older forms for in-process A/B
+                                      ///< (kVariant*; 0 = the current ones; same bits)
   double* F = nullptr;                ///< out: Σ pair forces per particle [N]
   double* T = nullptr;                ///< out: Σ pair torques per particle [N m]
 };
+
+/// PairArrays::variant bits: the previous forms of two parts of the AVX-512 kernels, kept so
+/// that `dem_kernel_ab` can time them against the current ones in one process (dem/README.md
+/// "Performance"). Every variant gives the same bits.
+/// kVariantTableGather: the gather's scale lines from a table in memory, rewritten per row,
+/// and the next rows' result lines prefetched in a loop per entry.
+inline constexpr int kVariantTableGather = 1;
+/// kVariantNoSlideBranch: the Coulomb limit evaluated for every block of pairs (branch-free),
+/// not only for blocks where some pair slides.
+inline constexpr int kVariantNoSlideBranch = 2;
 
 /// Which implementation evaluates the pairs and the sums.
 enum class PairKernel { kScalar, kAvx512 };

@@ -103,6 +103,7 @@ void Engine::compute_pairs(bool ahead, bool bound, bool unread) {
   a.res = res_.data();
   a.roll = roll_.empty() ? nullptr : roll_.data();
   a.F = p_.f.data(); a.T = p_.t.data();
+  a.variant = kernel_variant_;
   const PairKernel kernel = use_aos_ ? PairKernel::kAvx512 : PairKernel::kScalar;
   const LawParams P = law_;
   const double dt = spec_.dt;

@@ -340,22 +340,25 @@ TEST_CASE("scalar and AVX-512 pair kernels give identical bits on every law opti
   for (const Variant& v : variants) {
     ContactSpec c = frictional(0.3);
     v.set(c);
-    auto run = [&](bool vec) {
+    auto run = [&](bool vec, int variant_bits) {
       EngineSpec es = base(1e-5);
       es.gravity[2] = -9.81;
       es.vector_kernel = vec;
       es.threads = 1;
       auto eng = small_box(c, es, 343, 5, 0.07, 0.3, 0.1);
+      eng->set_kernel_variant(variant_bits);
       REQUIRE(eng->initialize().ok());
       REQUIRE(eng->set_dt(0.2 * eng->critical_dt()).ok());
       REQUIRE(eng->advance(800).ok());
       return eng;
     };
-    auto s = run(false), a = run(true);
+    // (also the AVX-512 kernels' older forms kept for in-process A/B timing)
+    auto s = run(false, 0), a = run(true, 0), o = run(true, kVariantTableGather | kVariantNoSlideBranch);
     INFO(v.name);
     CHECK(s->counters().rebuilds > 1);
     CHECK(s->monitors().contacts > 300);
     CHECK(same_state(*s, *a));
+    CHECK(same_state(*s, *o));
   }
 }
 

@@ -50,3 +50,8 @@ endif()
 add_executable(dem_stiffness_factor_ab stiffness_factor_ab.cpp)
 target_link_libraries(dem_stiffness_factor_ab PRIVATE dembeam_dem dembeam_options)
 target_compile_definitions(dem_stiffness_factor_ab PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/bench/peers")
+
+# In-process A/B of two pair-kernel variants with the same bits, all sizes in turn.
+add_executable(dem_kernel_ab kernel_ab.cpp)
+target_link_libraries(dem_kernel_ab PRIVATE dembeam_dem dembeam_options)
+target_compile_definitions(dem_kernel_ab PRIVATE DEMBEAM_PEERS_DIR="${PROJECT_SOURCE_DIR}/bench/peers")

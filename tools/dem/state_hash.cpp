@@ -2,7 +2,8 @@
 // number of steps — the check that a kernel rewrite keeps the trajectory bit for bit.
 // Build the old and the new engine, run both, compare the lines:
 //   build/tools/dem/dem_state_hash 20000 300 2 1     # N, steps, threads, vector kernel 0/1
-// (a fifth argument 1: the single-precision pair state, EngineSpec::single_pair_state)
+// (a fifth argument 1: the single-precision pair state, EngineSpec::single_pair_state; a
+// sixth: the pair-kernel variant bits, Engine::set_kernel_variant)
 // The row kernels and every pair kernel since, 20000 / 300 steps, scalar and
 // AVX-512, 1 and 2 threads: x a5be491bec8acbd1 v 776a85ddd3d69777 w 23d56497f21a8cca
 // f 88e00e9aca568e47 t 9810106e8ac3491f, all six runs.
@@ -28,14 +29,15 @@ unsigned long long fnv(const double* d, std::size_t n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5 && argc != 6) {
-    std::fprintf(stderr, "usage: dem_state_hash N STEPS THREADS VECTOR(0|1) [SINGLE(0|1)]\n");
+  if (argc < 5 || argc > 7) {
+    std::fprintf(stderr, "usage: dem_state_hash N STEPS THREADS VECTOR(0|1) [SINGLE(0|1) [KERNEL_VARIANT]]\n");
     return 2;
   }
   using namespace dembeam::dem;
   const PackingFile pack = read_packing(reference_packing_file(DEMBEAM_PEERS_DIR, std::atoi(argv[1])));
   auto e = make_reference_scene(pack, std::atoi(argv[3]), std::atoi(argv[4]) != 0,
-                                argc == 6 && std::atoi(argv[5]) != 0);
+                                argc >= 6 && std::atoi(argv[5]) != 0);
+  if (argc == 7) e->set_kernel_variant(std::atoi(argv[6]));
   const StepReport r = e->advance(std::atoi(argv[2]));
   if (!r.ok()) {
     std::fprintf(stderr, "%s\n", r.cause.c_str());
