@@ -309,8 +309,7 @@ PackingSource lazy_packing(std::shared_ptr<const CellCache> cache, dem::PileCell
     const double key = by_depth ? depth_m : 0.0;
     auto& pk = sh->pk[key];
     if (!pk) {
-      dem::PileCellSpec c = cell;
-      if (by_depth) c.depth_m = depth_m;
+      const dem::PileCellSpec c = by_depth ? cell.at_depth(depth_m) : cell;
       pk = cached_packing(*cache, c, seed);
     }
     return pk;
@@ -635,8 +634,7 @@ CellFactory cached_dem_cell_factory(std::shared_ptr<const CellCache> cache, dem:
                                     PackingSource packing, DemCellOptions options, CurveGrid grid,
                                     std::function<double(double, double)> k0_of_depth, SizeCorrection sc) {
   return [=](int, double z, double D) -> std::unique_ptr<LateralCell> {
-    dem::PileCellSpec s = base;
-    s.depth_m = z;
+    const dem::PileCellSpec s = base.at_depth(z);
     DB_CHECK(std::abs(D - s.pile_diameter_m) <= 1e-12 * D, "cell diameter " << s.pile_diameter_m << " vs pile " << D);
     // under a size correction the DEM cell is pushed to the grid targets x a/b: another family
     const std::string family =
@@ -651,8 +649,7 @@ CellFactory consolidated_dem_cell_factory(std::shared_ptr<const CellCache> cache
                                           std::uint64_t seed, PackingSource packing, DemCellOptions options,
                                           std::function<double(double, double)> k0_of_depth, SizeCorrection sc) {
   return [=](int, double z, double D) -> std::unique_ptr<LateralCell> {
-    dem::PileCellSpec s = base;
-    s.depth_m = z;
+    const dem::PileCellSpec s = base.at_depth(z);
     DB_CHECK(std::abs(D - s.pile_diameter_m) <= 1e-12 * D, "cell diameter " << s.pile_diameter_m << " vs pile " << D);
     CachedCell c(cache, s, seed, options.push, "", packing);
     c.start();

@@ -90,8 +90,7 @@ CellFactory dem_cell_factory(dem::PileCellSpec base, std::shared_ptr<const dem::
                              DemCellOptions options, std::function<double(double, double)> k0_of_depth) {
   DB_CHECK(packing != nullptr, "dem_cell_factory needs a packing");
   return [base, packing, options, k0_of_depth](int, double z, double D) -> std::unique_ptr<LateralCell> {
-    dem::PileCellSpec s = base;
-    s.depth_m = z;
+    const dem::PileCellSpec s = base.at_depth(z);
     DB_CHECK(std::abs(D - s.pile_diameter_m) <= 1e-12 * D, "cell diameter " << s.pile_diameter_m << " vs pile " << D);
     dem::PileSegmentCell cell = dem::PileSegmentCell::from_packing(s, *packing);
     return std::make_unique<DemCell>(std::move(cell), options, k0_of_depth(z, D));

@@ -318,8 +318,8 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   } else {
     DB_INFO("packing: radius expansion, porosity target " << spec.cell.porosity << ", isotropic "
                                                          << spec.cell.packing_stress_Pa << " Pa");
-    dem::PileCellSpec pc = spec.cell;  // a packing for the consolidated target is made for the (one) depth
-    pc.depth_m = spec.depths_m.front();
+    // a packing for the consolidated target is made for the (one) depth
+    const dem::PileCellSpec pc = spec.cell.at_depth(spec.depths_m.front());
     pkp = cached_packing(*cache, pc, spec.seed);
     out.write("packing.bin", blob::seal(pk_frame, dem::packing_to_blob(*pkp)));
     DB_INFO("packing: " << pkp->r.size() << " grains, porosity " << pkp->porosity << ", " << pkp->steps
@@ -373,8 +373,7 @@ int py_cell_body(const CellCaseSpec& spec, const OutputDir& out, const RunOption
   int rc = exit_code::kOk;
   std::string stop_reason_all;
   for (std::size_t di = 0; di < spec.depths_m.size() && rc == exit_code::kOk; ++di) {
-    dem::PileCellSpec cs = spec.cell;
-    cs.depth_m = spec.depths_m[di];
+    dem::PileCellSpec cs = spec.cell.at_depth(spec.depths_m[di]);
     const std::string dname = label_m(cs.depth_m);
     if (di > 0 && interrupt_requested()) {
       stop_reason_all = interrupt_reason() + ": before " + dname + "; --resume " + dir.string() + " continues there";

@@ -145,6 +145,13 @@ int run_full_dem_job(const FullDemJobSpec& spec, const OutputDir& out, const Run
   B["porosity_target"] = run.body.porosity;
   B["porosity_interior"] = br.porosity;
   B["porosity_with_walls"] = br.porosity_with_walls;
+  for (const auto& d : br.porosity_by_depth) {
+    DB_INFO("soil body: interior porosity " << d.porosity << " at depth " << d.depth_top_m << "-" << d.depth_bottom_m
+                                            << " m");
+    Json e = Json::object();
+    e["depth_top_m"] = d.depth_top_m, e["depth_bottom_m"] = d.depth_bottom_m, e["porosity"] = d.porosity;
+    B["porosity_by_depth"].push_back(e);
+  }
   B["porosity_control"] = porosity_control_json(br.control);
   log_porosity_control(br.control);
   // the settled ground against the pile's ground level (the body's top H, depth 0)

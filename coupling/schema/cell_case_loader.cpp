@@ -318,6 +318,19 @@ void read_cell(TomlSection c, dem::PileCellSpec& s, std::vector<double>& depths)
   s.porosity_target.tolerance = c.number_or("consolidated_porosity_tolerance", s.porosity_target.tolerance);
   s.porosity_target.max_trials = static_cast<int>(
       c.integer_or("consolidated_porosity_trials", s.porosity_target.max_trials, 2, 20));
+  // the porosity target per depth: two arrays of one length (rules: PileCellSpec::validate)
+  const std::vector<double> pz = c.numbers("porosity_profile_depths_m"), pn = c.numbers("porosity_profile");
+  if (pz.size() != pn.size())
+    c.problem(pz.empty() ? "porosity_profile" : "porosity_profile_depths_m", std::to_string(pz.size()),
+              "porosity_profile_depths_m and porosity_profile need the same number of values (" +
+                  std::to_string(pz.size()) + " and " + std::to_string(pn.size()) + " given)");
+  else
+    for (std::size_t i = 0; i < pz.size(); ++i) s.porosity_profile.push_back({pz[i], pn[i]});
+  // without a depth (a packing's report, a surface block's default target): the shallowest value
+  if (!s.porosity_profile.empty() && !c.has("porosity")) s.porosity = s.porosity_profile.front()[1];
+  if (!s.porosity_profile.empty() && c.has("porosity"))
+    c.problem("porosity", format_double(s.porosity),
+              "give either porosity or porosity_profile (the target at each depth), not both");
   if (state == "consolidated" && depths.size() > 1)
     c.problem("porosity_target_state", "consolidated",
               "needs one depth in depths_m (" + std::to_string(depths.size()) +
@@ -594,6 +607,14 @@ std::string resolved_cell_case_toml(const CellCaseSpec& spec) {
                                                    ? "consolidated" : "packed"},
                                               {"consolidated_porosity_tolerance", s.porosity_target.tolerance},
                                               {"consolidated_porosity_trials", s.porosity_target.max_trials}});
+    if (!s.porosity_profile.empty()) {  // written only when given (the case without resolves as before)
+      toml::array z, n;
+      for (const auto& q : s.porosity_profile) z.push_back(q[0]), n.push_back(q[1]);
+      auto* ct = root["cell"].as_table();
+      ct->insert_or_assign("porosity_profile_depths_m", std::move(z));
+      ct->insert_or_assign("porosity_profile", std::move(n));
+      ct->erase("porosity");
+    }
     const auto& p = spec.push;
     root.insert_or_assign("push", toml::table{{"y_max_m", p.y_max_m},
                                               {"sample_every_m", p.sample_every_m},

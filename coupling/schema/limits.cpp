@@ -106,8 +106,7 @@ CostEstimate estimate_cells(const dem::PileCellSpec& cell, const std::vector<dou
   const double d_mean = 0.5 * (g.d_min + g.d_max) * cell.grain_multiplier;
   double steps = 0, steps_first = 0;
   for (std::size_t i = 0; i < depths.size(); ++i) {
-    dem::PileCellSpec c = cell;
-    c.depth_m = depths[i];
+    const dem::PileCellSpec c = cell.at_depth(depths[i]);
     const double p = c.mean_stress_Pa();
     const double dt = estimated_cell_dt(c);
     const double v = push.velocity_m_s > 0
@@ -208,8 +207,7 @@ std::string stress_range_warning(const dem::GravelSpec& g, double depth_m, doubl
 std::vector<std::string> cell_stress_warnings(const dem::PileCellSpec& cell, const std::vector<double>& depths) {
   std::vector<std::string> out;
   for (double z : depths) {
-    dem::PileCellSpec c = cell;
-    c.depth_m = z;
+    const dem::PileCellSpec c = cell.at_depth(z);
     std::string w = stress_range_warning(c.gravel, z, c.vertical_stress_Pa(), c.mean_stress_Pa());
     if (!w.empty()) out.push_back(std::move(w));
   }

@@ -31,6 +31,27 @@ PlaneWall plane(const std::string& name, Eigen::Vector3d point, Eigen::Vector3d 
 }  // namespace
 
 // ---------------------------------------------------------------- spec
+double PileCellSpec::porosity_at(double z) const {
+  const auto& q = porosity_profile;
+  if (q.empty()) return porosity;
+  if (z <= q.front()[0]) return q.front()[1];
+  if (z >= q.back()[0]) return q.back()[1];
+  std::size_t i = 1;
+  while (q[i][0] < z) ++i;
+  const double t = (z - q[i - 1][0]) / (q[i][0] - q[i - 1][0]);
+  return q[i - 1][1] + t * (q[i][1] - q[i - 1][1]);
+}
+
+PileCellSpec PileCellSpec::at_depth(double z) const {
+  PileCellSpec s = *this;
+  s.depth_m = z;
+  if (!porosity_profile.empty()) {
+    s.porosity = porosity_at(z);
+    s.porosity_profile.clear();
+  }
+  return s;
+}
+
 double PileCellSpec::unit_weight() const {
   return unit_weight_N_m3 > 0 ? unit_weight_N_m3 : gravel.density * kG * (1.0 - porosity);
 }
@@ -102,6 +123,18 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
     if (packing.friction != -1.0)
       out.push_back(Problem::of(k + "porosity_target_state", "consolidated",
                                 "needs the porosity control (packing_friction = -1): the packing is re-targeted by it"));
+  }
+  if (!porosity_profile.empty()) {
+    if (porosity_target.state != PorosityTargetState::kConsolidated)
+      out.push_back(Problem::of(k + "porosity_profile", format_double(porosity_profile.front()[1]),
+                                "needs porosity_target_state = \"consolidated\" (one packing per depth)"));
+    for (std::size_t i = 0; i < porosity_profile.size(); ++i) {
+      const auto& [z, n] = porosity_profile[i];
+      require_rule(out, n > 0.2 && n < 0.7, k + "porosity_profile", n,
+                   "must be in (0.2, 0.7): radius expansion without prestress");
+      require_rule(out, z >= 0 && (i == 0 || z > porosity_profile[i - 1][0]), k + "porosity_profile_depths_m", z,
+                   "must be >= 0 and strictly increasing");
+    }
   }
   if (top_pressure == TopPressure::kCalibrated50 && depth_m > 0)
     require_rule(out, depth_m >= 1.0, k + "depth_m", depth_m,

@@ -37,6 +37,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -154,9 +155,19 @@ struct PileCellSpec {
   /// Whether `porosity` is the packing's or the consolidated cell's (then the packing depends on
   /// depth_m and is made by make_packing for it)
   ConsolidatedPorosityControl porosity_target;
+  /// The porosity target as a function of depth: points (depth [m], porosity [-]) in strictly
+  /// increasing depth; empty (default) = `porosity` at every depth. Non-empty (needs the
+  /// consolidated target state: one packing per depth): the target of the cell at depth z is
+  /// the linear interpolation of the points, the end values beyond them (at_depth()).
+  std::vector<std::array<double, 2>> porosity_profile;
   /// servo convergence criteria (the stress and kinetic-energy criterion, ConsolidationCriterion)
   ConsolidationControl consolidation = energy_consolidation();
 
+  /// This spec for the cell at depth z: depth_m = z and, with a porosity_profile, `porosity` its
+  /// value at z (the profile then cleared: the cell at z is the cell of that one target).
+  PileCellSpec at_depth(double z) const;
+  /// The profile's porosity at depth z (`porosity` when there is no profile) [-].
+  double porosity_at(double z) const;
   /// γ used for σ_v [N/m³].
   double unit_weight() const;
   /// Top-wall target σ_v at depth_m [Pa] (A14).

@@ -399,6 +399,17 @@ SoilBody SoilBody::build_once(const SoilBodySpec& spec, std::uint64_t seed, bool
     // porosity of the interior (2 d_max below the measured ground)
     const Box in = b.interior_box();
     b.report_.porosity = in.hi[2] > in.lo[2] ? eb.porosity(in) : std::numeric_limits<double>::quiet_NaN();
+    // the same interior per depth band of one diameter (the last band the remainder, merged
+    // into the one above when under half a diameter)
+    const double zg = b.report_.ground_z_m;
+    for (double top = in.hi[2]; top > in.lo[2] + 1e-9;) {
+      double bot = top - D;
+      if (bot - in.lo[2] < 0.5 * D) bot = in.lo[2];
+      Box sl = in;
+      sl.hi[2] = top, sl.lo[2] = bot;
+      b.report_.porosity_by_depth.push_back({zg - top, zg - bot, eb.porosity(sl)});
+      top = bot;
+    }
     // the cells' definition: the whole box (its wall layers included, the pile excluded), up
     // to 2 d_max below the ground (the free surface's ragged layer excluded)
     const double Ap = 0.5 * std::numbers::pi * 0.25 * D * D;  // half pile

@@ -150,6 +150,15 @@ struct SoilBodyReport {
   /// porosity of the whole box below 2 d_max under the ground, the layers at the walls and the
   /// base included, the pile excluded: the definition of the cells' porosity (their box) [-]
   double porosity_with_walls = 0;
+  /// The interior's porosity per depth band (interior_box cut into slabs of one pile diameter
+  /// from 2 d_max below the measured ground down to 2 d_max above the base; the last slab
+  /// takes the remainder): the body's state at each depth, to which a slice cell's
+  /// consolidated porosity is matched (validation/full3d_vs_hybrid).
+  struct DepthPorosity {
+    double depth_top_m = 0, depth_bottom_m = 0;  ///< below the measured ground [m]
+    double porosity = 0;                         ///< of the slab of the interior [-]
+  };
+  std::vector<DepthPorosity> porosity_by_depth;
   /// The settled ground measured: per column of side ≥ 2 d_max of the interior in plan (in
   /// front of the pile, 2 d_max clear of it and of the walls) the level z_a + V_s / ((1 − n) A)
   /// of its solid V_s above z_a = ground − 2 d_max at the porosity n of the 4 d_max below z_a

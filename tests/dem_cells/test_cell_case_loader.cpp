@@ -282,6 +282,72 @@ TEST_CASE("cell loader: porosity_target_state and its consolidated control: one 
   CHECK(resolved_cell_case_toml(*r.spec) == resolved_cell_case_toml(*c.spec));
 }
 
+TEST_CASE("cell loader: porosity_profile gives each depth its consolidated target, one message per bad value",
+          "[cells][loader]") {
+  const std::string head = "[case]\nname = \"p\"\nkind = \"py_cell\"\n[cell]\ndepths_m = [1.5]\n";
+  const std::string cons = "porosity_target_state = \"consolidated\"\n";
+  const std::string prof = "porosity_profile_depths_m = [0.5, 1.0, 3.0]\nporosity_profile = [0.40, 0.39, 0.37]\n";
+  struct Bad {
+    std::string cell, key, rule;
+  };
+  const std::vector<Bad> bad = {
+      {prof, "cell.porosity_profile", "needs porosity_target_state = \"consolidated\""},
+      {cons + "porosity_profile_depths_m = [0.5, 1.0]\nporosity_profile = [0.40]\n", "cell.porosity_profile_depths_m",
+       "the same number of values (2 and 1 given)"},
+      {cons + "porosity_profile = [0.40]\n", "cell.porosity_profile", "the same number of values (0 and 1 given)"},
+      {cons + prof + "porosity = 0.4\n", "cell.porosity", "not both"},
+      {cons + "porosity_profile_depths_m = [1.0, 0.5]\nporosity_profile = [0.40, 0.39]\n",
+       "cell.porosity_profile_depths_m", "strictly increasing"},
+      {cons + "porosity_profile_depths_m = [0.5, 1.0]\nporosity_profile = [0.40, 0.8]\n", "cell.porosity_profile",
+       "(0.2, 0.7)"},
+  };
+  for (const Bad& b : bad) {
+    const CellCaseLoad l = load_cell_case_string(head + b.cell, "bad.toml");
+    INFO("input:\n" << head << b.cell << "\nproblems:\n" << all_problems(l));
+    CHECK_FALSE(l.spec.has_value());
+    REQUIRE(l.report.problems().size() == 1);
+    const Problem& p = l.report.problems().front();
+    CHECK(p.key == b.key);
+    CHECK(p.file == "bad.toml");
+    CHECK(p.rule.find(b.rule) != std::string::npos);
+  }
+  const CellCaseLoad c = load_cell_case_string(head + cons + prof, "c.toml");
+  REQUIRE(c.spec.has_value());
+  const dem::PileCellSpec& s = c.spec->cell;
+  REQUIRE(s.porosity_profile.size() == 3);
+  // linear between the points (exact at a point and at a midpoint), the end values beyond them
+  CHECK(s.porosity_at(0.2) == 0.40);
+  CHECK(s.porosity_at(0.5) == 0.40);
+  CHECK(s.porosity_at(1.0) == 0.39);
+  CHECK(s.porosity_at(2.0) == Approx(0.38).margin(1e-15));
+  CHECK(s.porosity_at(5.0) == 0.37);
+  // the cell at a depth is the cell of that one target: its spec equals one without a profile
+  const dem::PileCellSpec a = s.at_depth(2.0);
+  CHECK(a.depth_m == 2.0);
+  CHECK(a.porosity == s.porosity_at(2.0));
+  CHECK(a.porosity_profile.empty());
+  dem::PileCellSpec plain = s;
+  plain.porosity_profile.clear();
+  plain.porosity = s.porosity_at(2.0), plain.depth_m = 2.0;
+  CHECK(a.unit_weight() == plain.unit_weight());
+  CHECK(a.vertical_stress_Pa() == plain.vertical_stress_Pa());
+  CHECK(a.vertical_stress_Pa() != s.at_depth(0.5).vertical_stress_Pa() * 4.0);  // γ follows each depth's target
+  // without a depth the shallowest value; no profile: at_depth moves the depth only
+  CHECK(s.porosity == 0.40);
+  const CellCaseLoad d = load_cell_case_string(kPy, "p.toml");
+  REQUIRE(d.spec.has_value());
+  CHECK(d.spec->cell.at_depth(2.0).porosity == d.spec->cell.porosity);
+  // the resolved case writes the profile (and no porosity) and is a fixed point
+  const std::string res = resolved_cell_case_toml(*c.spec);
+  INFO(res);
+  CHECK(res.find("porosity_profile_depths_m = [") != std::string::npos);
+  CHECK(res.find("\nporosity = ") == std::string::npos);
+  const CellCaseLoad r = load_cell_case_string(res, "resolved.toml");
+  REQUIRE(r.spec.has_value());
+  CHECK(resolved_cell_case_toml(*r.spec) == res);
+  CHECK(r.spec->cell.porosity_profile == s.porosity_profile);
+}
+
 TEST_CASE("cell loader: dt_factor follows the cell specs' one rule at both of its bounds", "[cells][loader]") {
   // the loader writes no rule of its own: it reports the spec's (dem::dt_factor_rule), so the two
   // paths agree on either side of each bound

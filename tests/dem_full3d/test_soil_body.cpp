@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <numbers>
 
 #include "dem/full3d/soil_body.hpp"
 #include "small_body.hpp"
@@ -151,6 +152,37 @@ TEST_CASE("soil body: the porosity control keeps its closest trial, and one tria
   CHECK(b1.engine().particles().x == b.engine().particles().x);
   // the wall layers are looser than the interior (the cells' box porosity includes them)
   CHECK(r.porosity_with_walls > r.porosity);
+  // the interior per depth band: contiguous bands of one diameter (the last the remainder, in
+  // [D/2, 3D/2)) from the interior's top to its bottom, whose volume-weighted porosity is the
+  // interior's: exact but for the quadrature of the grains the bands' inner faces cut (each
+  // cut volume within 1 % of the exact one, Engine::porosity's 48 x 48 midpoint rule)
+  const Box in = b.interior_box();
+  const double D = b.spec().pile_diameter_m, zg = r.ground_z_m;
+  const auto& bands = r.porosity_by_depth;
+  REQUIRE(!bands.empty());
+  CHECK(bands.front().depth_top_m == zg - in.hi[2]);
+  CHECK(bands.back().depth_bottom_m == zg - in.lo[2]);
+  double solid = 0;
+  for (std::size_t k = 0; k < bands.size(); ++k) {
+    const double h = bands[k].depth_bottom_m - bands[k].depth_top_m;
+    if (k + 1 < bands.size()) {
+      CHECK(bands[k + 1].depth_top_m == bands[k].depth_bottom_m);
+      CHECK(h == Approx(D).epsilon(1e-12));
+    } else {
+      CHECK((h >= 0.5 * D - 1e-12 && h < 1.5 * D));
+    }
+    solid += (1.0 - bands[k].porosity) * h;
+  }
+  const ParticleStore& p = b.engine().particles();
+  double v_cut = 0;
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    for (std::size_t k = 0; k + 1 < bands.size(); ++k)
+      if (std::fabs(p.x(2, i) - (zg - bands[k].depth_bottom_m)) < p.r[i])
+        v_cut += 4.0 / 3.0 * std::numbers::pi * p.r[i] * p.r[i] * p.r[i];
+  const double H_in = in.hi[2] - in.lo[2];
+  std::cout << "  interior per band of D: " << bands.size() << " bands, volume-weighted " << 1.0 - solid / H_in
+            << " against " << r.porosity << "\n";
+  CHECK(std::fabs((1.0 - solid / H_in) - r.porosity) <= 0.01 * v_cut / in.volume() + 1e-12);
 }
 
 TEST_CASE("soil body: the settled ground is the pile's ground level, and without the fill it is not",
