@@ -17,7 +17,7 @@ gravel 126 (16 mm) x mult when that is larger: the cell's floor of 1.5 largest g
   block_depth_m=0 block_front_D=8 block_behind_D=4 block_side_D=4 block_below_toe_D=2 block_x=search
   block_packing_stress_Pa=0 fidelity=fixed fidelity_s=4,3,2.5,2 fidelity_tol=0.05 fidelity_order=1
   fidelity_height=scaled wall_zone_m=0 size_correction=none porosity=0.43 porosity_state=packed
-  porosity_tol=0.001 porosity_trials=4 block_porosity=cells
+  porosity_tol=0.001 porosity_trials=4 porosity_profile=none block_porosity=cells
 y_head_D > 0: head-deflection control to y_head_D x D in `steps` steps instead of H_N.
 stiffness_stress_Pa > 0: every cell's contact stiffness from Eq 2 at this stress instead of its
 depth's mean stress (the full 3-D body's one stiffness, for a like-with-like comparison).
@@ -31,6 +31,9 @@ porosity: the cells' porosity target ([cell] porosity); the block's too unless b
 number ([hybrid] surface_block_porosity).
 porosity_state = consolidated: the target is the consolidated cell's ([cell] porosity_target_state;
 porosity_tol and porosity_trials its consolidated_porosity_tolerance and _trials).
+porosity_profile = Z:N,Z:N,...: the cells' consolidated target per depth instead of `porosity`
+([cell] porosity_profile_depths_m / porosity_profile, linear in depth between the points; needs
+porosity_state = consolidated).
 Every other key is the cases' default (cases/README.md). Standard library only.
 """
 import os
@@ -53,7 +56,7 @@ KNOBS = {"H_N": "8000", "steps": "8", "depths": "0.75,1.5,2.5", "mult": "5", "ha
          "fidelity": "fixed", "fidelity_s": "4,3,2.5,2", "fidelity_tol": "0.05", "fidelity_order": "1",
          "fidelity_height": "scaled", "wall_zone_m": "0", "size_correction": "none",
          "porosity": "0.43", "porosity_state": "packed", "porosity_tol": "0.001", "porosity_trials": "4",
-         "block_porosity": "cells"}
+         "porosity_profile": "none", "block_porosity": "cells"}
 
 
 def resolve(knobs):
@@ -71,6 +74,8 @@ def resolve(knobs):
         raise ValueError("size_correction must be none or eq3, not %r" % k["size_correction"])
     if k["porosity_state"] not in ("packed", "consolidated"):
         raise ValueError("porosity_state must be packed or consolidated, not %r" % k["porosity_state"])
+    if k["porosity_profile"] != "none" and k["porosity_state"] != "consolidated":
+        raise ValueError("porosity_profile needs porosity_state=consolidated")
     if k["fidelity"] not in ("fixed", "adaptive", "uniform"):
         raise ValueError("fidelity must be fixed, adaptive or uniform, not %r" % k["fidelity"])
     return k
@@ -142,7 +147,7 @@ def case_texts(knobs):
         "[cell]", "pile_diameter_m = %r" % D,
         "front_m = %r" % (float(k["front_D"]) * D), "side_m = %r" % (float(k["side_D"]) * D),
         "behind_m = %r" % (float(k["behind_D"]) * D), "height_m = %r" % height_m(k),
-        "half_symmetry = %s" % b("half"), "porosity = %r" % float(k["porosity"]), "depths_m = [1.0]"] +
+        "half_symmetry = %s" % b("half")] + porosity_lines(k) + ["depths_m = [1.0]"] +
         (["wall_zone_m = %s" % f("wall_zone_m")] if float(k["wall_zone_m"]) > 0 else []) +
         (['porosity_target_state = "consolidated"', "consolidated_porosity_tolerance = %s" % f("porosity_tol"),
           "consolidated_porosity_trials = %d" % int(k["porosity_trials"])]
@@ -156,6 +161,15 @@ def case_texts(knobs):
         'consolidation_criterion = "equilibrium"', "",
         "[output]", "plots = false", "vtk = false", ""])
     return case, cells
+
+
+def porosity_lines(k):
+    """[cell] porosity (or the profile's two keys, 'Z:N,Z:N' -> depths and porosities)."""
+    if k["porosity_profile"] == "none":
+        return ["porosity = %r" % float(k["porosity"])]
+    pts = [tuple(float(v) for v in q.split(":")) for q in k["porosity_profile"].split(",")]
+    return ["porosity_profile_depths_m = [%s]" % ", ".join(repr(z) for z, _ in pts),
+            "porosity_profile = [%s]" % ", ".join(repr(n) for _, n in pts)]
 
 
 def write_case(folder, knobs):

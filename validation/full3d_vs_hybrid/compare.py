@@ -4,7 +4,8 @@
 
     compare.py DEMBEAM OUT [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7] [--jobs 2]
                          [--full-threads 1] [--porosity-parameter X] [--own-stiffness] [--surface-block DEPTH] [--reuse]
-                         [--cell-porosity N] [--only RUN,RUN]
+                         [--cell-porosity N] [--cell-porosity-profile Z:N,Z:N] [--cell-wall-zone W]
+                         [--only RUN,RUN]
                          [--report-only]
 
 Per packing seed: one `kind = "full_dem_pile"` run (the pile in one DEM body) and one hybrid
@@ -26,6 +27,13 @@ against the pile's ground level.
 for bit).
 --cell-porosity N: the slice cells' porosity target N instead of 0.43 (the block keeps 0.43: its
 own surface_block_porosity); the hybrid runs are named hybridN[_block]_nN_sS.
+--cell-porosity-profile Z:N,Z:N,...: the slice cells' target per depth, of the cell consolidated
+at its depth ([cell] porosity_target_state = "consolidated", porosity_profile: linear in depth
+between the points, the end values beyond), e.g. the full body's interior porosity per depth band
+(its summary.json body.porosity_by_depth; the block keeps 0.43); runs hybridN[_block]_np_sS.
+--cell-wall-zone W: the slice cells measured clear of their top and bottom walls' loose layers
+([cell] wall_zone_m = W, the cells' height raised to 2 W + 1.5 d_max when that is taller, so the
+window keeps 1.5 largest grains): their porosity is then an interior's, as the body's; adds _wzW.
 --reuse: the runs OUT already holds finished (in OUT/cost.json, summary.json written) are not run
 again (e.g. the block hybrids added to an earlier run of the same seeds); a full model is reused
 under --porosity-parameter X only if its porosity control kept X.
@@ -227,7 +235,8 @@ def main(argv):
     # flags (option -> (key, value)) and options with a value (option -> key)
     flags = {"--quick": ("mode", "quick"), "--medium": ("mode", "medium"), "--report-only": ("report_only", "1"),
              "--reuse": ("reuse", "1"), "--own-stiffness": ("own", "1")}
-    valued = {"--cell-porosity": "cell_porosity", "--only": "only", "--seeds": "seeds", "--mult": "mult",
+    valued = {"--cell-porosity": "cell_porosity", "--cell-porosity-profile": "profile",
+              "--cell-wall-zone": "wall_zone", "--only": "only", "--seeds": "seeds", "--mult": "mult",
               "--cells": "cells", "--jobs": "jobs", "--surface-block": "block", "--porosity-parameter": "x",
               "--full-threads": "full_threads"}
     i = 3
@@ -253,7 +262,33 @@ def main(argv):
     os.makedirs(out, exist_ok=True)
     pr = p_ref(m["L"])
     cell_n = float(opts["cell_porosity"]) if "cell_porosity" in opts else None
-    tag = "_n%g" % cell_n if cell_n is not None else ""
+    profile = opts.get("profile")
+    if profile is not None and cell_n is not None:
+        print("compare.py: give --cell-porosity or --cell-porosity-profile, not both", file=sys.stderr)
+        return 2
+    try:
+        pts = [tuple(float(v) for v in q.split(":")) for q in profile.split(",")] if profile else []
+        if any(len(q) != 2 for q in pts):
+            raise ValueError
+        wz = float(opts.get("wall_zone", 0))
+    except ValueError:
+        print("compare.py: --cell-porosity-profile needs Z:N,Z:N,... (depth m : porosity) and --cell-wall-zone "
+              "a number, not %r / %r" % (profile, opts.get("wall_zone")), file=sys.stderr)
+        return 2
+    tag = "_n%g" % cell_n if cell_n is not None else ("_np" if profile else "")
+    tag += "_wz%g" % wz if wz > 0 else ""
+
+    def cell_knobs(knobs, block):
+        """The slice cells' porosity target and window of the options."""
+        if cell_n is not None:
+            knobs["porosity"] = cell_n
+        if profile:
+            knobs["porosity_state"], knobs["porosity_profile"] = "consolidated", profile
+        if (cell_n is not None or profile) and block:
+            knobs["block_porosity"] = N_TARGET
+        if wz > 0:
+            knobs["wall_zone_m"] = wz
+            knobs["height_m"] = max(0.1, 1.53 * 0.016 * mult, 2 * wz + 1.5 * 0.016 * mult + 1e-6)
     jobs = []
     for sd in seeds:
         c = full_case(os.path.join(out, "cases", "full_s%d" % sd), m, mult, sd, threads=int(opts["full_threads"]))
@@ -263,8 +298,7 @@ def main(argv):
                          depths=",".join(str(z) for z in m["depths"][n]), limit_D=0.3, threads=1)
             if opts["own"] != "1":
                 knobs["stiffness_stress_Pa"] = pr
-            if cell_n is not None:
-                knobs["porosity"] = cell_n
+            cell_knobs(knobs, False)
             name = "hybrid%d%s_s%d" % (n, tag, sd)
             c = write_case(os.path.join(out, "cases", name), knobs)
             jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))
@@ -283,8 +317,7 @@ def main(argv):
                 knobs["block_x"] = m["porosity_parameter"]
             if opts["own"] != "1":
                 knobs["stiffness_stress_Pa"] = pr
-            if cell_n is not None:
-                knobs["porosity"], knobs["block_porosity"] = cell_n, N_TARGET
+            cell_knobs(knobs, True)
             name = "hybrid%d_block%s_s%d" % (n, tag, sd)
             c = write_case(os.path.join(out, "cases", name), knobs)
             jobs.append((name, c, os.path.join(out, name), os.path.join(out, name + ".log")))

@@ -5,7 +5,8 @@
 #
 #   validation/full3d_vs_hybrid/run.sh [--quick | --medium] [--seeds 1,2,3] [--mult 4] [--cells 3,5,7]
 #                                      [--jobs 2] [--full-threads 1] [--porosity-parameter X] [--own-stiffness]
-#                                      [--surface-block DEPTH] [--cell-porosity N] [--reuse] [--only RUN,RUN]
+#                                      [--surface-block DEPTH] [--cell-porosity N] [--cell-porosity-profile Z:N,...]
+#                                      [--cell-wall-zone W] [--reuse] [--only RUN,RUN]
 #                                      [-o OUT]
 #
 #   (default)        the seed's 0.25 m x 5 m pile, gravel 126 x 4, the reference's extents
@@ -23,6 +24,12 @@
 #                    slice cells below it (README: the remedy)
 #   --cell-porosity N  the slice cells' porosity target N instead of 0.43, the block's kept at 0.43
 #                    (runs hybridN[_block]_nN_sS)
+#   --cell-porosity-profile Z:N,Z:N,...  the slice cells' target per depth (m : porosity), of the
+#                    cell consolidated at its depth (porosity_target_state = "consolidated"; linear
+#                    between the points), e.g. the full body's porosity_by_depth; the block's 0.43
+#                    (runs hybridN[_block]_np_sS)
+#   --cell-wall-zone W  the slice cells' porosity and p over their interior window ([cell]
+#                    wall_zone_m = W; the cell raised to 2 W + 1.5 d_max if needed); adds _wzW
 #   --reuse          keep OUT and do not run again the runs it holds finished (in OUT/cost.json):
 #                    e.g. the block hybrids added to an earlier run of the same seeds. A full
 #                    model run with --porosity-parameter X is reused only if its search kept X
@@ -48,9 +55,9 @@ while [ $# -gt 0 ]; do
     --own-stiffness) args+=(--own-stiffness) ;;
     --reuse) reuse=1; args+=(--reuse) ;;
     --seeds) seeds_given=1; args+=(--seeds "$2"); shift ;;
-    --mult|--cells|--jobs|--full-threads|--porosity-parameter|--surface-block|--only|--cell-porosity) args+=("$1" "$2"); shift ;;
+    --mult|--cells|--jobs|--full-threads|--porosity-parameter|--surface-block|--only|--cell-porosity|--cell-porosity-profile|--cell-wall-zone) args+=("$1" "$2"); shift ;;
     -o) out="$2"; shift ;;
-    -h|--help) sed -n 2,35p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,42p "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
