@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/cpu_clock.hpp"
+#include "ab_turns.hpp"
 #include "scene_sizes.hpp"
 
 int main(int argc, char** argv) {
@@ -31,7 +32,6 @@ int main(int argc, char** argv) {
   using namespace dembeam::dem;
   const int rounds = std::atoi(argv[1]);
   const std::vector<int>& sizes = tools::kSizes;
-  const std::size_t ns = sizes.size();
   std::vector<std::unique_ptr<Engine>> eng[2];  // [0] one stiffness, [1] per-grain factors
   for (int n : sizes) {
     const PackingFile pack = read_packing(reference_packing_file(DEMBEAM_PEERS_DIR, n));
@@ -57,43 +57,13 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::vector<double> cost[2][2][3], ratio[2][3], cpu_ratio[2][3];
-  for (int round = 0; round < rounds; ++round)
-    for (int t = 0; t < 2; ++t)
-      for (std::size_t k = 0; k < ns; ++k) {
-        double c[2] = {0, 0}, u[2] = {0, 0};
-        for (int o = 0; o < 2; ++o) {
-          const int v = (o + round + t) % 2;
-          Engine& e = *eng[v][k];
-          e.set_threads(t + 1);
-          const int steps = 2000000 / sizes[k];
-          StepReport r = e.advance(2);
-          const auto a = std::chrono::steady_clock::now();
-          const double ua = dembeam::process_cpu_s();
-          if (r.ok()) r = e.advance(steps);
-          u[v] = dembeam::process_cpu_s() - ua;
-          const auto b = std::chrono::steady_clock::now();
-          if (!r.ok()) {
-            std::fprintf(stderr, "N=%d: %s\n", sizes[k], r.cause.c_str());
-            return 1;
-          }
-          c[v] = std::chrono::duration<double>(b - a).count() / steps / sizes[k] * 1e9;
-          cost[v][t][k].push_back(c[v]);
-        }
-        ratio[t][k].push_back(c[1] / c[0]);
-        cpu_ratio[t][k].push_back(u[1] / u[0]);
-      }
   std::printf("rounds=%d%s (medians; ratio per-grain/one stiffness per turn: median [lowest, highest])\n", rounds,
               aa ? ", A/A: both one stiffness" : "");
-  for (int t = 0; t < 2; ++t)
-    for (std::size_t k = 0; k < ns; ++k) {
-      const std::vector<double>& q = ratio[t][k];
-      const std::vector<double>& w = cpu_ratio[t][k];
-      std::printf("N=%d threads=%d: one stiffness %.1f ns, per-grain %.1f ns per particle-step, ratio %.3f [%.3f, %.3f], "
-                  "CPU-time ratio %.3f [%.3f, %.3f]\n",
-                  sizes[k], t + 1, tools::median(cost[0][t][k]), tools::median(cost[1][t][k]),
-                  tools::median(q), *std::min_element(q.begin(), q.end()), *std::max_element(q.begin(), q.end()),
-                  tools::median(w), *std::min_element(w.begin(), w.end()), *std::max_element(w.begin(), w.end()));
-    }
-  return 0;
+  return tools::run_ab_turns(
+      rounds,
+      [&](int v, std::size_t k, int threads) -> Engine& {
+        eng[v][k]->set_threads(threads);
+        return *eng[v][k];
+      },
+      "one stiffness", "per-grain");
 }
