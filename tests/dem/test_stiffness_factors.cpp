@@ -12,6 +12,7 @@
 #include "core/check.hpp"
 #include "dem/engine.hpp"
 #include "dem/pair_kernel.hpp"
+#include "tests/dem/small_box.hpp"
 
 using namespace dembeam;
 using namespace dembeam::dem;
@@ -22,26 +23,7 @@ namespace {
 /// random velocities), the seed's gravel law (ball series, critical damping, rotated shear
 /// spring, no tension).
 std::unique_ptr<Engine> box_of(const ContactSpec& c, EngineSpec e, int n, unsigned seed, double L) {
-  auto eng = std::make_unique<Engine>(c, e);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const int m = static_cast<int>(std::ceil(std::cbrt(n)));
-  const double a = L / m;
-  Eigen::Matrix3Xd x(3, n);
-  Eigen::VectorXd r(n);
-  for (int k = 0; k < n; ++k) {
-    const int ix = k % m, iy = (k / m) % m, iz = k / (m * m);
-    x.col(k) << (ix + 0.5) * a + 0.05 * a * (u(rng) - 0.5), (iy + 0.5) * a + 0.05 * a * (u(rng) - 0.5),
-        (iz + 0.5) * a + 0.05 * a * (u(rng) - 0.5);
-    r[k] = 0.5 * a * (1.0 + 0.04 * u(rng));
-  }
-  eng->particles().add(x, r, c.density);
-  for (int k = 0; k < n; ++k) eng->particles().v.col(k) << 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5);
-  Box box;
-  box.lo = {0, 0, 0};
-  box.hi = {L, L, L};
-  eng->add_box_walls(box, 0.2);
-  return eng;
+  return dembeam::dem::test::small_box(c, e, n, seed, L, 0.1, 0.04, 0.2);
 }
 
 ContactSpec gravel_law(double k) {
