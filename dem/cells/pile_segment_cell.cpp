@@ -85,8 +85,11 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
   // a rule on a derived bound is judged only when the bound is a number (a NaN input has its
   // own problem)
   require_rule(out, grain_multiplier > 0, k + "grain_multiplier", grain_multiplier, "must be > 0");
-  require_rule(out, porosity > 0.2 && porosity < 0.7, k + "porosity", porosity,
-               "must be in (0.2, 0.7): radius expansion without prestress");
+  // one rule for every porosity target (porosity, each porosity_profile value)
+  const auto porosity_in_range = [&out](const std::string& key, double n) {
+    require_rule(out, n > 0.2 && n < 0.7, key, n, "must be in (0.2, 0.7): radius expansion without prestress");
+  };
+  porosity_in_range(k + "porosity", porosity);
   require_rule(out, pile_diameter_m > 0, k + "pile_diameter_m", pile_diameter_m, "must be > 0");
   const double r = 0.5 * pile_diameter_m;
   const std::string beyond = "must be > pile_diameter_m / 2 (" + format_double(r) +
@@ -130,8 +133,7 @@ std::vector<Problem> PileCellSpec::validate(const std::string& prefix) const {
                                 "needs porosity_target_state = \"consolidated\" (one packing per depth)"));
     for (std::size_t i = 0; i < porosity_profile.size(); ++i) {
       const auto& [z, n] = porosity_profile[i];
-      require_rule(out, n > 0.2 && n < 0.7, k + "porosity_profile", n,
-                   "must be in (0.2, 0.7): radius expansion without prestress");
+      porosity_in_range(k + "porosity_profile", n);
       require_rule(out, z >= 0 && (i == 0 || z > porosity_profile[i - 1][0]), k + "porosity_profile_depths_m", z,
                    "must be >= 0 and strictly increasing");
     }
